@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.22)
+project(voltex VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(VOLTEX_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(VOLTEX_TESTS "Build the unit and render tests" ON)
+option(VOLTEX_PEERS "Build stb_dxt and libsquish into 'bench compress --peers'" ON)
+
+find_package(Vulkan REQUIRED)
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+set(VOLTEX_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(VOLTEX_WERROR)
+  list(APPEND VOLTEX_WARNINGS -Werror)
+endif()
+
+# --- Shaders: GLSL -> SPIR-V at build time, embedded as uint32_t arrays --------------------
+file(GLOB VOLTEX_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.vert
+     ${CMAKE_SOURCE_DIR}/shaders/*.frag ${CMAKE_SOURCE_DIR}/shaders/*.comp)
+set(SPIRV_HEADERS)
+foreach(shader ${VOLTEX_SHADERS})
+  get_filename_component(name ${shader} NAME)
+  string(REPLACE "." "_" var ${name})
+  set(out ${CMAKE_BINARY_DIR}/generated/shaders/${var}.h)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated/shaders
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 --vn spv_${var} -o ${out} ${shader}
+    DEPENDS ${shader} VERBATIM)
+  list(APPEND SPIRV_HEADERS ${out})
+endforeach()
+add_custom_target(voltex_shaders DEPENDS ${SPIRV_HEADERS})
+
+# --- Library: everything but main() ---------------------------------------------------------
+file(GLOB_RECURSE VOLTEX_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+list(FILTER VOLTEX_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
+add_library(voltex_core STATIC ${VOLTEX_SOURCES})
+add_dependencies(voltex_core voltex_shaders)
+target_include_directories(voltex_core PUBLIC ${CMAKE_SOURCE_DIR}/src
+                           ${CMAKE_BINARY_DIR}/generated)
+target_compile_options(voltex_core PRIVATE ${VOLTEX_WARNINGS})
+target_compile_definitions(voltex_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS
+  VOLTEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" VOLTEX_VERSION="${PROJECT_VERSION}")
+target_link_libraries(voltex_core PUBLIC Vulkan::Vulkan PNG::PNG ZLIB::ZLIB Threads::Threads
+  glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW)
+if(VOLTEX_PEERS)
+  pkg_check_modules(SQUISH IMPORTED_TARGET libsquish)
+  if(SQUISH_FOUND AND EXISTS /usr/include/stb/stb_dxt.h)
+    target_compile_definitions(voltex_core PRIVATE VOLTEX_HAVE_PEERS=1)
+    target_link_libraries(voltex_core PRIVATE PkgConfig::SQUISH)
+  endif()
+endif()
+
+add_executable(voltex src/app/main.cpp)
+target_compile_options(voltex PRIVATE ${VOLTEX_WARNINGS})
+target_link_libraries(voltex PRIVATE voltex_core)
+
+if(VOLTEX_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
