@@ -22,7 +22,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
-set(VOLTEX_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+set(VOLTEX_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+    -Wno-missing-field-initializers)  # Vulkan create-info structs are zero-filled on purpose
 if(VOLTEX_WERROR)
   list(APPEND VOLTEX_WARNINGS -Werror)
 endif()
@@ -56,10 +57,16 @@ target_compile_definitions(voltex_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FO
 target_link_libraries(voltex_core PUBLIC Vulkan::Vulkan PNG::PNG ZLIB::ZLIB Threads::Threads
   glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW)
 if(VOLTEX_PEERS)
-  pkg_check_modules(SQUISH IMPORTED_TARGET libsquish)
-  if(SQUISH_FOUND AND EXISTS /usr/include/stb/stb_dxt.h)
+  # Debian's libsquish.pc names a broken include path, so find the library directly.
+  find_library(SQUISH_LIBRARY squish)
+  find_path(SQUISH_INCLUDE squish.h)
+  find_path(STB_DXT_INCLUDE stb_dxt.h PATH_SUFFIXES stb)
+  if(SQUISH_LIBRARY AND SQUISH_INCLUDE AND STB_DXT_INCLUDE)
     target_compile_definitions(voltex_core PRIVATE VOLTEX_HAVE_PEERS=1)
-    target_link_libraries(voltex_core PRIVATE PkgConfig::SQUISH)
+    target_include_directories(voltex_core PRIVATE ${SQUISH_INCLUDE})
+    target_link_libraries(voltex_core PRIVATE ${SQUISH_LIBRARY})
+  else()
+    message(STATUS "stb_dxt or libsquish not found: 'bench compress --peers' disabled")
   endif()
 endif()
 

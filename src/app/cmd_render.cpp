@@ -1,0 +1,70 @@
+// voltex render [SCENE.json] [-o out.png] [options]: headless render to PNG.
+#include <chrono>
+#include <iostream>
+
+#include "app/cli_args.h"
+#include "app/commands.h"
+#include "app/run_stats.h"
+#include "app/scene_options.h"
+#include "scene/gpu_scene.h"
+#include "util/png_io.h"
+
+namespace voltex {
+
+int cmd_render(const CommandArgs& argv) {
+    Args args(argv, {"--orthographic", "--validation", "--quiet"});
+    Scene scene = scene_from_args(args);
+    std::string out = args.value("-o").value_or("voltex.png");
+    auto stats_path = args.value("--stats");
+    bool validation = args.flag("--validation");
+    bool quiet = args.flag("--quiet");
+    args.finish();
+
+    auto t0 = std::chrono::steady_clock::now();
+    WorkerPool pool(scene.render.threads);
+    PreparedScene prepared = prepare_scene(scene, pool);
+    ContextOptions co;
+    co.validation = validation;
+    co.device = scene.render.device;
+    VulkanContext ctx(co);
+    HeadlessResult result = render_headless(ctx, prepared);
+    write_png_rgba8(out, result.picture.width, result.picture.height, result.picture.rgba.data());
+    double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+    if (!quiet)
+        std::cout << out << ": " << result.picture.width << "x" << result.picture.height << ", "
+                  << result.frame.planes << " slices, " << format_bytes(result.texture_bytes)
+                  << " of volume textures on " << ctx.device_name() << ", frame "
+                  << result.frame.geometry_ms + result.frame.gpu_ms << " ms\n";
+    if (stats_path) {
+        nlohmann::json j;
+        j["command"] = "render";
+        j["output"] = out;
+        j["device"] = ctx.device_name();
+        j["threads"] = pool.thread_count();
+        j["settings"] = scene_settings_json(prepared);
+        j["times_ms"] = {{"read", prepared.times.read_ms},
+                         {"classify", prepared.times.classify_ms},
+                         {"encode", prepared.times.encode_ms},
+                         {"upload", result.upload_ms},
+                         {"slice_geometry", result.frame.geometry_ms},
+                         {"draw", result.frame.gpu_ms},
+                         {"frame", result.frame.geometry_ms + result.frame.gpu_ms},
+                         {"total", total_ms}};
+        j["counts"] = {{"planes", result.frame.planes},
+                       {"polygons", result.frame.polygons},
+                       {"draw_calls", result.frame.draw_calls}};
+        j["memory"] = {{"device_bytes_while_rendering", result.device_bytes},
+                       {"texture_bytes", result.texture_bytes},
+                       {"peak_bytes", ctx.ledger().peak()}};
+        j["validation_messages"] = ctx.validation_message_count();
+        write_json_file(*stats_path, j);
+    }
+    if (ctx.validation_enabled() && ctx.validation_message_count() > 0) {
+        std::cerr << "voltex: " << ctx.validation_message_count() << " Vulkan validation message(s)\n";
+        return 3;
+    }
+    return 0;
+}
+
+}  // namespace voltex

@@ -1,0 +1,14 @@
+// The subcommands of the voltex executable. Each takes the arguments after its name and
+// returns the process exit status; errors are thrown as voltex::Error.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace voltex {
+
+using CommandArgs = std::vector<std::string>;
+
+int cmd_render(const CommandArgs& args);
+int cmd_info(const CommandArgs& args);
+
+}  // namespace voltex

@@ -1,0 +1,58 @@
+// voltex: command-line entry point. Dispatches to the subcommands in src/app/cmd_*.cpp and
+// turns every error into one line on stderr and a non-zero exit status.
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <map>
+#include <new>
+
+#include "app/commands.h"
+#include "app/scene_options.h"
+#include "util/error.h"
+
+namespace {
+
+const char* kUsage = R"(voltex — volume renderer for CT and MRI with BC3-compressed 3D textures
+
+Usage:
+  voltex render [SCENE.json] [-o out.png] [options]   headless render to PNG (no scene and no
+                                                      --volume: the built-in default scene)
+  voltex info VOLUME [--raw-* options] [--bins N]     dims, type, spacing, range, histogram
+
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace voltex;
+    const std::map<std::string, int (*)(const CommandArgs&)> commands = {
+        {"render", cmd_render},
+        {"info", cmd_info},
+    };
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+        !std::strcmp(argv[1], "help")) {
+        std::cout << kUsage << shared_options_help();
+        return argc < 2 ? 2 : 0;
+    }
+    if (!std::strcmp(argv[1], "--version")) {
+        std::cout << "voltex " << VOLTEX_VERSION << "\n";
+        return 0;
+    }
+    auto it = commands.find(argv[1]);
+    if (it == commands.end()) {
+        std::cerr << "voltex: unknown command '" << argv[1] << "' (see voltex --help)\n";
+        return 2;
+    }
+    try {
+        return it->second(CommandArgs(argv + 2, argv + argc));
+    } catch (const Error& e) {
+        std::cerr << "voltex: " << e.what() << "\n";
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "voltex: out of memory\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "voltex: internal error: " << e.what() << "\n";
+        return 4;
+    }
+}

@@ -1,0 +1,48 @@
+#include "app/run_stats.h"
+
+#include "util/atomic_file.h"
+
+namespace voltex {
+
+nlohmann::json scene_settings_json(const PreparedScene& scene) {
+    const Scene& s = scene.scene;
+    nlohmann::json j;
+    j["scene"] = s.source;
+    j["image"] = {{"width", s.render.width}, {"height", s.render.height}};
+    j["spacing_voxels"] = s.render.spacing;
+    j["spacing_world"] = s.render.spacing * scene.delta0;
+    j["delta0_world"] = scene.delta0;
+    j["framebuffer"] = framebuffer_name(s.render.framebuffer);
+    j["camera"] = {{"azimuth", s.camera.azimuth_deg}, {"elevation", s.camera.elevation_deg},
+                   {"zoom", s.camera.zoom}, {"fov", s.camera.fov_deg},
+                   {"projection", s.camera.orthographic ? "orthographic" : "perspective"}};
+    nlohmann::json vols = nlohmann::json::array();
+    for (const auto& v : scene.volumes) {
+        vols.push_back({{"path", v.spec.path},
+                        {"dims", v.dims},
+                        {"spacing", v.spacing},
+                        {"type", voxel_type_name(v.type)},
+                        {"tf", v.tf.name},
+                        {"encoding", encoding_name(v.texture.encoding)},
+                        {"quality", quality_name(v.spec.quality)},
+                        {"texture_bytes", v.texture.bytes.size()},
+                        {"read_ms", v.times.read_ms},
+                        {"classify_ms", v.times.classify_ms},
+                        {"encode_ms", v.times.encode_ms}});
+    }
+    j["volumes"] = vols;
+    return j;
+}
+
+nlohmann::json ledger_json(const MemoryLedger& ledger) {
+    nlohmann::json entries = nlohmann::json::array();
+    for (const auto& e : ledger.entries())
+        entries.push_back({{"purpose", e.purpose}, {"kind", memory_kind_name(e.kind)}, {"bytes", e.bytes}});
+    return {{"total_bytes", ledger.total()}, {"peak_bytes", ledger.peak()}, {"allocations", entries}};
+}
+
+void write_json_file(const std::string& path, const nlohmann::json& j) {
+    write_file_atomically(path, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+}
+
+}  // namespace voltex

@@ -1,0 +1,145 @@
+#include "app/scene_options.h"
+
+#include <cmath>
+
+#include "util/error.h"
+
+namespace voltex {
+namespace {
+
+std::array<double, 3> triple(const std::string& option, const std::string& text) {
+    auto parts = split_list(text);
+    if (parts.size() != 3) throw Error(option + ": expected three numbers X,Y,Z, got '" + text + "'");
+    std::array<double, 3> v{};
+    for (int i = 0; i < 3; ++i) {
+        std::size_t pos = 0;
+        try {
+            v[i] = std::stod(parts[i], &pos);
+        } catch (...) {
+            pos = 0;
+        }
+        if (pos == 0 || pos != parts[i].size() || !std::isfinite(v[i]))
+            throw Error(option + ": '" + parts[i] + "' is not a number");
+    }
+    return v;
+}
+
+}  // namespace
+
+std::optional<RawOptions> raw_options_from_args(Args& args) {
+    auto dims = args.value("--raw-dims");
+    auto type = args.value("--raw-type");
+    auto endian = args.value("--raw-endian");
+    auto spacing = args.value("--raw-spacing");
+    auto offset = args.number("--raw-offset");
+    if (!dims && !type && !endian && !spacing && !offset) return std::nullopt;
+    if (!dims || !type) throw Error("--raw-dims and --raw-type: both are needed to read a raw volume");
+    RawOptions o{};
+    auto d = triple("--raw-dims", *dims);
+    for (int i = 0; i < 3; ++i) {
+        if (d[i] != std::floor(d[i])) throw Error("--raw-dims: dims must be whole numbers");
+        o.dims[i] = int64_t(d[i]);
+    }
+    o.type = parse_voxel_type(*type);
+    if (endian) {
+        if (*endian != "little" && *endian != "big") throw Error("--raw-endian: must be little or big");
+        o.big_endian = *endian == "big";
+    }
+    if (spacing) {
+        o.spacing = triple("--raw-spacing", *spacing);
+        for (double s : o.spacing)
+            if (s <= 0) throw Error("--raw-spacing: spacings must be positive");
+    }
+    if (offset) {
+        if (*offset < 0 || *offset != std::floor(*offset)) throw Error("--raw-offset: must be a whole number >= 0");
+        o.offset = uint64_t(*offset);
+    }
+    return o;
+}
+
+Scene scene_from_args(Args& args) {
+    auto positional = args.positionals();
+    if (positional.size() > 1) throw Error(positional[1] + ": only one scene file may be given");
+    auto volumes = args.values("--volume");
+    Scene scene;
+    if (!positional.empty()) {
+        scene = load_scene_file(positional[0]);
+    } else if (volumes.empty()) {
+        scene = default_scene();
+    } else {
+        scene.source = "command line";
+    }
+    auto raw = raw_options_from_args(args);
+    for (const auto& path : volumes) {
+        VolumeSpec v;
+        v.path = path;
+        v.raw = raw;
+        scene.volumes.push_back(v);
+    }
+    auto tf = args.value("--tf");
+    auto enc = args.value("--encoding");
+    auto quality = args.value("--quality");
+    for (auto& v : scene.volumes) {
+        if (tf) v.tf = *tf;
+        if (enc) {
+            auto e = parse_encoding(*enc);
+            if (!e) throw Error("--encoding: must be rgba8 or bc3, got '" + *enc + "'");
+            v.encoding = *e;
+        }
+        if (quality) {
+            auto q = parse_quality(*quality);
+            if (!q) throw Error("--quality: must be fast, balanced or best, got '" + *quality + "'");
+            v.quality = *q;
+        }
+    }
+    RenderSpec& r = scene.render;
+    if (auto t = args.count("--threads", 1, 1024)) r.threads = *t;
+    if (auto w = args.count("--width", 1, 16384)) r.width = *w;
+    if (auto h = args.count("--height", 1, 16384)) r.height = *h;
+    if (auto a = args.number("--azimuth")) scene.camera.azimuth_deg = *a;
+    if (auto e = args.number("--elevation")) scene.camera.elevation_deg = *e;
+    if (auto z = args.number("--zoom")) {
+        if (*z <= 0) throw Error("--zoom: must be positive");
+        scene.camera.zoom = *z;
+    }
+    if (auto f = args.number("--fov")) scene.camera.fov_deg = *f;
+    if (args.flag("--orthographic")) scene.camera.orthographic = true;
+    if (auto s = args.number("--spacing")) {
+        if (*s <= 0) throw Error("--spacing: must be positive");
+        r.spacing = *s;
+    }
+    if (auto fb = args.value("--framebuffer")) {
+        auto f = parse_framebuffer(*fb);
+        if (!f) throw Error("--framebuffer: must be rgba8, rgba16f or rgba32f, got '" + *fb + "'");
+        r.framebuffer = *f;
+    }
+    if (auto bg = args.value("--background")) {
+        auto c = triple("--background", *bg);
+        r.background = glm::vec3(float(c[0]), float(c[1]), float(c[2]));
+    }
+    if (auto b = args.value("--budget")) r.budget = parse_size(*b, "--budget");
+    if (auto d = args.value("--device")) r.device = *d;
+    return scene;
+}
+
+std::string shared_options_help() {
+    return R"(Shared options (override the scene file):
+  --volume PATH           add a volume (.nii .nii.gz .nrrd .nhdr .raw .raw.gz); repeatable
+  --raw-dims X,Y,Z --raw-type u8|i16|u16|f32 --raw-endian little|big
+  --raw-spacing X,Y,Z --raw-offset N        how to read raw files
+  --tf NAME|FILE          ct-bone, ct-soft-tissue, mri-brain, grayscale, or a JSON file
+  --encoding rgba8|bc3    texture encoding (default bc3)
+  --quality fast|balanced|best               BC3 encoder quality (default balanced)
+  --threads N             worker threads (default: hardware concurrency)
+  --width W --height H    image size (default 512x512)
+  --azimuth D --elevation D --zoom F --fov D --orthographic    camera
+  --spacing S             slice spacing in voxels of the finest volume (default 0.5)
+  --framebuffer rgba8|rgba16f|rgba32f        render-target precision (default rgba16f)
+  --background R,G,B      background colour in [0, 1]
+  --budget SIZE           device-memory budget (768MiB, 2GiB, bytes)
+  --device N|TEXT         Vulkan device index or name substring
+  --stats FILE.json       write timings, memory and counts of this run
+)";
+}
+
+}  // namespace voltex

@@ -1,0 +1,21 @@
+// The options shared by render, view, memory, bench and tradeoff (DESIGN.md section 3): a
+// scene file, --volume additions, and settings that override the scene.
+#pragma once
+#include <string>
+
+#include "app/cli_args.h"
+#include "scene/scene.h"
+
+namespace voltex {
+
+// Scene from the first positional argument (if any), --volume options, or the built-in
+// default scene when neither is given; then the overriding options.
+Scene scene_from_args(Args& args);
+
+// The --raw-* options, if any were given.
+std::optional<RawOptions> raw_options_from_args(Args& args);
+
+// Text for --help listing the shared options.
+std::string shared_options_help();
+
+}  // namespace voltex

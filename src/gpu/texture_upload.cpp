@@ -1,0 +1,65 @@
+#include "gpu/texture_upload.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace voltex {
+
+VkFormat vk_format(Encoding e) {
+    return e == Encoding::Bc3 ? VK_FORMAT_BC3_UNORM_BLOCK : VK_FORMAT_R8G8B8A8_UNORM;
+}
+
+ImageDesc volume_image_desc(Encoding e, const std::array<uint32_t, 3>& dims) {
+    ImageDesc d;
+    d.type = VK_IMAGE_TYPE_3D;
+    d.format = vk_format(e);
+    d.extent = {dims[0], dims[1], dims[2]};
+    d.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+    return d;
+}
+
+GpuImage upload_volume_texture(VulkanContext& ctx, const EncodedTexture& tex, std::string purpose,
+                               VkDeviceSize staging_limit) {
+    ImageDesc desc = volume_image_desc(tex.encoding, tex.dims);
+    if (!ctx.supports_sampled_3d(desc.format, desc.extent))
+        throw Error(std::string("Vulkan: device '") + ctx.device_name() + "' cannot sample a " +
+                    std::to_string(tex.dims[0]) + "x" + std::to_string(tex.dims[1]) + "x" +
+                    std::to_string(tex.dims[2]) + " 3D image in " + encoding_name(tex.encoding) +
+                    " with linear filtering");
+    if (tex.bytes.size() != encoded_size(tex.encoding, tex.dims))
+        throw Error("texture upload: " + purpose + " holds " + std::to_string(tex.bytes.size()) +
+                    " bytes, expected " + std::to_string(encoded_size(tex.encoding, tex.dims)));
+
+    GpuImage img = create_image(ctx, desc, purpose, MemoryKind::VolumeTexture);
+    const VkDeviceSize slice_bytes = encoded_size(tex.encoding, {tex.dims[0], tex.dims[1], 1});
+    const uint32_t slab = uint32_t(std::clamp<VkDeviceSize>(staging_limit / slice_bytes, 1, tex.dims[2]));
+    GpuBuffer staging = create_buffer(ctx, slice_bytes * slab, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                      true, "staging for " + purpose, MemoryKind::Staging);
+
+    for (uint32_t z0 = 0; z0 < tex.dims[2]; z0 += slab) {
+        const uint32_t nz = std::min(slab, tex.dims[2] - z0);
+        std::memcpy(staging.mapped(), tex.bytes.data() + slice_bytes * z0, slice_bytes * nz);
+        ctx.submit_and_wait([&](VkCommandBuffer cb) {
+            VkImageLayout from = z0 == 0 ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+            transition_image(cb, img.image, from, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                             VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                             VK_ACCESS_TRANSFER_WRITE_BIT);
+            VkBufferImageCopy region{};
+            region.bufferOffset = 0;
+            region.bufferRowLength = 0;    // tightly packed: rows of whole blocks for BC3
+            region.bufferImageHeight = 0;
+            region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            region.imageOffset = {0, 0, int32_t(z0)};
+            region.imageExtent = {tex.dims[0], tex.dims[1], nz};
+            vkCmdCopyBufferToImage(cb, staging.buffer, img.image,
+                                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+            transition_image(cb, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                             VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                             VK_ACCESS_SHADER_READ_BIT);
+        });
+    }
+    return img;
+}
+
+}  // namespace voltex

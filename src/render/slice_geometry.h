@@ -1,0 +1,56 @@
+// View-aligned proxy slices (DESIGN.md section 5, "Slice geometry").
+//
+// Every box (a volume, or one brick of it) is cut by one shared family of planes
+// perpendicular to the view direction, spaced `step` apart in world units and anchored at
+// the scene centre, so that bricks and volumes stitch without seams. Each cut is a convex
+// polygon of 3 to 6 vertices, triangulated as a fan into a triangle list. Draw ranges come
+// out in one global back-to-front order: plane by plane, farthest first.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "render/camera.h"
+
+namespace voltex {
+
+// A box to slice: the unit cube [0,1]^3 mapped into the world, and the texture coordinates
+// its corners take (a brick with a border samples only the inside of its image).
+struct SliceBox {
+    glm::dmat4 unit_to_world{1.0};
+    glm::vec3 tex_min{0.0f}, tex_max{1.0f};
+};
+
+struct SliceVertex {
+    float pos[3];  // world
+    float tex[3];  // 3D texture coordinate
+};
+
+// The polygon where the plane dot(normal, p) = d cuts the box: empty, or 3..6 vertices in
+// order around their centroid.
+std::vector<SliceVertex> slice_polygon(const SliceBox& box, glm::dvec3 normal, double d);
+
+struct DrawRange {
+    uint32_t box;           // index into the boxes given to build_slice_geometry
+    uint32_t first_vertex;
+    uint32_t vertex_count;  // a triangle list
+};
+
+struct SliceGeometry {
+    std::vector<SliceVertex> vertices;
+    std::vector<DrawRange> draws;  // back to front; consecutive ranges of one box merged
+    uint32_t planes = 0;           // planes that cut at least one box
+    uint32_t polygons = 0;
+};
+
+// Hard cap on planes, so a tiny spacing fails with a message instead of exhausting memory.
+constexpr uint32_t kMaxSlicePlanes = 200000;
+
+// Slices all boxes for the camera. `step` is the plane spacing in world units; planes at or
+// in front of the near plane are left out. Throws voltex::Error if more than kMaxSlicePlanes
+// planes would be needed.
+SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
+                                   glm::dvec3 scene_centre, double step);
+
+}  // namespace voltex

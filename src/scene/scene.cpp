@@ -1,0 +1,247 @@
+#include "scene/scene.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "classify/transfer_function.h"
+#include "util/assets.h"
+#include "util/error.h"
+
+namespace fs = std::filesystem;
+
+namespace voltex {
+namespace {
+
+using json = nlohmann::json;
+
+struct Reader {
+    const std::string& source;
+
+    Error fail(const std::string& field, const std::string& what) const {
+        return file_error(source, "scene field '" + field + "': " + what);
+    }
+    double number(const json& j, const std::string& field) const {
+        if (!j.is_number()) throw fail(field, "must be a number");
+        double v = j.get<double>();
+        if (!std::isfinite(v)) throw fail(field, "must be finite");
+        return v;
+    }
+    glm::dvec3 vec3(const json& j, const std::string& field) const {
+        if (j.is_number()) {
+            double v = number(j, field);
+            return glm::dvec3(v);
+        }
+        if (!j.is_array() || j.size() != 3) throw fail(field, "must be an array of 3 numbers");
+        return {number(j[0], field), number(j[1], field), number(j[2], field)};
+    }
+    std::string string(const json& j, const std::string& field) const {
+        if (!j.is_string()) throw fail(field, "must be a string");
+        return j.get<std::string>();
+    }
+    uint32_t positive_int(const json& j, const std::string& field, double max) const {
+        double v = number(j, field);
+        if (v < 1 || v > max || std::floor(v) != v)
+            throw fail(field, "must be a whole number from 1 to " + std::to_string(int64_t(max)));
+        return uint32_t(v);
+    }
+    void only_keys(const json& j, const std::string& where, std::initializer_list<const char*> keys) const {
+        if (!j.is_object()) throw fail(where, "must be an object");
+        for (auto& [k, v] : j.items()) {
+            bool known = false;
+            for (const char* key : keys) known = known || k == key;
+            if (!known) throw fail(where + "." + k, "unknown field");
+        }
+    }
+};
+
+std::string resolve(const std::string& base_dir, const std::string& p) {
+    if (p.empty() || fs::path(p).is_absolute() || base_dir.empty()) return p;
+    return (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where, const std::string& base) {
+    r.only_keys(j, where, {"path", "tf", "encoding", "quality", "rescale", "raw", "translate",
+                           "rotate", "scale", "visible", "label"});
+    VolumeSpec v;
+    if (!j.contains("path")) throw r.fail(where + ".path", "missing");
+    v.path = resolve(base, r.string(j["path"], where + ".path"));
+    if (j.contains("tf")) {
+        v.tf = r.string(j["tf"], where + ".tf");
+        auto presets = preset_names();
+        if (std::find(presets.begin(), presets.end(), v.tf) == presets.end()) v.tf = resolve(base, v.tf);
+    }
+    if (j.contains("encoding")) {
+        auto e = parse_encoding(r.string(j["encoding"], where + ".encoding"));
+        if (!e) throw r.fail(where + ".encoding", "must be \"rgba8\" or \"bc3\"");
+        v.encoding = *e;
+    }
+    if (j.contains("quality")) {
+        auto q = parse_quality(r.string(j["quality"], where + ".quality"));
+        if (!q) throw r.fail(where + ".quality", "must be \"fast\", \"balanced\" or \"best\"");
+        v.quality = *q;
+    }
+    if (j.contains("rescale")) {
+        const json& s = j["rescale"];
+        if (!s.is_array() || s.size() != 2) throw r.fail(where + ".rescale", "must be [slope, intercept]");
+        v.rescale_slope = r.number(s[0], where + ".rescale");
+        v.rescale_intercept = r.number(s[1], where + ".rescale");
+        if (v.rescale_slope == 0) throw r.fail(where + ".rescale", "slope must not be 0");
+    }
+    if (j.contains("raw")) {
+        const json& raw = j["raw"];
+        r.only_keys(raw, where + ".raw", {"dims", "type", "endian", "spacing", "offset"});
+        RawOptions o{};
+        if (!raw.contains("dims") || !raw.contains("type"))
+            throw r.fail(where + ".raw", "needs \"dims\" and \"type\"");
+        glm::dvec3 d = r.vec3(raw["dims"], where + ".raw.dims");
+        o.dims = {int64_t(d.x), int64_t(d.y), int64_t(d.z)};
+        o.type = parse_voxel_type(r.string(raw["type"], where + ".raw.type"));
+        if (raw.contains("endian")) {
+            std::string e = r.string(raw["endian"], where + ".raw.endian");
+            if (e != "little" && e != "big") throw r.fail(where + ".raw.endian", "must be \"little\" or \"big\"");
+            o.big_endian = e == "big";
+        }
+        if (raw.contains("spacing")) {
+            glm::dvec3 s = r.vec3(raw["spacing"], where + ".raw.spacing");
+            o.spacing = {s.x, s.y, s.z};
+        }
+        if (raw.contains("offset")) o.offset = uint64_t(r.number(raw["offset"], where + ".raw.offset"));
+        v.raw = o;
+    }
+    if (j.contains("translate")) v.translate = r.vec3(j["translate"], where + ".translate");
+    if (j.contains("scale")) {
+        v.scale = r.vec3(j["scale"], where + ".scale");
+        if (v.scale.x <= 0 || v.scale.y <= 0 || v.scale.z <= 0)
+            throw r.fail(where + ".scale", "must be positive");
+    }
+    if (j.contains("rotate")) {
+        const json& rot = j["rotate"];
+        r.only_keys(rot, where + ".rotate", {"axis", "degrees"});
+        if (rot.contains("axis")) v.rotate_axis = r.vec3(rot["axis"], where + ".rotate.axis");
+        if (rot.contains("degrees")) v.rotate_deg = r.number(rot["degrees"], where + ".rotate.degrees");
+        if (glm::length(v.rotate_axis) == 0) throw r.fail(where + ".rotate.axis", "must not be zero");
+    }
+    if (j.contains("visible")) {
+        if (!j["visible"].is_boolean()) throw r.fail(where + ".visible", "must be true or false");
+        v.visible = j["visible"].get<bool>();
+    }
+    return v;
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& source, const std::string& base_dir) {
+    json j;
+    try {
+        j = json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw file_error(source, std::string("not valid JSON: ") + e.what());
+    }
+    Reader r{source};
+    r.only_keys(j, "(top level)", {"volumes", "camera", "image", "render", "description"});
+    Scene s;
+    s.source = source;
+    if (!j.contains("volumes") || !j["volumes"].is_array() || j["volumes"].empty())
+        throw r.fail("volumes", "must be a non-empty array");
+    for (std::size_t i = 0; i < j["volumes"].size(); ++i)
+        s.volumes.push_back(parse_volume(r, j["volumes"][i], "volumes[" + std::to_string(i) + "]", base_dir));
+    if (j.contains("camera")) {
+        const json& c = j["camera"];
+        r.only_keys(c, "camera", {"azimuth", "elevation", "zoom", "fov", "projection", "pan"});
+        if (c.contains("azimuth")) s.camera.azimuth_deg = r.number(c["azimuth"], "camera.azimuth");
+        if (c.contains("elevation")) s.camera.elevation_deg = r.number(c["elevation"], "camera.elevation");
+        if (c.contains("zoom")) s.camera.zoom = r.number(c["zoom"], "camera.zoom");
+        if (c.contains("fov")) s.camera.fov_deg = r.number(c["fov"], "camera.fov");
+        if (c.contains("pan")) s.camera.pan = r.vec3(c["pan"], "camera.pan");
+        if (c.contains("projection")) {
+            std::string p = r.string(c["projection"], "camera.projection");
+            if (p != "perspective" && p != "orthographic")
+                throw r.fail("camera.projection", "must be \"perspective\" or \"orthographic\"");
+            s.camera.orthographic = p == "orthographic";
+        }
+    }
+    if (j.contains("image")) {
+        const json& im = j["image"];
+        r.only_keys(im, "image", {"width", "height", "background"});
+        if (im.contains("width")) s.render.width = r.positive_int(im["width"], "image.width", 16384);
+        if (im.contains("height")) s.render.height = r.positive_int(im["height"], "image.height", 16384);
+        if (im.contains("background")) s.render.background = glm::vec3(r.vec3(im["background"], "image.background"));
+    }
+    if (j.contains("render")) {
+        const json& rd = j["render"];
+        r.only_keys(rd, "render", {"spacing", "framebuffer", "threads", "budget", "device"});
+        if (rd.contains("spacing")) {
+            s.render.spacing = r.number(rd["spacing"], "render.spacing");
+            if (s.render.spacing <= 0) throw r.fail("render.spacing", "must be positive");
+        }
+        if (rd.contains("framebuffer")) {
+            auto f = parse_framebuffer(r.string(rd["framebuffer"], "render.framebuffer"));
+            if (!f) throw r.fail("render.framebuffer", "must be rgba8, rgba16f or rgba32f");
+            s.render.framebuffer = *f;
+        }
+        if (rd.contains("threads")) s.render.threads = r.positive_int(rd["threads"], "render.threads", 1024);
+        if (rd.contains("budget")) {
+            const json& b = rd["budget"];
+            s.render.budget = b.is_string() ? parse_size(b.get<std::string>(), source + ": render.budget")
+                                            : uint64_t(r.number(b, "render.budget"));
+        }
+        if (rd.contains("device")) s.render.device = r.string(rd["device"], "render.device");
+    }
+    return s;
+}
+
+Scene load_scene_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw file_error(path, "cannot open scene file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return parse_scene(ss.str(), path, fs::path(path).parent_path().string());
+}
+
+Scene default_scene() {
+    Scene s = load_scene_file(asset_path("scenes/default.json"));
+    s.source = "<built-in default scene>";
+    return s;
+}
+
+std::string default_tf_for(VoxelType t) {
+    return t == VoxelType::I16 ? "ct-bone" : "grayscale";
+}
+
+uint64_t parse_size(const std::string& text, const std::string& option) {
+    std::size_t pos = 0;
+    double v = 0;
+    try {
+        v = std::stod(text, &pos);
+    } catch (...) {
+        throw Error(option + ": '" + text + "' is not a size (e.g. 768MiB, 2GiB, 1000000)");
+    }
+    std::string unit = text.substr(pos);
+    double mult = 1;
+    if (unit.empty() || unit == "B") mult = 1;
+    else if (unit == "KiB" || unit == "K") mult = 1024.0;
+    else if (unit == "MiB" || unit == "M") mult = 1024.0 * 1024;
+    else if (unit == "GiB" || unit == "G") mult = 1024.0 * 1024 * 1024;
+    else if (unit == "KB") mult = 1e3;
+    else if (unit == "MB") mult = 1e6;
+    else if (unit == "GB") mult = 1e9;
+    else throw Error(option + ": unknown unit '" + unit + "' (B, KiB, MiB, GiB, KB, MB, GB)");
+    if (!(v > 0) || !std::isfinite(v * mult) || v * mult > 1e18)
+        throw Error(option + ": size must be positive, got '" + text + "'");
+    return uint64_t(v * mult);
+}
+
+std::string format_bytes(uint64_t bytes) {
+    char buf[64];
+    if (bytes >= (uint64_t(1) << 30)) std::snprintf(buf, sizeof buf, "%.2f GiB", double(bytes) / double(1 << 30));
+    else if (bytes >= (1u << 20)) std::snprintf(buf, sizeof buf, "%.1f MiB", double(bytes) / double(1 << 20));
+    else if (bytes >= 1024) std::snprintf(buf, sizeof buf, "%.1f KiB", double(bytes) / 1024.0);
+    else std::snprintf(buf, sizeof buf, "%llu B", static_cast<unsigned long long>(bytes));
+    return buf;
+}
+
+}  // namespace voltex

@@ -1,0 +1,65 @@
+// Scene: what to show and how — volumes with their files, transfer functions, encodings and
+// placement; the camera; image size and render settings. Read from a JSON file
+// (assets/scenes/*.json show the format), from the built-in default, and overridden by
+// command-line options.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "codec/texture_encoding.h"
+#include "render/camera.h"
+#include "render/renderer.h"
+#include "volume/raw_reader.h"
+
+namespace voltex {
+
+struct VolumeSpec {
+    std::string path;                  // absolute, or relative to the working directory
+    std::optional<RawOptions> raw;     // how to read a .raw / .raw.gz file
+    std::string tf;                    // preset name or file; empty: default for the type
+    Encoding encoding = Encoding::Bc3;
+    Bc3Quality quality = Bc3Quality::Balanced;
+    double rescale_slope = 1, rescale_intercept = 0;  // value' = slope * value + intercept
+    glm::dvec3 translate{0.0};         // world position of the volume's centre
+    glm::dvec3 rotate_axis{0, 0, 1};
+    double rotate_deg = 0;
+    glm::dvec3 scale{1.0};
+    bool visible = true;
+};
+
+struct RenderSpec {
+    uint32_t width = 512, height = 512;
+    double spacing = 0.5;              // slice spacing in voxels of the finest volume
+    FramebufferFormat framebuffer = FramebufferFormat::Rgba16f;
+    glm::vec3 background{0.0f};
+    unsigned threads = 0;              // 0: hardware concurrency
+    std::optional<uint64_t> budget;    // device-memory budget in bytes
+    std::string device;                // Vulkan device index or name substring
+};
+
+struct Scene {
+    std::vector<VolumeSpec> volumes;
+    CameraParams camera;
+    RenderSpec render;
+    std::string source = "<built-in default scene>";
+};
+
+// Parses scene JSON; relative volume and TF paths are taken relative to `base_dir`.
+Scene parse_scene(const std::string& json_text, const std::string& source, const std::string& base_dir);
+Scene load_scene_file(const std::string& path);
+
+// The built-in default scene: the CT head shipped in assets/volumes.
+Scene default_scene();
+
+// The default TF for a volume of this type: CT presets for signed data, grayscale otherwise.
+std::string default_tf_for(VoxelType t);
+
+// "768MiB", "2GiB", "1.5GB", "123456" -> bytes. Throws voltex::Error naming `option`.
+uint64_t parse_size(const std::string& text, const std::string& option);
+std::string format_bytes(uint64_t bytes);  // "12.0 MiB"
+
+}  // namespace voltex

@@ -1,0 +1,177 @@
+// Render tests: the Vulkan slice renderer against analytic values, against the CPU
+// reference renderer, and the default scene against its golden image. Validation is on;
+// any validation message fails the test.
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "classify/classify.h"
+#include "scene/gpu_scene.h"
+#include "scene/prepared_scene.h"
+#include "render/reference_renderer.h"
+#include "test_support.h"
+#include "util/image_compare.h"
+#include "util/png_io.h"
+#include "volume/phantoms.h"
+#include "volume/read_volume.h"
+#include "volume/resample.h"
+
+using namespace voltex;
+using namespace voltex::test;
+
+namespace {
+
+// A scene around volumes already in memory, as prepare_scene would make from files.
+PreparedScene scene_of(std::vector<std::pair<VolumeSpec, Volume>> vols, const CameraParams& cam,
+                       const RenderSpec& render, WorkerPool& pool) {
+    PreparedScene s;
+    s.scene.camera = cam;
+    s.scene.render = render;
+    s.scene.source = "test scene";
+    for (auto& [spec, vol] : vols) {
+        s.scene.volumes.push_back(spec);
+        s.volumes.push_back(prepare_volume(spec, std::move(vol), pool));
+    }
+    update_bounds(s);
+    return s;
+}
+
+std::string write_tf(const std::string& name, const std::string& json) {
+    std::string path = output_dir() + "/" + name + ".json";
+    std::ofstream(path) << json;
+    return path;
+}
+
+ReferenceImage reference_of(const PreparedScene& s, double step_voxels, WorkerPool& pool) {
+    std::vector<ReferenceBox> boxes;
+    for (const auto& v : s.volumes) boxes.push_back({&v.rgba, v.box});
+    Camera cam = scene_camera(s);
+    const auto& bg = s.scene.render.background;
+    return render_reference(boxes, cam, step_voxels * s.delta0, s.delta0, glm::dvec3(bg), pool);
+}
+
+std::vector<float> to_float(const ReferenceImage& r) { return {r.rgb.begin(), r.rgb.end()}; }
+
+void save_pair(const std::string& name, const Rgba8Image& gpu, const ReferenceImage& ref) {
+    write_png_rgba8(output_dir() + "/" + name + "_gpu.png", gpu);
+    write_png_rgba8(output_dir() + "/" + name + "_reference.png",
+                    rgba8_from_rgb(to_float(ref), ref.width, ref.height));
+}
+
+}  // namespace
+
+// A constant-density cube seen along an axis: the centre pixel must equal the analytic
+// 1 - (1 - a)^(L / D0) at every slice spacing, within 1/255.
+TEST(Render, OpacityCorrectionMatchesAnalyticAtEverySpacing) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    std::string tf = write_tf("tf_constant", R"({"space": "normalized",
+        "color": [[0, 1, 1, 1], [1, 1, 1, 1]], "opacity": [[0, 0.05], [1, 0.05]]})");
+    const uint32_t n = 32;
+    const double a = std::round(0.05 * 255) / 255;  // what the RGBA8 texel holds
+    const double expected = 1 - std::pow(1 - a, double(n));
+    for (double spacing : {1.0, 0.5, 0.25}) {
+        VolumeSpec spec;
+        spec.tf = tf;
+        spec.encoding = Encoding::Rgba8;
+        CameraParams cam;
+        cam.azimuth_deg = 0;
+        cam.elevation_deg = 0;
+        cam.orthographic = true;
+        RenderSpec r;
+        r.width = r.height = 33;
+        r.spacing = spacing;
+        PreparedScene s = scene_of({{spec, make_constant_cube({n, n, n}, 1.0f)}}, cam, r, pool);
+        HeadlessResult res = render_headless(*ctx, s);
+        EXPECT_EQ(res.frame.planes, uint32_t(std::lround(n / spacing)));
+        const uint8_t* centre = &res.picture.rgba[4 * (16 * 33 + 16)];
+        EXPECT_NEAR(centre[0] / 255.0, expected, 1.0 / 255) << "spacing " << spacing;
+        EXPECT_NEAR(centre[1] / 255.0, expected, 1.0 / 255) << "spacing " << spacing;
+    }
+    expect_no_validation_messages(*ctx);
+}
+
+// The Shepp-Logan phantom, perspective and oblique, against the CPU reference.
+TEST(Render, PhantomMatchesReference) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    std::string tf = write_tf("tf_phantom", R"({"space": "normalized",
+        "color": [[0, 0.2, 0.4, 1], [0.5, 1, 0.8, 0.3], [1, 1, 1, 1]],
+        "opacity": [[0, 0], [0.05, 0], [0.2, 0.08], [1, 0.4]]})");
+    VolumeSpec spec;
+    spec.tf = tf;
+    spec.encoding = Encoding::Rgba8;
+    CameraParams cam;
+    cam.azimuth_deg = 35;
+    cam.elevation_deg = 25;
+    RenderSpec r;
+    r.width = r.height = 96;
+    r.spacing = 0.25;
+    r.background = {0.1f, 0.1f, 0.1f};
+    PreparedScene s = scene_of({{spec, make_shepp_logan_3d(48)}}, cam, r, pool);
+    HeadlessResult res = render_headless(*ctx, s);
+    ReferenceImage ref = reference_of(s, 0.02, pool);
+    ImageDiff d = compare_images(rgb_from_rgba8(res.picture), to_float(ref), r.width, r.height);
+    save_pair("phantom", res.picture, ref);
+    // Bound: slicing at 0.25 voxel vs marching at 0.02 voxel and 8-bit filtering
+    // precision on the GPU; measured ~42 dB on lavapipe.
+    EXPECT_GT(d.psnr, 36.0) << "rmse " << d.rmse << " max " << d.max_abs;
+    EXPECT_GT(d.ssim, 0.97);
+    expect_no_validation_messages(*ctx);
+}
+
+// A crop of a real CT volume (engine) against the CPU reference.
+TEST(Render, RealVolumeCropMatchesReference) {
+    const std::string path = shared_data("engine.nii.gz");
+    VOLTEX_REQUIRE_FILE(path);
+    auto ctx = make_context();
+    WorkerPool pool;
+    Volume engine = read_volume(path, nullptr);
+    Volume c = crop(engine, {80, 80, 32}, {64, 64, 48});
+    VolumeSpec spec;
+    spec.tf = "grayscale";
+    spec.encoding = Encoding::Rgba8;
+    CameraParams cam;
+    cam.azimuth_deg = -40;
+    cam.elevation_deg = 30;
+    RenderSpec r;
+    r.width = r.height = 96;
+    r.spacing = 0.5;
+    PreparedScene s = scene_of({{spec, std::move(c)}}, cam, r, pool);
+    HeadlessResult res = render_headless(*ctx, s);
+    ReferenceImage ref = reference_of(s, 0.05, pool);
+    ImageDiff d = compare_images(rgb_from_rgba8(res.picture), to_float(ref), r.width, r.height);
+    save_pair("engine_crop", res.picture, ref);
+    EXPECT_GT(d.psnr, 36.0) << "rmse " << d.rmse << " max " << d.max_abs;
+    expect_no_validation_messages(*ctx);
+}
+
+// The default scene against the golden image made on lavapipe. Tolerance: PSNR >= 45 dB
+// and no channel off by more than 12 (driver rounding of filtering and blending); a diff
+// image is written on failure. VOLTEX_UPDATE_GOLDEN=1 rewrites the golden image.
+TEST(Render, DefaultSceneMatchesGolden) {
+    auto ctx = make_context();
+    Scene scene = default_scene();
+    WorkerPool pool(scene.render.threads);
+    PreparedScene s = prepare_scene(scene, pool);
+    HeadlessResult res = render_headless(*ctx, s);
+    const std::string golden = source_dir() + "/tests/golden/default_scene.png";
+    if (const char* u = std::getenv("VOLTEX_UPDATE_GOLDEN"); u && std::string(u) == "1") {
+        write_png_rgba8(golden, res.picture);
+        GTEST_SKIP() << "golden image rewritten: " << golden;
+    }
+    Rgba8Image expected = read_png_rgba8(golden);
+    ASSERT_EQ(expected.width, res.picture.width);
+    ASSERT_EQ(expected.height, res.picture.height);
+    ImageDiff d = compare_images(res.picture, expected, 2);
+    if (d.psnr < 45 || d.max_abs > 12) {
+        write_png_rgba8(output_dir() + "/default_scene_actual.png", res.picture);
+        write_png_rgba8(output_dir() + "/default_scene_diff.png", diff_image(res.picture, expected, 8));
+    }
+    EXPECT_GE(d.psnr, 45.0) << "diff image in " << output_dir();
+    EXPECT_LE(d.max_abs, 12.0) << d.pixels_over_tolerance << " pixels differ by more than 2";
+    expect_no_validation_messages(*ctx);
+}

@@ -1,0 +1,43 @@
+// Shared helpers for voltex tests: where the data is, a Vulkan context with validation on
+// that fails the test on any validation message, and image helpers.
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "gpu/vulkan_context.h"
+
+namespace voltex::test {
+
+inline std::string source_dir() { return VOLTEX_SOURCE_DIR; }
+inline std::string shared_data(const std::string& name) {
+    return source_dir() + "/../shared/data/" + name;
+}
+inline std::string mri_brain() { return "/usr/share/mricron/templates/ch2better.nii.gz"; }
+inline std::string output_dir() {
+    std::filesystem::create_directories(VOLTEX_TEST_OUTPUT_DIR);
+    return VOLTEX_TEST_OUTPUT_DIR;
+}
+
+// A context with the validation layer on (VOLTEX_VALIDATION is set by ctest too).
+inline std::unique_ptr<VulkanContext> make_context() {
+    ContextOptions o;
+    o.validation = true;
+    return std::make_unique<VulkanContext>(o);
+}
+
+// Fails the current test if the layer reported anything.
+inline void expect_no_validation_messages(const VulkanContext& ctx) {
+    auto msgs = ctx.validation_messages();
+    EXPECT_TRUE(msgs.empty()) << msgs.size() << " validation message(s), first: "
+                              << (msgs.empty() ? "" : msgs.front());
+}
+
+#define VOLTEX_REQUIRE_FILE(path)                                            \
+    do {                                                                     \
+        if (!std::filesystem::exists(path)) GTEST_SKIP() << "missing " << (path); \
+    } while (0)
+
+}  // namespace voltex::test
