@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 
 #include <gtest/gtest.h>
 
@@ -64,7 +65,10 @@ void save_pair(const std::string& name, const Rgba8Image& gpu, const ReferenceIm
 }  // namespace
 
 // A constant-density cube seen along an axis: the centre pixel must equal the analytic
-// 1 - (1 - a)^(L / D0) at every slice spacing, within 1/255.
+// 1 - (1 - a)^(L / D0) at every slice spacing. Bound: 1/255 with an RGBA32F target. With
+// RGBA16F, lavapipe (Mesa 22.3) rounds each blend result toward zero when it stores half
+// floats, a bias that grows with the slice count (measured -1.2/255 at 32 slices, -3.2/255
+// at 128), so that target is held to 4/255; GPUs that round to nearest do better.
 TEST(Render, OpacityCorrectionMatchesAnalyticAtEverySpacing) {
     auto ctx = make_context();
     WorkerPool pool(2);
@@ -73,24 +77,27 @@ TEST(Render, OpacityCorrectionMatchesAnalyticAtEverySpacing) {
     const uint32_t n = 32;
     const double a = std::round(0.05 * 255) / 255;  // what the RGBA8 texel holds
     const double expected = 1 - std::pow(1 - a, double(n));
-    for (double spacing : {1.0, 0.5, 0.25}) {
-        VolumeSpec spec;
-        spec.tf = tf;
-        spec.encoding = Encoding::Rgba8;
-        CameraParams cam;
-        cam.azimuth_deg = 0;
-        cam.elevation_deg = 0;
-        cam.orthographic = true;
-        RenderSpec r;
-        r.width = r.height = 33;
-        r.spacing = spacing;
-        PreparedScene s = scene_of({{spec, make_constant_cube({n, n, n}, 1.0f)}}, cam, r, pool);
-        HeadlessResult res = render_headless(*ctx, s);
-        EXPECT_EQ(res.frame.planes, uint32_t(std::lround(n / spacing)));
-        const uint8_t* centre = &res.picture.rgba[4 * (16 * 33 + 16)];
-        EXPECT_NEAR(centre[0] / 255.0, expected, 1.0 / 255) << "spacing " << spacing;
-        EXPECT_NEAR(centre[1] / 255.0, expected, 1.0 / 255) << "spacing " << spacing;
-    }
+    for (auto [fb, tolerance] : {std::pair{FramebufferFormat::Rgba32f, 1.0}, std::pair{FramebufferFormat::Rgba16f, 4.0}})
+        for (double spacing : {1.0, 0.5, 0.25}) {
+            VolumeSpec spec;
+            spec.tf = tf;
+            spec.encoding = Encoding::Rgba8;
+            CameraParams cam;
+            cam.azimuth_deg = 0;
+            cam.elevation_deg = 0;
+            cam.orthographic = true;
+            RenderSpec r;
+            r.width = r.height = 33;
+            r.spacing = spacing;
+            r.framebuffer = fb;
+            PreparedScene s = scene_of({{spec, make_constant_cube({n, n, n}, 1.0f)}}, cam, r, pool);
+            HeadlessResult res = render_headless(*ctx, s);
+            EXPECT_EQ(res.frame.planes, uint32_t(std::lround(n / spacing)));
+            const uint8_t* centre = &res.picture.rgba[4 * (16 * 33 + 16)];
+            for (int c = 0; c < 3; ++c)
+                EXPECT_NEAR(centre[c] / 255.0, expected, tolerance / 255)
+                    << framebuffer_name(fb) << ", spacing " << spacing << ", channel " << c;
+        }
     expect_no_validation_messages(*ctx);
 }
 
@@ -116,6 +123,7 @@ TEST(Render, PhantomMatchesReference) {
     ReferenceImage ref = reference_of(s, 0.02, pool);
     ImageDiff d = compare_images(rgb_from_rgba8(res.picture), to_float(ref), r.width, r.height);
     save_pair("phantom", res.picture, ref);
+    std::cout << "phantom vs reference: PSNR " << d.psnr << " dB, SSIM " << d.ssim << ", max " << d.max_abs << "\n";
     // Bound: slicing at 0.25 voxel vs marching at 0.02 voxel and 8-bit filtering
     // precision on the GPU; measured ~42 dB on lavapipe.
     EXPECT_GT(d.psnr, 36.0) << "rmse " << d.rmse << " max " << d.max_abs;
@@ -145,6 +153,7 @@ TEST(Render, RealVolumeCropMatchesReference) {
     ReferenceImage ref = reference_of(s, 0.05, pool);
     ImageDiff d = compare_images(rgb_from_rgba8(res.picture), to_float(ref), r.width, r.height);
     save_pair("engine_crop", res.picture, ref);
+    std::cout << "engine crop vs reference: PSNR " << d.psnr << " dB, SSIM " << d.ssim << ", max " << d.max_abs << "\n";
     EXPECT_GT(d.psnr, 36.0) << "rmse " << d.rmse << " max " << d.max_abs;
     expect_no_validation_messages(*ctx);
 }

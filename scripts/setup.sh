@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package voltex needs to build, run, test and benchmark.
+# Run as root (or with sudo). Safe to run again: apt-get skips what is installed.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config ninja-build python3
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
+  libglm-dev libglfw3-dev libimgui-dev
+  libpng-dev zlib1g-dev nlohmann-json3-dev
+  libgtest-dev libbenchmark-dev
+  libstb-dev libsquish-dev
+  mricron-data
+  xvfb xauth
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "voltex setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+echo "voltex setup: all packages present"
