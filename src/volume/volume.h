@@ -47,4 +47,12 @@ struct ValueRange {
 // Finite min/max over all voxels (NaN and Inf skipped).
 ValueRange value_range(const Volume& v);
 
+// "256x256x113", for messages.
+std::string dims_text(const std::array<int64_t, 3>& dims);
+std::string dims_text(const std::array<uint32_t, 3>& dims);
+
+// Throws voltex::Error naming v.source if any voxel is NaN or Inf. Every reader calls this on
+// the volume it returns, so nothing downstream has to think about non-finite values.
+void check_finite_values(const Volume& v);
+
 }  // namespace voltex

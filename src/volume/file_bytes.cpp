@@ -1,0 +1,234 @@
+// File content into memory, with a streaming zlib inflate loop for gzip content.
+#include "volume/file_bytes.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <system_error>
+#include <utility>
+
+#include "util/error.h"
+
+namespace voltex {
+namespace {
+
+// zlib counts in 32-bit uInt; feed it at most this much at a time.
+constexpr std::size_t kZlibStep = std::size_t(1) << 30;
+constexpr std::size_t kFileChunk = std::size_t(1) << 20;
+
+// Next piece of compressed input; an empty span means the input is over.
+using ChunkSource = std::function<std::span<const uint8_t>()>;
+
+struct InflateGuard {
+    z_stream* zs;
+    ~InflateGuard() { inflateEnd(zs); }
+};
+
+// Inflates one or more concatenated gzip members (what `gzip` and `cat a.gz b.gz` produce)
+// until the input ends or `max_bytes` + 1 bytes came out (the extra byte only says "more").
+BytesPrefix inflate_gzip(const ChunkSource& next_input, std::size_t max_bytes,
+                         const std::string& source) {
+    z_stream zs{};
+    if (inflateInit2(&zs, 15 + 16) != Z_OK) {  // 15 + 16: a gzip wrapper, not zlib or raw
+        throw file_error(source, "cannot start the gzip decoder (out of memory?)");
+    }
+    InflateGuard guard{&zs};
+
+    const std::size_t cap =
+        max_bytes == std::numeric_limits<std::size_t>::max() ? max_bytes : max_bytes + 1;
+    BytesPrefix out;
+    std::size_t produced = 0;
+    uint64_t fed = 0;  // compressed bytes handed to zlib, for messages
+
+    std::span<const uint8_t> chunk;
+    std::size_t chunk_pos = 0;
+    bool input_done = false;
+    auto refill = [&] {
+        while (zs.avail_in == 0 && !input_done) {
+            if (chunk_pos == chunk.size()) {
+                chunk = next_input();
+                chunk_pos = 0;
+                if (chunk.empty()) {
+                    input_done = true;
+                    return;
+                }
+            }
+            const std::size_t n = std::min(chunk.size() - chunk_pos, kZlibStep);
+            zs.next_in = const_cast<Bytef*>(chunk.data() + chunk_pos);  // zlib never writes it
+            zs.avail_in = static_cast<uInt>(n);
+            chunk_pos += n;
+            fed += n;
+        }
+    };
+
+    int ret = Z_OK;
+    for (;;) {
+        refill();
+        if (ret == Z_STREAM_END) {
+            if (zs.avail_in == 0 && input_done) break;  // clean end after the last member
+            inflateReset(&zs);                          // another member follows
+        }
+        if (produced == out.bytes.size()) {
+            if (produced == cap) {
+                out.more_follows = true;
+                break;
+            }
+            // Grow geometrically, never past the cap: memory follows real output, not claims.
+            const std::size_t grown = std::max<std::size_t>(produced * 2, kFileChunk);
+            out.bytes.resize(std::min(cap, grown));
+        }
+        const std::size_t space = std::min(out.bytes.size() - produced, kZlibStep);
+        zs.next_out = out.bytes.data() + produced;
+        zs.avail_out = static_cast<uInt>(space);
+        ret = inflate(&zs, Z_NO_FLUSH);
+        produced += space - zs.avail_out;
+        if (ret == Z_OK || ret == Z_STREAM_END) continue;
+        if (ret == Z_BUF_ERROR) {
+            // No progress possible. With output space left that means the input ran out
+            // in the middle of a member.
+            if (zs.avail_in == 0 && input_done) {
+                const uint64_t used = fed - zs.avail_in;
+                throw file_error(source, "truncated gzip stream: the data ends after " +
+                                             std::to_string(used) + " compressed bytes");
+            }
+            continue;
+        }
+        const std::string why = zs.msg ? zs.msg : "error " + std::to_string(ret);
+        throw file_error(source, "corrupt gzip data (zlib: " + why + ") near compressed byte " +
+                                     std::to_string(fed - zs.avail_in));
+    }
+    if (out.more_follows) {
+        produced = max_bytes;
+    }
+    out.bytes.resize(produced);
+    out.bytes.shrink_to_fit();
+    return out;
+}
+
+struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+
+FilePtr open_for_reading(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+        throw file_error(path, "is a directory, not a file");
+    }
+    FilePtr f(std::fopen(path.c_str(), "rb"));
+    if (!f) {
+        throw file_error(path, "cannot open: " + std::generic_category().message(errno));
+    }
+    return f;
+}
+
+// Reads up to `n` bytes; fewer only at end of file.
+std::size_t read_some(std::FILE* f, uint8_t* dst, std::size_t n, const std::string& path) {
+    const std::size_t got = std::fread(dst, 1, n, f);
+    if (got < n && std::ferror(f)) {
+        throw file_error(path, "read error: " + std::generic_category().message(errno));
+    }
+    return got;
+}
+
+}  // namespace
+
+bool starts_with_gzip_magic(std::span<const uint8_t> bytes) {
+    return bytes.size() >= 2 && bytes[0] == 0x1f && bytes[1] == 0x8b;
+}
+
+BytesPrefix gunzip_prefix(std::span<const uint8_t> gz, std::size_t max_bytes,
+                          const std::string& source) {
+    bool given = false;
+    ChunkSource whole = [&]() -> std::span<const uint8_t> {
+        if (given) return {};
+        given = true;
+        return gz;
+    };
+    return inflate_gzip(whole, max_bytes, source);
+}
+
+BytesPrefix read_file_prefix(const std::string& path, std::size_t max_bytes, Gunzip mode,
+                             uint64_t start) {
+    FilePtr f = open_for_reading(path);
+    std::error_code ec;
+    const auto file_size = std::filesystem::file_size(path, ec);
+    if (start > 0) {
+        if (!ec && start > file_size) {
+            throw file_error(path, "truncated file: it holds " + std::to_string(file_size) +
+                                       " bytes, the data should start at byte " +
+                                       std::to_string(start));
+        }
+        if (start > uint64_t(std::numeric_limits<long>::max()) ||
+            std::fseek(f.get(), static_cast<long>(start), SEEK_SET) != 0) {
+            throw file_error(path, "cannot seek to byte " + std::to_string(start));
+        }
+    }
+
+    uint8_t magic[2] = {0, 0};
+    const std::size_t magic_len = read_some(f.get(), magic, 2, path);
+    const bool is_gzip = starts_with_gzip_magic({magic, magic_len});
+    if (mode == Gunzip::Required && !is_gzip) {
+        throw file_error(path, "not gzip data (the content does not start with 1f 8b)");
+    }
+
+    if (is_gzip && mode != Gunzip::Never) {
+        std::vector<uint8_t> buffer(kFileChunk);
+        bool first = true;
+        ChunkSource from_file = [&]() -> std::span<const uint8_t> {
+            std::size_t n = 0;
+            if (first) {  // the magic bytes were already read
+                first = false;
+                std::copy(magic, magic + magic_len, buffer.begin());
+                n = magic_len;
+            }
+            n += read_some(f.get(), buffer.data() + n, buffer.size() - n, path);
+            return {buffer.data(), n};
+        };
+        return inflate_gzip(from_file, max_bytes, path);
+    }
+
+    // Plain content: size the buffer from the real file length, never from a caller's guess.
+    BytesPrefix out;
+    if (!ec) {
+        out.bytes.reserve(
+            static_cast<std::size_t>(std::min<uintmax_t>(file_size - start, max_bytes)));
+    }
+    out.bytes.assign(magic, magic + std::min(magic_len, max_bytes));
+    if (magic_len > max_bytes) {
+        out.more_follows = true;
+        return out;
+    }
+    for (;;) {
+        const std::size_t have = out.bytes.size();
+        const std::size_t want = std::min(kFileChunk, max_bytes - have);
+        if (want == 0) {
+            uint8_t probe = 0;
+            out.more_follows = read_some(f.get(), &probe, 1, path) == 1;
+            break;
+        }
+        out.bytes.resize(have + want);
+        const std::size_t got = read_some(f.get(), out.bytes.data() + have, want, path);
+        out.bytes.resize(have + got);
+        if (got < want) break;  // end of file
+    }
+    return out;
+}
+
+std::vector<uint8_t> read_file_bytes(const std::string& path, std::size_t max_bytes,
+                                     Gunzip mode) {
+    BytesPrefix p = read_file_prefix(path, max_bytes, mode);
+    if (p.more_follows) {
+        throw file_error(path, "content is larger than " + std::to_string(max_bytes) +
+                                   " bytes, the most expected here");
+    }
+    return std::move(p.bytes);
+}
+
+}  // namespace voltex

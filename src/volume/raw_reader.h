@@ -1,0 +1,37 @@
+// Headerless ("raw") volumes: the caller says what the bytes are, the reader checks that the
+// file holds exactly that many and decodes them. Also home of the sample decoder that the
+// NRRD and NIfTI readers share, since their payloads are raw samples too.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "volume/volume.h"
+
+namespace voltex {
+
+struct RawOptions {
+    std::array<int64_t, 3> dims{0, 0, 0};  // x, y, z; x varies fastest in the file
+    VoxelType type = VoxelType::U8;
+    bool big_endian = false;
+    std::array<double, 3> spacing{1, 1, 1};
+    uint64_t offset = 0;  // bytes to skip before the first sample (after gunzip for .gz)
+};
+
+// "u8", "i16", "u16", "f32" and the long spellings "uint8", "int16", "uint16", "float".
+// Throws voltex::Error for anything else.
+VoxelType parse_voxel_type(const std::string& text);
+
+// Reads .raw or .raw.gz (gunzipped when the name ends in .gz). The content must hold exactly
+// offset + dims*size bytes: fewer is truncated data, more means the dims, type or offset are
+// wrong, and both are errors rather than guesses.
+Volume read_raw(const std::string& path, const RawOptions& options);
+
+// Decodes samples of `type` from `bytes` into `out` (bytes.size() must be
+// out.size() * voxel_type_size(type)). Byte order is the file's; the host is little endian or
+// big endian, it does not matter, since bytes are assembled explicitly.
+void decode_samples(std::span<const uint8_t> bytes, VoxelType type, bool big_endian,
+                    std::span<float> out);
+
+}  // namespace voltex

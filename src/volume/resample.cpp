@@ -1,0 +1,155 @@
+// Crop, downsample, resample and type conversion.
+#include "volume/resample.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "util/error.h"
+
+namespace voltex {
+namespace {
+
+// Rounds and clamps `x` to what `type` stores (f32: unchanged).
+float representable(float x, VoxelType type) {
+    switch (type) {
+        case VoxelType::U8: return std::round(std::clamp(x, 0.0f, 255.0f));
+        case VoxelType::I16: return std::round(std::clamp(x, -32768.0f, 32767.0f));
+        case VoxelType::U16: return std::round(std::clamp(x, 0.0f, 65535.0f));
+        case VoxelType::F32: return x;
+    }
+    return x;
+}
+
+Volume like(const Volume& v, std::array<uint32_t, 3> dims) {
+    Volume out;
+    out.dims = dims;
+    out.spacing = v.spacing;
+    out.origin = v.origin;
+    out.type = v.type;
+    out.source = v.source;
+    out.values.resize(out.voxel_count());
+    return out;
+}
+
+void check_input(const Volume& v, const char* operation) {
+    if (v.voxel_count() == 0 || v.values.size() != v.voxel_count()) {
+        throw file_error(v.source, std::string(operation) + ": volume of dims " +
+                                       dims_text(v.dims) + " has " +
+                                       std::to_string(v.values.size()) + " values");
+    }
+}
+
+// Where output voxel i of an axis samples the input: lower neighbour, upper neighbour, weight.
+struct Tap {
+    uint32_t i0, i1;
+    double t;
+};
+
+std::vector<Tap> taps(uint32_t old_n, uint32_t new_n) {
+    std::vector<Tap> out(new_n);
+    const double scale = double(old_n) / new_n;
+    for (uint32_t i = 0; i < new_n; ++i) {
+        const double p = std::clamp((i + 0.5) * scale - 0.5, 0.0, double(old_n - 1));
+        const auto i0 = static_cast<uint32_t>(p);
+        out[i] = {i0, std::min(i0 + 1, old_n - 1), p - i0};
+    }
+    return out;
+}
+
+}  // namespace
+
+Volume crop(const Volume& v, std::array<uint32_t, 3> begin, std::array<uint32_t, 3> size) {
+    check_input(v, "crop");
+    for (int a = 0; a < 3; ++a) {
+        if (size[a] == 0 || uint64_t(begin[a]) + size[a] > v.dims[a]) {
+            throw file_error(v.source, "crop from " + dims_text(begin) + " of size " +
+                                           dims_text(size) + " does not fit in dims " +
+                                           dims_text(v.dims));
+        }
+    }
+    Volume out = like(v, size);
+    for (int a = 0; a < 3; ++a) out.origin[a] += begin[a] * v.spacing[a];
+    std::size_t i = 0;
+    for (uint32_t z = 0; z < size[2]; ++z) {
+        for (uint32_t y = 0; y < size[1]; ++y) {
+            const std::size_t row =
+                (std::size_t(begin[2] + z) * v.dims[1] + begin[1] + y) * v.dims[0] + begin[0];
+            std::copy_n(v.values.begin() + static_cast<std::ptrdiff_t>(row), size[0],
+                        out.values.begin() + static_cast<std::ptrdiff_t>(i));
+            i += size[0];
+        }
+    }
+    return out;
+}
+
+Volume downsample2(const Volume& v) {
+    check_input(v, "downsample2");
+    std::array<uint32_t, 3> dims{};
+    for (int a = 0; a < 3; ++a) dims[a] = v.dims[a] > 1 ? (v.dims[a] + 1) / 2 : 1;
+    Volume out = like(v, dims);
+    for (int a = 0; a < 3; ++a) {
+        if (v.dims[a] > 1) out.spacing[a] *= 2;
+    }
+    // Input range [first, last] covered by output index o along an axis.
+    auto span_of = [&](int a, uint32_t o) {
+        if (v.dims[a] == 1) return std::array<uint32_t, 2>{0, 0};
+        return std::array<uint32_t, 2>{2 * o, std::min(2 * o + 1, v.dims[a] - 1)};
+    };
+    std::size_t i = 0;
+    for (uint32_t z = 0; z < dims[2]; ++z) {
+        const auto zs = span_of(2, z);
+        for (uint32_t y = 0; y < dims[1]; ++y) {
+            const auto ys = span_of(1, y);
+            for (uint32_t x = 0; x < dims[0]; ++x, ++i) {
+                const auto xs = span_of(0, x);
+                double sum = 0;
+                int count = 0;
+                for (uint32_t zz = zs[0]; zz <= zs[1]; ++zz) {
+                    for (uint32_t yy = ys[0]; yy <= ys[1]; ++yy) {
+                        for (uint32_t xx = xs[0]; xx <= xs[1]; ++xx, ++count) {
+                            sum += v.at(xx, yy, zz);
+                        }
+                    }
+                }
+                out.values[i] = representable(static_cast<float>(sum / count), v.type);
+            }
+        }
+    }
+    return out;
+}
+
+Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims) {
+    check_input(v, "resample");
+    check_dims({new_dims[0], new_dims[1], new_dims[2]}, v.source + " (resample target)");
+    Volume out = like(v, new_dims);
+    for (int a = 0; a < 3; ++a) out.spacing[a] = v.spacing[a] * v.dims[a] / new_dims[a];
+    const std::vector<Tap> tx = taps(v.dims[0], new_dims[0]);
+    const std::vector<Tap> ty = taps(v.dims[1], new_dims[1]);
+    const std::vector<Tap> tz = taps(v.dims[2], new_dims[2]);
+    auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+    std::size_t i = 0;
+    for (const Tap& z : tz) {
+        for (const Tap& y : ty) {
+            for (const Tap& x : tx) {
+                const double c00 = lerp(v.at(x.i0, y.i0, z.i0), v.at(x.i1, y.i0, z.i0), x.t);
+                const double c10 = lerp(v.at(x.i0, y.i1, z.i0), v.at(x.i1, y.i1, z.i0), x.t);
+                const double c01 = lerp(v.at(x.i0, y.i0, z.i1), v.at(x.i1, y.i0, z.i1), x.t);
+                const double c11 = lerp(v.at(x.i0, y.i1, z.i1), v.at(x.i1, y.i1, z.i1), x.t);
+                const double c = lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
+                out.values[i++] = representable(static_cast<float>(c), v.type);
+            }
+        }
+    }
+    return out;
+}
+
+Volume convert_type(const Volume& v, VoxelType type) {
+    Volume out = v;
+    out.type = type;
+    for (float& x : out.values) x = representable(x, type);
+    return out;
+}
+
+}  // namespace voltex
