@@ -22,11 +22,11 @@ int cmd_render(const CommandArgs& argv) {
 
     auto t0 = std::chrono::steady_clock::now();
     WorkerPool pool(scene.render.threads);
-    PreparedScene prepared = prepare_scene(scene, pool);
     ContextOptions co;
     co.validation = validation;
     co.device = scene.render.device;
     VulkanContext ctx(co);
+    PreparedScene prepared = prepare_scene(scene, pool, ctx.max_image_dim_3d());
     HeadlessResult result = render_headless(ctx, prepared);
     write_png_rgba8(out, result.picture.width, result.picture.height, result.picture.rgba.data());
     double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

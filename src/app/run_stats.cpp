@@ -3,6 +3,15 @@
 #include "util/atomic_file.h"
 
 namespace voltex {
+namespace {
+
+uint64_t texture_bytes(const PreparedVolume& v) {
+    uint64_t n = 0;
+    for (const auto& b : v.bricks) n += b.texture.bytes.size();
+    return n;
+}
+
+}  // namespace
 
 nlohmann::json scene_settings_json(const PreparedScene& scene) {
     const Scene& s = scene.scene;
@@ -23,9 +32,13 @@ nlohmann::json scene_settings_json(const PreparedScene& scene) {
                         {"spacing", v.spacing},
                         {"type", voxel_type_name(v.type)},
                         {"tf", v.tf.name},
-                        {"encoding", encoding_name(v.texture.encoding)},
+                        {"encoding", encoding_name(v.spec.encoding)},
                         {"quality", quality_name(v.spec.quality)},
-                        {"texture_bytes", v.texture.bytes.size()},
+                        {"texture_bytes", texture_bytes(v)},
+                        {"bricks_total", v.plan.size()},
+                        {"bricks_skipped_empty", v.plan.size() - v.bricks.size()},
+                        {"bytes_saved_by_skipping", skipped_brick_bytes(v)},
+                        {"border_bytes", border_bytes(v)},
                         {"read_ms", v.times.read_ms},
                         {"classify_ms", v.times.classify_ms},
                         {"encode_ms", v.times.encode_ms}});

@@ -76,11 +76,24 @@ Scene scene_from_args(Args& args) {
         v.raw = raw;
         scene.volumes.push_back(v);
     }
+    auto brick_size = args.count("--brick-size", 4, 16384);
+    if (brick_size && *brick_size % 4 != 0) throw Error("--brick-size: must be a multiple of 4");
+    auto division = args.value("--division");
+    std::array<uint32_t, 3> parts{1, 1, 1};
+    if (division) {
+        auto d = triple("--division", *division);
+        for (int a = 0; a < 3; ++a) {
+            if (d[a] < 1 || d[a] != std::floor(d[a])) throw Error("--division: parts must be whole numbers >= 1");
+            parts[a] = uint32_t(d[a]);
+        }
+    }
     auto tf = args.value("--tf");
     auto enc = args.value("--encoding");
     auto quality = args.value("--quality");
     for (auto& v : scene.volumes) {
         if (tf) v.tf = *tf;
+        if (brick_size) v.bricking.image_size = {*brick_size, *brick_size, *brick_size};
+        if (division) v.bricking.division = parts;
         if (enc) {
             auto e = parse_encoding(*enc);
             if (!e) throw Error("--encoding: must be rgba8 or bc3, got '" + *enc + "'");
@@ -136,6 +149,8 @@ std::string shared_options_help() {
   --spacing S             slice spacing in voxels of the finest volume (default 0.5)
   --framebuffer rgba8|rgba16f|rgba32f        render-target precision (default rgba16f)
   --background R,G,B      background colour in [0, 1]
+  --brick-size N          split volumes into bricks of N^3 voxel images (multiple of 4)
+  --division X,Y,Z        split volumes into X*Y*Z bricks (a division pattern)
   --budget SIZE           device-memory budget (768MiB, 2GiB, bytes)
   --device N|TEXT         Vulkan device index or name substring
   --stats FILE.json       write timings, memory and counts of this run

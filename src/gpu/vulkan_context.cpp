@@ -236,6 +236,18 @@ uint64_t VulkanContext::device_heap_bytes() const {
     return best;
 }
 
+uint32_t VulkanContext::max_image_dim_3d() const {
+    uint32_t m = properties_.limits.maxImageDimension3D;
+    for (VkFormat f : {VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_BC3_UNORM_BLOCK}) {
+        VkImageFormatProperties ip;
+        if (vkGetPhysicalDeviceImageFormatProperties(physical_, f, VK_IMAGE_TYPE_3D, VK_IMAGE_TILING_OPTIMAL,
+                                                     VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, 0,
+                                                     &ip) == VK_SUCCESS)
+            m = std::min({m, ip.maxExtent.width, ip.maxExtent.height, ip.maxExtent.depth});
+    }
+    return m;
+}
+
 bool VulkanContext::supports_sampled_3d(VkFormat format, VkExtent3D extent) const {
     VkFormatProperties fp;
     vkGetPhysicalDeviceFormatProperties(physical_, format, &fp);

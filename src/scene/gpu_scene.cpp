@@ -9,7 +9,8 @@ namespace voltex {
 uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene) {
     uint64_t need = 0;
     for (const auto& v : scene.volumes)
-        need += image_requirements(ctx, volume_image_desc(v.texture.encoding, v.texture.dims)).size;
+        for (const auto& b : v.bricks)
+            need += image_requirements(ctx, volume_image_desc(b.texture.encoding, b.texture.dims)).size;
     ImageDesc target;
     target.format = vk_format(scene.scene.render.framebuffer);
     target.extent = {scene.scene.render.width, scene.scene.render.height, 1};
@@ -30,14 +31,18 @@ uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene) {
 GpuScene upload_scene(VulkanContext& ctx, const PreparedScene& scene) {
     check_scene_fits(ctx, scene);
     GpuScene g;
-    g.images.reserve(scene.volumes.size());
+    std::size_t count = 0;
+    for (const auto& v : scene.volumes) count += v.bricks.size();
+    g.images.reserve(count);  // boxes point into images: no reallocation
     for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
         const PreparedVolume& v = scene.volumes[i];
-        std::string purpose = "volume " + std::to_string(i) + " '" + v.spec.path + "' (" +
-                              encoding_name(v.texture.encoding) + ")";
-        g.images.push_back(upload_volume_texture(ctx, v.texture, purpose));
+        for (std::size_t k = 0; k < v.bricks.size(); ++k) {
+            std::string purpose = "volume " + std::to_string(i) + " brick " + std::to_string(k) + " '" +
+                                  v.spec.path + "' (" + encoding_name(v.bricks[k].texture.encoding) + ")";
+            g.images.push_back(upload_volume_texture(ctx, v.bricks[k].texture, purpose));
+            g.boxes.push_back({&g.images.back(), v.bricks[k].box});
+        }
     }
-    for (std::size_t i = 0; i < scene.volumes.size(); ++i) g.boxes.push_back({&g.images[i], scene.volumes[i].box});
     return g;
 }
 

@@ -42,14 +42,40 @@ glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_
 
 void reencode(PreparedVolume& v, Encoding e, Bc3Quality q, WorkerPool& pool) {
     auto t0 = std::chrono::steady_clock::now();
-    auto tex = encode_texture(v.rgba, e, q, pool);
-    v.texture = std::move(*tex);
+    const bool whole = v.plan.size() == 1;
+    v.bricks.clear();
+    for (const BrickPlan& plan : v.plan) {
+        if (plan.empty) continue;  // not encoded, not uploaded, not drawn
+        PreparedBrick b;
+        b.plan = plan;
+        b.box = brick_box(v.box.unit_to_world, v.dims, plan);
+        b.texture = whole ? *encode_texture(v.rgba, e, q, pool)
+                          : *encode_texture(extract_brick(v.rgba, plan), e, q, pool);
+        v.bricks.push_back(std::move(b));
+    }
     v.spec.encoding = e;
     v.spec.quality = q;
     v.times.encode_ms = ms_since(t0);
 }
 
-PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& pool) {
+uint64_t skipped_brick_bytes(const PreparedVolume& v) {
+    uint64_t bytes = 0;
+    for (const BrickPlan& p : v.plan)
+        if (p.empty) bytes += encoded_size(v.spec.encoding, p.image_dims);
+    return bytes;
+}
+
+uint64_t border_bytes(const PreparedVolume& v) {
+    uint64_t images = 0, interiors = 0;
+    for (const BrickPlan& p : v.plan) {
+        images += encoded_size(v.spec.encoding, p.image_dims);
+        interiors += encoded_size(v.spec.encoding, p.interior_dims);
+    }
+    return images - interiors;
+}
+
+PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& pool,
+                              uint32_t max_image_dim) {
     PreparedVolume pv;
     pv.spec = spec;
     apply_rescale(vol, spec.rescale_slope, spec.rescale_intercept);
@@ -60,8 +86,10 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& po
     pv.tf = load_transfer_function(spec.tf.empty() ? default_tf_for(vol.type) : spec.tf);
     pv.rgba = classify(vol, pv.tf, pool);
     pv.times.classify_ms = ms_since(t0);
-    reencode(pv, spec.encoding, spec.quality, pool);
     pv.box.unit_to_world = volume_unit_to_world(spec, vol.dims, vol.spacing);
+    pv.plan = plan_bricks(vol.dims, spec.bricking, max_image_dim);
+    mark_empty_bricks(pv.plan, pv.rgba);
+    reencode(pv, spec.encoding, spec.quality, pool);
     return pv;
 }
 
@@ -85,7 +113,7 @@ void update_bounds(PreparedScene& s) {
     s.radius = glm::length(hi - lo) / 2.0;
 }
 
-PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool) {
+PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, uint32_t max_image_dim) {
     PreparedScene out;
     out.scene = scene;
     for (const VolumeSpec& spec : scene.volumes) {
@@ -93,7 +121,7 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool) {
         auto t0 = std::chrono::steady_clock::now();
         Volume vol = read_volume(spec.path, spec.raw ? &*spec.raw : nullptr);
         double read_ms = ms_since(t0);
-        PreparedVolume pv = prepare_volume(spec, std::move(vol), pool);
+        PreparedVolume pv = prepare_volume(spec, std::move(vol), pool, max_image_dim);
         pv.times.read_ms = read_ms;
         out.volumes.push_back(std::move(pv));
     }

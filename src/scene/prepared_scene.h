@@ -8,6 +8,7 @@
 #include "codec/texture_encoding.h"
 #include "codec/worker_pool.h"
 #include "render/slice_geometry.h"
+#include "scene/bricking.h"
 #include "scene/scene.h"
 #include "volume/rgba_volume.h"
 #include "volume/volume.h"
@@ -18,17 +19,29 @@ struct StageTimes {
     double read_ms = 0, classify_ms = 0, encode_ms = 0;
 };
 
+struct PreparedBrick {
+    BrickPlan plan;
+    EncodedTexture texture;   // what is uploaded
+    SliceBox box;             // the brick's interior in the world
+};
+
 struct PreparedVolume {
     VolumeSpec spec;
     std::array<uint32_t, 3> dims{};
     std::array<double, 3> spacing{};
     VoxelType type = VoxelType::F32;
     TransferFunction tf;
-    RgbaVolume rgba;          // classified, premultiplied
-    EncodedTexture texture;   // what is uploaded
-    SliceBox box;             // unit cube -> world
+    RgbaVolume rgba;                    // classified, premultiplied, whole volume
+    std::vector<BrickPlan> plan;        // every brick, empty ones included
+    std::vector<PreparedBrick> bricks;  // the non-empty bricks: encoded, uploaded, drawn
+    SliceBox box;                       // the whole volume: unit cube -> world
     StageTimes times;
 };
+
+// Encoded bytes of the bricks left out because they are empty, and of the borders the
+// bricking added (both in the volume's own encoding).
+uint64_t skipped_brick_bytes(const PreparedVolume& v);
+uint64_t border_bytes(const PreparedVolume& v);
 
 struct PreparedScene {
     Scene scene;
@@ -43,15 +56,18 @@ struct PreparedScene {
 glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_t, 3>& dims,
                                 const std::array<double, 3>& spacing);
 
-PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool);
+// `max_image_dim`: the largest 3D image extent the device takes (bricks are split to fit).
+PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, uint32_t max_image_dim = 2048);
 
-// One volume already in memory: rescale, classify, encode, place.
-PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& pool);
+// One volume already in memory: rescale, classify, plan bricks, encode, place.
+PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& pool,
+                              uint32_t max_image_dim = 2048);
 
 // Recomputes centre, radius, delta0 and summed times from the scene's volumes.
 void update_bounds(PreparedScene& scene);
 
-// Re-encodes one volume with another encoding/quality (the viewer's toggle, trade-off runs).
+// Re-encodes the non-empty bricks of one volume with another encoding/quality (the viewer's
+// toggle, trade-off runs).
 void reencode(PreparedVolume& v, Encoding e, Bc3Quality q, WorkerPool& pool);
 
 }  // namespace voltex

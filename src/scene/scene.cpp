@@ -65,7 +65,7 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
 
 VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where, const std::string& base) {
     r.only_keys(j, where, {"path", "tf", "encoding", "quality", "rescale", "raw", "translate",
-                           "rotate", "scale", "visible", "label"});
+                           "rotate", "scale", "visible", "label", "bricks"});
     VolumeSpec v;
     if (!j.contains("path")) throw r.fail(where + ".path", "missing");
     v.path = resolve(base, r.string(j["path"], where + ".path"));
@@ -124,6 +124,29 @@ VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where
         if (rot.contains("axis")) v.rotate_axis = r.vec3(rot["axis"], where + ".rotate.axis");
         if (rot.contains("degrees")) v.rotate_deg = r.number(rot["degrees"], where + ".rotate.degrees");
         if (glm::length(v.rotate_axis) == 0) throw r.fail(where + ".rotate.axis", "must not be zero");
+    }
+    if (j.contains("bricks")) {
+        const json& b = j["bricks"];
+        r.only_keys(b, where + ".bricks", {"size", "division"});
+        auto axes = [&](const json& v, const std::string& f) {
+            glm::dvec3 d = r.vec3(v, f);
+            std::array<uint32_t, 3> out{};
+            for (int a = 0; a < 3; ++a) {
+                if (d[a] < 0 || d[a] > 65536 || std::floor(d[a]) != d[a]) throw r.fail(f, "must be whole numbers");
+                out[a] = uint32_t(d[a]);
+            }
+            return out;
+        };
+        if (b.contains("size")) {
+            v.bricking.image_size = axes(b["size"], where + ".bricks.size");
+            for (uint32_t n : v.bricking.image_size)
+                if (n % 4 != 0) throw r.fail(where + ".bricks.size", "brick image sizes must be multiples of 4");
+        }
+        if (b.contains("division")) {
+            v.bricking.division = axes(b["division"], where + ".bricks.division");
+            for (uint32_t n : v.bricking.division)
+                if (n == 0) throw r.fail(where + ".bricks.division", "parts must be at least 1");
+        }
     }
     if (j.contains("visible")) {
         if (!j["visible"].is_boolean()) throw r.fail(where + ".visible", "must be true or false");

@@ -13,6 +13,7 @@
 #include "codec/texture_encoding.h"
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "scene/bricking.h"
 #include "volume/raw_reader.h"
 
 namespace voltex {
@@ -28,6 +29,7 @@ struct VolumeSpec {
     glm::dvec3 rotate_axis{0, 0, 1};
     double rotate_deg = 0;
     glm::dvec3 scale{1.0};
+    BrickingSpec bricking;             // default: one brick unless the device needs more
     bool visible = true;
 };
 
