@@ -25,7 +25,7 @@ PreparedScene one_volume_scene(Volume vol, VolumeSpec spec, RenderSpec r, Camera
     s.scene.render = r;
     s.scene.camera = cam;
     s.scene.volumes = {spec};
-    s.volumes.push_back(prepare_volume(spec, std::move(vol), pool, max_dim));
+    s.volumes.push_back(prepare_volume(spec, std::move(vol), pool, {max_dim, true}));
     update_bounds(s);
     return s;
 }

@@ -26,7 +26,7 @@ int cmd_render(const CommandArgs& argv) {
     co.validation = validation;
     co.device = scene.render.device;
     VulkanContext ctx(co);
-    PreparedScene prepared = prepare_scene(scene, pool, ctx.max_image_dim_3d());
+    PreparedScene prepared = prepare_scene(scene, pool, {ctx.max_image_dim_3d(), true});
     HeadlessResult result = render_headless(ctx, prepared);
     write_png_rgba8(out, result.picture.width, result.picture.height, result.picture.rgba.data());
     double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -18,6 +18,9 @@ Usage:
   voltex render [SCENE.json] [-o out.png] [options]   headless render to PNG (no scene and no
                                                       --volume: the built-in default scene)
   voltex info VOLUME [--raw-* options] [--bins N]     dims, type, spacing, range, histogram
+  voltex memory [SCENE.json] [--volume ...] [--encoding rgba8,bc3,r8,r16] [--budget 768MiB]
+                [--json] [--csv F] [--plot F.png] [--images]
+                                                      device memory per image, volume, total
 
 )";
 
@@ -28,6 +31,7 @@ int main(int argc, char** argv) {
     const std::map<std::string, int (*)(const CommandArgs&)> commands = {
         {"render", cmd_render},
         {"info", cmd_info},
+        {"memory", cmd_memory},
     };
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
         !std::strcmp(argv[1], "help")) {

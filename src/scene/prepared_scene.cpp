@@ -75,7 +75,7 @@ uint64_t border_bytes(const PreparedVolume& v) {
 }
 
 PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& pool,
-                              uint32_t max_image_dim) {
+                              const PrepareOptions& options) {
     PreparedVolume pv;
     pv.spec = spec;
     apply_rescale(vol, spec.rescale_slope, spec.rescale_intercept);
@@ -87,9 +87,9 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& po
     pv.rgba = classify(vol, pv.tf, pool);
     pv.times.classify_ms = ms_since(t0);
     pv.box.unit_to_world = volume_unit_to_world(spec, vol.dims, vol.spacing);
-    pv.plan = plan_bricks(vol.dims, spec.bricking, max_image_dim);
+    pv.plan = plan_bricks(vol.dims, spec.bricking, options.max_image_dim);
     mark_empty_bricks(pv.plan, pv.rgba);
-    reencode(pv, spec.encoding, spec.quality, pool);
+    if (options.encode) reencode(pv, spec.encoding, spec.quality, pool);
     return pv;
 }
 
@@ -113,7 +113,7 @@ void update_bounds(PreparedScene& s) {
     s.radius = glm::length(hi - lo) / 2.0;
 }
 
-PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, uint32_t max_image_dim) {
+PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareOptions& options) {
     PreparedScene out;
     out.scene = scene;
     for (const VolumeSpec& spec : scene.volumes) {
@@ -121,7 +121,7 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, uint32_t max_i
         auto t0 = std::chrono::steady_clock::now();
         Volume vol = read_volume(spec.path, spec.raw ? &*spec.raw : nullptr);
         double read_ms = ms_since(t0);
-        PreparedVolume pv = prepare_volume(spec, std::move(vol), pool, max_image_dim);
+        PreparedVolume pv = prepare_volume(spec, std::move(vol), pool, options);
         pv.times.read_ms = read_ms;
         out.volumes.push_back(std::move(pv));
     }

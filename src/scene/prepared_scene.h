@@ -56,12 +56,16 @@ struct PreparedScene {
 glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_t, 3>& dims,
                                 const std::array<double, 3>& spacing);
 
-// `max_image_dim`: the largest 3D image extent the device takes (bricks are split to fit).
-PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, uint32_t max_image_dim = 2048);
+struct PrepareOptions {
+    uint32_t max_image_dim = 2048;  // largest 3D image extent of the device; bricks split to fit
+    bool encode = true;             // false: classify and plan only (`voltex memory`)
+};
+
+PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareOptions& options = {});
 
 // One volume already in memory: rescale, classify, plan bricks, encode, place.
 PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& pool,
-                              uint32_t max_image_dim = 2048);
+                              const PrepareOptions& options = {});
 
 // Recomputes centre, radius, delta0 and summed times from the scene's volumes.
 void update_bounds(PreparedScene& scene);

@@ -1,0 +1,115 @@
+// The command-line contract: exit status, one-line errors naming the file or option, and
+// outputs that are only ever replaced whole.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include "test_support.h"
+
+using namespace voltex::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+    int status;
+    std::string out;  // stdout and stderr together
+};
+
+CliRun run_cli(const std::string& args) {
+    std::string cmd = std::string(VOLTEX_CLI) + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return {-1, ""};
+    std::string out;
+    std::array<char, 4096> buf;
+    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+    int st = pclose(p);
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string temp_file(const std::string& name, const std::string& content) {
+    std::string path = output_dir() + "/" + name;
+    std::ofstream(path, std::ios::binary) << content;
+    return path;
+}
+
+// A user-facing error: non-zero exit, exactly one line, prefixed "voltex:", naming `what`.
+void expect_one_line_error(const CliRun& r, const std::string& what) {
+    EXPECT_NE(r.status, 0) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    EXPECT_EQ(r.out.rfind("voltex: ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find(what), std::string::npos) << r.out;
+}
+
+}  // namespace
+
+TEST(Cli, BadFilesGiveOneLineErrors) {
+    std::string truncated = temp_file("truncated.nrrd",
+        "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 10 10 10\nencoding: raw\n\nshort");
+    expect_one_line_error(run_cli("info " + truncated), "truncated.nrrd");
+    std::string bad_type = temp_file("badtype.nrrd",
+        "NRRD0004\ntype: double\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n");
+    expect_one_line_error(run_cli("info " + bad_type), "type");
+    std::string huge = temp_file("huge.nrrd",
+        "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1048576 1048576 1048576\nencoding: raw\n\n");
+    expect_one_line_error(run_cli("info " + huge), "huge.nrrd");
+    expect_one_line_error(run_cli("info " + output_dir() + "/does-not-exist.nii"), "does-not-exist.nii");
+    expect_one_line_error(run_cli("render --volume " + output_dir() + "/x.vol"), "x.vol");
+    std::string bad_scene = temp_file("bad_scene.json", R"({"volumes": [{"path": "a.nii", "encoding": "bc7"}]})");
+    expect_one_line_error(run_cli("render " + bad_scene), "bad_scene.json");
+    std::string bad_tf = temp_file("bad_tf.json", R"({"color": [[0, 1, 1, 1]], "opacity": [[0, 7]]})");
+    expect_one_line_error(run_cli("render --tf " + bad_tf + " -o " + output_dir() + "/never.png"), "bad_tf.json");
+}
+
+TEST(Cli, BadOptionsGiveOneLineErrors) {
+    expect_one_line_error(run_cli("render --width 0"), "--width");
+    expect_one_line_error(run_cli("render --spacing -1"), "--spacing");
+    expect_one_line_error(run_cli("render --encoding dxt9"), "--encoding");
+    expect_one_line_error(run_cli("render --frobnicate 3"), "--frobnicate");
+    expect_one_line_error(run_cli("render --budget lots"), "--budget");
+    expect_one_line_error(run_cli("render --device no-such-gpu"), "no-such-gpu");
+}
+
+TEST(Cli, SceneOverBudgetIsRefusedWithTheBytes) {
+    std::string out = output_dir() + "/over_budget.png";
+    fs::remove(out);
+    CliRun r = run_cli("render --encoding rgba8 --budget 4MiB -o " + out);
+    expect_one_line_error(r, "budget");
+    EXPECT_NE(r.out.find("bytes"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, FailedRunLeavesThePreviousOutputIntact) {
+    std::string out = output_dir() + "/keep.png";
+    std::string previous = "previous content";
+    temp_file("keep.png", previous);
+    CliRun r = run_cli("render --volume " + output_dir() + "/missing.nrrd -o " + out);
+    EXPECT_NE(r.status, 0);
+    std::ifstream in(out, std::ios::binary);
+    std::string now((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_EQ(now, previous);
+}
+
+TEST(Cli, RenderWritesPngAndStats) {
+    std::string out = output_dir() + "/cli_render.png", stats = output_dir() + "/cli_stats.json";
+    fs::remove(out);
+    CliRun r = run_cli("render --width 64 --height 48 --validation --quiet -o " + out + " --stats " + stats);
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_TRUE(r.out.empty()) << r.out;  // --quiet, and validation found nothing
+    ASSERT_TRUE(fs::exists(out));
+    std::ifstream s(stats);
+    std::string text((std::istreambuf_iterator<char>(s)), {});
+    EXPECT_NE(text.find("\"spacing_voxels\": 0.5"), std::string::npos);
+    EXPECT_NE(text.find("\"framebuffer\": \"rgba16f\""), std::string::npos);
+    EXPECT_NE(text.find("\"validation_messages\": 0"), std::string::npos);
+}
+
+TEST(Cli, MemoryReportsBc3AsAQuarter) {
+    CliRun r = run_cli("memory --json --encoding rgba8,bc3");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("\"ratio_to_rgba8\": 0.25"), std::string::npos) << r.out;
+}
