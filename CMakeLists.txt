@@ -54,6 +54,10 @@ target_include_directories(voltex_core PUBLIC ${CMAKE_SOURCE_DIR}/src
 target_compile_options(voltex_core PRIVATE ${VOLTEX_WARNINGS})
 target_compile_definitions(voltex_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS
   VOLTEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" VOLTEX_VERSION="${PROJECT_VERSION}")
+# Benchmarks print how they were built.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" VOLTEX_BUILD_TYPE_UPPER)
+target_compile_definitions(voltex_core PRIVATE
+  VOLTEX_BUILD_FLAGS="${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${VOLTEX_BUILD_TYPE_UPPER}}")
 target_link_libraries(voltex_core PUBLIC Vulkan::Vulkan PNG::PNG ZLIB::ZLIB Threads::Threads
   glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW)
 if(VOLTEX_PEERS)

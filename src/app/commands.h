@@ -11,5 +11,6 @@ using CommandArgs = std::vector<std::string>;
 int cmd_render(const CommandArgs& args);
 int cmd_info(const CommandArgs& args);
 int cmd_memory(const CommandArgs& args);
+int cmd_bench(const CommandArgs& args);
 
 }  // namespace voltex

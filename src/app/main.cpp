@@ -21,6 +21,11 @@ Usage:
   voltex memory [SCENE.json] [--volume ...] [--encoding rgba8,bc3,r8,r16] [--budget 768MiB]
                 [--json] [--csv F] [--plot F.png] [--images]
                                                       device memory per image, volume, total
+  voltex bench compress [--volume ...] [--threads 1,2,4] [--quality fast,balanced,best] [--peers]
+                        [--repeats N] [--csv F] [--plot F.png]
+                                                      BC3 encoder speed and error, against peers
+  voltex bench render [SCENE.json] [--frames 10] [-o F.png] [--csv F] [--plot F.png]
+                                                      memory fit and RGBA8-vs-BC3 frame times
 
 )";
 
@@ -32,6 +37,7 @@ int main(int argc, char** argv) {
         {"render", cmd_render},
         {"info", cmd_info},
         {"memory", cmd_memory},
+        {"bench", cmd_bench},
     };
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
         !std::strcmp(argv[1], "help")) {

@@ -8,6 +8,7 @@
 
 #include "classify/classify.h"
 #include "volume/read_volume.h"
+#include "volume/resample.h"
 
 namespace voltex {
 namespace {
@@ -120,6 +121,7 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareO
         if (!spec.visible) continue;  // nothing is read or encoded that the scene cannot show
         auto t0 = std::chrono::steady_clock::now();
         Volume vol = read_volume(spec.path, spec.raw ? &*spec.raw : nullptr);
+        if (spec.resample) vol = resample_trilinear(vol, *spec.resample);
         double read_ms = ms_since(t0);
         PreparedVolume pv = prepare_volume(spec, std::move(vol), pool, options);
         pv.times.read_ms = read_ms;

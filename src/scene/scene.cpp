@@ -65,7 +65,7 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
 
 VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where, const std::string& base) {
     r.only_keys(j, where, {"path", "tf", "encoding", "quality", "rescale", "raw", "translate",
-                           "rotate", "scale", "visible", "label", "bricks"});
+                           "rotate", "scale", "visible", "label", "bricks", "resample"});
     VolumeSpec v;
     if (!j.contains("path")) throw r.fail(where + ".path", "missing");
     v.path = resolve(base, r.string(j["path"], where + ".path"));
@@ -124,6 +124,16 @@ VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where
         if (rot.contains("axis")) v.rotate_axis = r.vec3(rot["axis"], where + ".rotate.axis");
         if (rot.contains("degrees")) v.rotate_deg = r.number(rot["degrees"], where + ".rotate.degrees");
         if (glm::length(v.rotate_axis) == 0) throw r.fail(where + ".rotate.axis", "must not be zero");
+    }
+    if (j.contains("resample")) {
+        glm::dvec3 d = r.vec3(j["resample"], where + ".resample");
+        std::array<uint32_t, 3> dims{};
+        for (int a = 0; a < 3; ++a) {
+            if (d[a] < 1 || d[a] > 16384 || std::floor(d[a]) != d[a])
+                throw r.fail(where + ".resample", "dims must be whole numbers from 1 to 16384");
+            dims[a] = uint32_t(d[a]);
+        }
+        v.resample = dims;
     }
     if (j.contains("bricks")) {
         const json& b = j["bricks"];

@@ -29,6 +29,7 @@ struct VolumeSpec {
     glm::dvec3 rotate_axis{0, 0, 1};
     double rotate_deg = 0;
     glm::dvec3 scale{1.0};
+    std::optional<std::array<uint32_t, 3>> resample;  // resample to these dims after reading
     BrickingSpec bricking;             // default: one brick unless the device needs more
     bool visible = true;
 };

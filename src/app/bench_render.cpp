@@ -1,0 +1,143 @@
+// voltex bench render: the comparison run of issue 4. For a scene (by default the four-volume
+// scene in assets/scenes/four_volumes.json):
+//  1. device memory as RGBA8 and BC3 against the budget (768 MiB in that scene), and which fits;
+//  2. a render of the scene with the first encoding that fits, to PNG;
+//  3. with no budget (the device heap), the frame time of a --frames orbit for RGBA8 and for
+//     BC3, measured in one run, median and ratio: does compression cost display speed?
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "app/bench_support.h"
+#include "app/cli_args.h"
+#include "app/commands.h"
+#include "app/scene_options.h"
+#include "plot/chart.h"
+#include "scene/gpu_scene.h"
+#include "scene/memory_report.h"
+#include "util/assets.h"
+#include "util/atomic_file.h"
+#include "util/png_io.h"
+
+namespace voltex {
+
+int bench_render(const CommandArgs& argv) {
+    Args args(argv, {"--orthographic", "--validation"});
+    auto positional = args.positionals();
+    if (positional.empty() && args.values("--volume").empty()) {
+        // The comparison scene is the default here, not the built-in render scene.
+        CommandArgs with_scene = argv;
+        with_scene.insert(with_scene.begin(), asset_path("scenes/four_volumes.json"));
+        return bench_render(with_scene);
+    }
+    Scene scene = scene_from_args(args);
+    auto frames = args.count("--frames", 1, 1000).value_or(10);
+    std::string out = args.value("-o").value_or("bench_render.png");
+    auto csv = args.value("--csv");
+    auto plot = args.value("--plot");
+    ContextOptions co;
+    co.validation = args.flag("--validation");
+    co.device = scene.render.device;
+    args.finish();
+
+    VulkanContext ctx(co);
+    WorkerPool pool(scene.render.threads);
+    std::cout << "voltex bench render: " << scene.source << "\n" << machine_description() << "\ndevice: "
+              << ctx.device_name() << ", " << pool.thread_count() << " encoder threads\n\n";
+
+    // 1. Memory, from the planned bricks: nothing encoded yet.
+    auto t0 = std::chrono::steady_clock::now();
+    PreparedScene planned = prepare_scene(scene, pool, {ctx.max_image_dim_3d(), false});
+    std::cout << "read + classify: "
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
+    MemoryReport mem = memory_report(ctx, planned, {"rgba8", "bc3", "r8", "r16"});
+    std::cout << memory_report_text(mem, false) << "\n";
+
+    // 2. Render with each encoding under the scene's budget; the one that does not fit is
+    //    refused before allocating, with the bytes named.
+    std::vector<std::pair<Encoding, PreparedScene>> encoded;
+    for (Encoding e : {Encoding::Rgba8, Encoding::Bc3}) {
+        PreparedScene s = planned;
+        auto te = std::chrono::steady_clock::now();
+        for (auto& v : s.volumes) reencode(v, e, v.spec.quality, pool);
+        update_bounds(s);
+        double encode_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - te).count();
+        std::cout << encoding_name(e) << ": encoded in " << encode_s << " s; ";
+        try {
+            HeadlessResult r = render_headless(ctx, s);
+            std::string path = with_suffix(out, encoding_name(e));
+            write_png_rgba8(path, r.picture);
+            std::cout << "fits the budget, rendered to " << path << " (" << r.frame.planes << " slices, "
+                      << r.frame.draw_calls << " draws)\n";
+        } catch (const Error& err) {
+            std::cout << "refused: " << err.what() << "\n";
+        }
+        encoded.emplace_back(e, std::move(s));
+    }
+
+    // 3. Frame times with no budget, both encodings in this run, frames interleaved so that
+    //    machine noise hits both alike.
+    struct Side {
+        Encoding e;
+        PreparedScene* scene;
+        GpuScene gpu;
+        std::unique_ptr<Renderer> renderer;
+        std::vector<double> ms;
+    };
+    std::vector<Side> sides;
+    for (auto& [e, s] : encoded) {
+        s.scene.render.budget.reset();
+        sides.push_back({e, &s, upload_scene(ctx, s), nullptr, {}});
+    }
+    for (auto& side : sides) {
+        const RenderSpec& r = side.scene->scene.render;
+        side.renderer = std::make_unique<Renderer>(ctx, TargetDesc{r.width, r.height, r.framebuffer, r.background});
+        side.renderer->set_boxes(side.gpu.boxes);
+    }
+    std::cout << "\nframe times, " << frames << "-frame orbit (+" << 360.0 / frames
+              << " deg azimuth a frame), one warm-up frame each, frames interleaved:\n";
+    std::ostringstream csv_text;
+    csv_text << "encoding,frame,azimuth,frame_ms,geometry_ms,draw_ms,slices\n";
+    for (uint32_t f = 0; f <= frames; ++f)
+        for (auto& side : sides) {
+            PreparedScene& s = *side.scene;
+            CameraParams cam = s.scene.camera;
+            cam.azimuth_deg += 360.0 * (f == 0 ? 0 : f - 1) / frames;
+            Camera c = make_orbit_camera(cam, s.centre, s.radius, s.scene.render.width, s.scene.render.height);
+            FrameInfo info = side.renderer->render(c, s.centre, s.scene.render.spacing * s.delta0, s.delta0);
+            if (f == 0) continue;  // warm-up
+            double ms = info.geometry_ms + info.gpu_ms;
+            side.ms.push_back(ms);
+            csv_text << encoding_name(side.e) << "," << f << "," << cam.azimuth_deg << "," << ms << ","
+                     << info.geometry_ms << "," << info.gpu_ms << "," << info.planes << "\n";
+        }
+    double rgba = median(sides[0].ms), bc3 = median(sides[1].ms);
+    char line[256];
+    std::snprintf(line, sizeof line, "  rgba8: median %.1f ms\n  bc3:   median %.1f ms\n  bc3 / rgba8 = %.3f\n", rgba,
+                  bc3, bc3 / rgba);
+    std::cout << line;
+    if (csv) {
+        std::string text = "# " + machine_description() + "; device " + ctx.device_name() + "\n" + csv_text.str();
+        write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
+    }
+    if (plot) {
+        Chart c;
+        c.title = "Frame time per orbit frame (" + ctx.device_name() + ")";
+        c.x_label = "frame";
+        c.y_label = "ms";
+        for (auto& side : sides) {
+            Series s;
+            s.label = encoding_name(side.e);
+            for (std::size_t i = 0; i < side.ms.size(); ++i) {
+                s.x.push_back(double(i + 1));
+                s.y.push_back(side.ms[i]);
+            }
+            c.series.push_back(s);
+        }
+        render_line_chart(c, *plot);
+    }
+    return 0;
+}
+
+}  // namespace voltex

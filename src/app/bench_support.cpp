@@ -1,0 +1,40 @@
+#include "app/bench_support.h"
+
+#include <algorithm>
+#include <fstream>
+#include <thread>
+
+namespace voltex {
+
+std::string machine_description() {
+    std::string cpu = "unknown CPU";
+    std::ifstream in("/proc/cpuinfo");
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("model name", 0) == 0) {
+            cpu = line.substr(line.find(':') + 2);
+            break;
+        }
+    return "CPU: " + cpu + ", " + std::to_string(std::thread::hardware_concurrency()) +
+           " hardware threads; compiler: " +
+#if defined(__clang__)
+           "clang "
+#else
+           "g++ "
+#endif
+           + __VERSION__ + "; flags: " + VOLTEX_BUILD_FLAGS;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+std::string with_suffix(const std::string& path, const std::string& suffix) {
+    auto dot = path.rfind('.');
+    if (dot == std::string::npos || path.find('/', dot) != std::string::npos) return path + "-" + suffix;
+    return path.substr(0, dot) + "-" + suffix + path.substr(dot);
+}
+
+}  // namespace voltex
