@@ -1,0 +1,1052 @@
+// BC3 encoder and decoder. See bc3_block.h for the block layout.
+//
+// Colour and alpha halves are independent, so each is fitted on its own against plain
+// squared error. Three quality levels:
+//   fast:     colour: bounding box inset by 1/16, diagonal chosen by covariance signs,
+//             indices by projection onto the endpoint line.
+//             alpha: min/max; 6-value mode also tried where the block holds 0 or 255.
+//   balanced: colour: principal axis (power iteration) -> extreme projections -> nearest
+//             565 codes -> least-squares endpoints from the indices (1-2 rounds), exact
+//             nearest-palette indices.  alpha: min/max, then least squares, both modes.
+//   best:     balanced with more rounds, then for fixed indices the optimal 565 codes in a
+//             +-1 window (the error is separable per channel then), re-fit, repeat; then a
+//             +-1 descent on the six codes with exact re-fits. alpha: balanced, then a +-1
+//             descent on both endpoints in both modes.
+// Blocks that are all zero, constant, or constant in one half take exact fast paths.
+//
+// Hot kernels have SSE2 versions (baseline on x86-64, behind __SSE2__) and portable scalar
+// versions that produce the same bytes. Define VOLTEX_BC3_SCALAR to force the latter.
+#include "codec/bc3_block.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#if defined(__SSE2__) && !defined(VOLTEX_BC3_SCALAR)
+#include <emmintrin.h>
+#define VOLTEX_BC3_SSE2 1
+#else
+#define VOLTEX_BC3_SSE2 0
+#endif
+
+namespace voltex {
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Decoder arithmetic, shared by the decoder and by every error estimate of the encoder.
+
+constexpr int expand5(int v) { return (v << 3) | (v >> 2); }  // 5 -> 8 bits by replication
+constexpr int expand6(int v) { return (v << 2) | (v >> 4); }  // 6 -> 8 bits
+
+// Nearest integers to the exact interpolants of the specification.
+constexpr int third(int a, int b) { return (2 * a + b + 1) / 3; }  // (2a + b) / 3
+constexpr int seventh(int a, int b, int i) { return ((7 - i) * a + i * b + 3) / 7; }
+constexpr int fifth(int a, int b, int i) { return ((5 - i) * a + i * b + 2) / 5; }
+
+// The 8 alpha values of endpoints a0, a1; their order selects the mode.
+inline void alpha_palette(int a0, int a1, uint8_t p[8]) {
+    p[0] = uint8_t(a0);
+    p[1] = uint8_t(a1);
+    if (a0 > a1) {
+        for (int i = 1; i <= 6; ++i) p[i + 1] = uint8_t(seventh(a0, a1, i));
+    } else {
+        for (int i = 1; i <= 4; ++i) p[i + 1] = uint8_t(fifth(a0, a1, i));
+        p[6] = 0;
+        p[7] = 255;
+    }
+}
+
+struct Rgb {
+    int r, g, b;
+};
+
+inline Rgb unpack565(uint16_t c) {
+    return {expand5(c >> 11), expand6((c >> 5) & 63), expand5(c & 31)};
+}
+
+inline uint16_t pack565(int r, int g, int b) { return uint16_t((r << 11) | (g << 5) | b); }
+
+struct ColourPalette {
+    int16_t r[4], g[4], b[4];
+};
+
+inline ColourPalette colour_palette(uint16_t c0, uint16_t c1) {
+    Rgb x = unpack565(c0), y = unpack565(c1);
+    return {{int16_t(x.r), int16_t(y.r), int16_t(third(x.r, y.r)), int16_t(third(y.r, x.r))},
+            {int16_t(x.g), int16_t(y.g), int16_t(third(x.g, y.g)), int16_t(third(y.g, x.g))},
+            {int16_t(x.b), int16_t(y.b), int16_t(third(x.b, y.b)), int16_t(third(y.b, x.b))}};
+}
+
+// ---------------------------------------------------------------------------------------
+// Tables, built at compile time.
+
+template <int Bits>
+constexpr int expand_bits(int v) {
+    return Bits == 5 ? expand5(v) : expand6(v);
+}
+
+struct Tables {
+    // Nearest 5- / 6-bit code of each 8-bit value, measured after expansion.
+    uint8_t quant5[256], quant6[256];
+    // The same in half steps: entry i is the nearest code to i / 2, for real endpoints.
+    uint8_t half5[511], half6[511];
+    // "Optimal single colour": for each 8-bit value, the codes (e0, e1) whose interpolant
+    // (2*e0 + e1)/3 decodes closest to it. Among equally close pairs the narrowest wins, so
+    // that decoders which round the interpolant differently stay close. A constant block
+    // uses index 2 for every texel, so the three channels share one index.
+    uint8_t single5[256][2], single6[256][2];
+};
+
+template <int Bits>
+constexpr void fill_channel_tables(uint8_t quant[256], uint8_t half[511], uint8_t single[256][2]) {
+    constexpr int n = 1 << Bits, none = 1 << 30;
+    for (int v = 0; v < 511; ++v) {  // in half steps
+        int best = 0;
+        for (int q = 1; q < n; ++q) {
+            int d = 2 * expand_bits<Bits>(q) - v, db = 2 * expand_bits<Bits>(best) - v;
+            if (d * d < db * db) best = q;
+        }
+        half[v] = uint8_t(best);
+        if (v % 2 == 0) quant[v / 2] = uint8_t(best);
+    }
+    // Every code pair once: the narrowest pair that decodes to each value...
+    int span[256] = {};
+    uint8_t pair[256][2] = {};
+    for (int v = 0; v < 256; ++v) span[v] = none;
+    for (int e0 = 0; e0 < n; ++e0) {
+        for (int e1 = 0; e1 < n; ++e1) {
+            int x0 = expand_bits<Bits>(e0), x1 = expand_bits<Bits>(e1);
+            int v = third(x0, x1), s = x0 > x1 ? x0 - x1 : x1 - x0;
+            if (s < span[v]) span[v] = s, pair[v][0] = uint8_t(e0), pair[v][1] = uint8_t(e1);
+        }
+    }
+    // ...and for a value that no pair reaches, the pair of the nearest value one reaches.
+    for (int v = 0; v < 256; ++v) {
+        for (int d = 0; d < 256; ++d) {
+            int lo = v - d >= 0 && span[v - d] < none ? v - d : -1;
+            int hi = v + d < 256 && span[v + d] < none ? v + d : -1;
+            if (lo < 0 && hi < 0) continue;
+            int u = lo < 0 ? hi : hi < 0 ? lo : span[hi] < span[lo] ? hi : lo;
+            single[v][0] = pair[u][0], single[v][1] = pair[u][1];
+            break;
+        }
+    }
+}
+
+constexpr Tables make_tables() {
+    Tables t{};
+    fill_channel_tables<5>(t.quant5, t.half5, t.single5);
+    fill_channel_tables<6>(t.quant6, t.half6, t.single6);
+    return t;
+}
+
+constexpr Tables kTables = make_tables();
+
+// Real value (clamped to [0, 255]) in half steps, rounded: an index of the half tables.
+inline int half_steps(float x) { return int(std::clamp(x, 0.0f, 255.0f) * 2.0f + 0.5f); }
+
+// Nearest 565 codes of a real colour (to a quarter step).
+inline uint16_t quantise565(const float e[3]) {
+    const Tables& t = kTables;
+    return pack565(t.half5[half_steps(e[0])], t.half6[half_steps(e[1])], t.half5[half_steps(e[2])]);
+}
+
+// ---------------------------------------------------------------------------------------
+// A block in channel planes, and per-texel indices: what the kernels work on.
+
+struct Block {
+    alignas(16) int16_t r[16], g[16], b[16];
+    alignas(16) uint8_t a[16];
+    uint8_t lo[4], hi[4];  // per-channel minimum and maximum (r, g, b, a)
+};
+
+struct Indices {
+    alignas(16) uint8_t k[16];  // palette entry of each texel
+};
+
+#if VOLTEX_BC3_SSE2
+inline __m128i load(const void* p) { return _mm_load_si128(static_cast<const __m128i*>(p)); }
+inline void store(void* p, __m128i v) { _mm_store_si128(static_cast<__m128i*>(p), v); }
+#endif
+
+#if VOLTEX_BC3_SSE2
+template <int Shift>
+inline __m128i channel_words(__m128i v0, __m128i v1) {
+    const __m128i m = _mm_set1_epi32(0xFF);
+    return _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(v0, Shift), m),
+                           _mm_and_si128(_mm_srli_epi32(v1, Shift), m));
+}
+
+// Sums of the four 32-bit lanes of a, b, c, d, as the lanes of one vector.
+inline __m128i hsum4(__m128i a, __m128i b, __m128i c, __m128i d) {
+    __m128i ab = _mm_add_epi32(_mm_unpacklo_epi32(a, b), _mm_unpackhi_epi32(a, b));
+    __m128i cd = _mm_add_epi32(_mm_unpacklo_epi32(c, d), _mm_unpackhi_epi32(c, d));
+    return _mm_add_epi32(_mm_unpacklo_epi64(ab, cd), _mm_unpackhi_epi64(ab, cd));
+}
+
+inline int hsum(__m128i v) {
+    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
+    v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)));
+    return _mm_cvtsi128_si32(v);
+}
+
+// Sum of the 16 bytes.
+inline int byte_sum(__m128i v) {
+    __m128i s = _mm_sad_epu8(v, _mm_setzero_si128());
+    return _mm_cvtsi128_si32(_mm_add_epi32(s, _mm_srli_si128(s, 8)));
+}
+#endif
+
+inline void load_block(const uint8_t* rgba, Block& blk) {
+#if VOLTEX_BC3_SSE2
+    const __m128i* s = reinterpret_cast<const __m128i*>(rgba);
+    __m128i v0 = _mm_loadu_si128(s), v1 = _mm_loadu_si128(s + 1);
+    __m128i v2 = _mm_loadu_si128(s + 2), v3 = _mm_loadu_si128(s + 3);
+    store(blk.r, channel_words<0>(v0, v1)), store(blk.r + 8, channel_words<0>(v2, v3));
+    store(blk.g, channel_words<8>(v0, v1)), store(blk.g + 8, channel_words<8>(v2, v3));
+    store(blk.b, channel_words<16>(v0, v1)), store(blk.b + 8, channel_words<16>(v2, v3));
+    store(blk.a, _mm_packus_epi16(channel_words<24>(v0, v1), channel_words<24>(v2, v3)));
+    // Channel minima and maxima: lanes first, then across the four texels of a vector.
+    __m128i lo = _mm_min_epu8(_mm_min_epu8(v0, v1), _mm_min_epu8(v2, v3));
+    __m128i hi = _mm_max_epu8(_mm_max_epu8(v0, v1), _mm_max_epu8(v2, v3));
+    lo = _mm_min_epu8(lo, _mm_shuffle_epi32(lo, _MM_SHUFFLE(1, 0, 3, 2)));
+    hi = _mm_max_epu8(hi, _mm_shuffle_epi32(hi, _MM_SHUFFLE(1, 0, 3, 2)));
+    lo = _mm_min_epu8(lo, _mm_shuffle_epi32(lo, _MM_SHUFFLE(2, 3, 0, 1)));
+    hi = _mm_max_epu8(hi, _mm_shuffle_epi32(hi, _MM_SHUFFLE(2, 3, 0, 1)));
+    uint32_t l = uint32_t(_mm_cvtsi128_si32(lo)), h = uint32_t(_mm_cvtsi128_si32(hi));
+    std::memcpy(blk.lo, &l, 4), std::memcpy(blk.hi, &h, 4);
+#else
+    for (int c = 0; c < 4; ++c) blk.lo[c] = 255, blk.hi[c] = 0;
+    for (int i = 0; i < 16; ++i) {
+        blk.r[i] = rgba[4 * i], blk.g[i] = rgba[4 * i + 1], blk.b[i] = rgba[4 * i + 2];
+        blk.a[i] = rgba[4 * i + 3];
+        for (int c = 0; c < 4; ++c) {
+            blk.lo[c] = std::min(blk.lo[c], rgba[4 * i + c]);
+            blk.hi[c] = std::max(blk.hi[c], rgba[4 * i + c]);
+        }
+    }
+#endif
+}
+
+// ---------------------------------------------------------------------------------------
+// Index packing: one index per byte in texel order -> the bit field of the block.
+
+inline uint32_t pack2(const Indices& ix) {
+#if VOLTEX_BC3_SSE2
+    // Fold neighbouring lanes together until each 64-bit half holds 8 indices.
+    __m128i v = load(ix.k);
+    v = _mm_or_si128(_mm_and_si128(v, _mm_set1_epi16(0x00FF)), _mm_srli_epi16(v, 6));
+    v = _mm_or_si128(_mm_and_si128(v, _mm_set1_epi32(0xFFFF)), _mm_srli_epi32(v, 12));
+    v = _mm_or_si128(_mm_and_si128(v, _mm_set_epi32(0, -1, 0, -1)), _mm_srli_epi64(v, 24));
+    uint32_t lo = uint32_t(_mm_cvtsi128_si32(v)) & 0xFFFF;
+    uint32_t hi = uint32_t(_mm_cvtsi128_si32(_mm_srli_si128(v, 8))) & 0xFFFF;
+    return lo | hi << 16;
+#else
+    uint32_t bits = 0;
+    for (int i = 0; i < 16; ++i) bits |= uint32_t(ix.k[i]) << (2 * i);
+    return bits;
+#endif
+}
+
+inline uint64_t pack3(const Indices& ix) {
+#if VOLTEX_BC3_SSE2
+    __m128i v = load(ix.k);
+    v = _mm_or_si128(_mm_and_si128(v, _mm_set1_epi16(0x00FF)), _mm_srli_epi16(v, 5));
+    v = _mm_or_si128(_mm_and_si128(v, _mm_set1_epi32(0xFFFF)), _mm_srli_epi32(v, 10));
+    v = _mm_or_si128(_mm_and_si128(v, _mm_set_epi32(0, -1, 0, -1)), _mm_srli_epi64(v, 20));
+    uint64_t lo = uint32_t(_mm_cvtsi128_si32(v)) & 0xFFFFFF;
+    uint64_t hi = uint32_t(_mm_cvtsi128_si32(_mm_srli_si128(v, 8))) & 0xFFFFFF;
+    return lo | hi << 24;
+#else
+    uint64_t bits = 0;
+    for (int i = 0; i < 16; ++i) bits |= uint64_t(ix.k[i]) << (3 * i);
+    return bits;
+#endif
+}
+
+// ---------------------------------------------------------------------------------------
+// Colour kernels.
+
+// Exact nearest palette entry for every texel; returns the squared error. The SSE2 version
+// keys each distance as 4*d + k, so that one float min per entry keeps distance and index
+// together (keys stay below 2^24, so the floats are exact); ties go to the lower entry.
+uint32_t fit_colour(const Block& blk, const ColourPalette& p, Indices& ix) {
+#if VOLTEX_BC3_SSE2
+    const __m128i zero = _mm_setzero_si128();
+    __m128 best[4];
+    for (int h = 0; h < 2; ++h) {
+        __m128i R = load(blk.r + 8 * h), G = load(blk.g + 8 * h), B = load(blk.b + 8 * h);
+        for (int k = 0; k < 4; ++k) {
+            __m128i dr = _mm_sub_epi16(R, _mm_set1_epi16(p.r[k]));
+            __m128i dg = _mm_sub_epi16(G, _mm_set1_epi16(p.g[k]));
+            __m128i db = _mm_sub_epi16(B, _mm_set1_epi16(p.b[k]));
+            __m128i lo = _mm_unpacklo_epi16(dr, dg), hi = _mm_unpackhi_epi16(dr, dg);
+            __m128i blo = _mm_unpacklo_epi16(db, zero), bhi = _mm_unpackhi_epi16(db, zero);
+            __m128i dlo = _mm_add_epi32(_mm_madd_epi16(lo, lo), _mm_madd_epi16(blo, blo));
+            __m128i dhi = _mm_add_epi32(_mm_madd_epi16(hi, hi), _mm_madd_epi16(bhi, bhi));
+            __m128i kk = _mm_set1_epi32(k);
+            __m128 klo = _mm_cvtepi32_ps(_mm_or_si128(_mm_slli_epi32(dlo, 2), kk));
+            __m128 khi = _mm_cvtepi32_ps(_mm_or_si128(_mm_slli_epi32(dhi, 2), kk));
+            best[2 * h] = k ? _mm_min_ps(best[2 * h], klo) : klo;
+            best[2 * h + 1] = k ? _mm_min_ps(best[2 * h + 1], khi) : khi;
+        }
+    }
+    __m128i k0 = _mm_cvttps_epi32(best[0]), k1 = _mm_cvttps_epi32(best[1]);
+    __m128i k2 = _mm_cvttps_epi32(best[2]), k3 = _mm_cvttps_epi32(best[3]);
+    __m128i e = _mm_add_epi32(_mm_add_epi32(_mm_srli_epi32(k0, 2), _mm_srli_epi32(k1, 2)),
+                              _mm_add_epi32(_mm_srli_epi32(k2, 2), _mm_srli_epi32(k3, 2)));
+    const __m128i three = _mm_set1_epi32(3);
+    __m128i i01 = _mm_packs_epi32(_mm_and_si128(k0, three), _mm_and_si128(k1, three));
+    __m128i i23 = _mm_packs_epi32(_mm_and_si128(k2, three), _mm_and_si128(k3, three));
+    store(ix.k, _mm_packus_epi16(i01, i23));
+    return uint32_t(hsum(e));
+#else
+    uint32_t err = 0;
+    for (int i = 0; i < 16; ++i) {
+        uint32_t best = ~0u;
+        for (uint32_t k = 0; k < 4; ++k) {
+            int dr = blk.r[i] - p.r[k], dg = blk.g[i] - p.g[k], db = blk.b[i] - p.b[k];
+            best = std::min(best, uint32_t(dr * dr + dg * dg + db * db) << 2 | k);
+        }
+        err += best >> 2;
+        ix.k[i] = uint8_t(best & 3);
+    }
+    return err;
+#endif
+}
+
+// Indices by projection onto the line from e0 to e1 (expanded colours): the nearest of
+// four evenly spaced points. Cheaper than fit_colour and nearly always the same choice.
+void project_colour(const Block& blk, Rgb e0, Rgb e1, Indices& ix) {
+    int dx = e1.r - e0.r, dy = e1.g - e0.g, dz = e1.b - e0.b;
+    int len = dx * dx + dy * dy + dz * dz;
+    if (len == 0) {
+        std::memset(ix.k, 0, 16);
+        return;
+    }
+    // Position j = round(3t / len) along the line, t = dot - origin, passes 1, 2, 3 at
+    // t >= len/6, 3len/6, 5len/6; positions 0, 1, 2, 3 are palette entries 0, 2, 3, 1.
+    int origin = e0.r * dx + e0.g * dy + e0.b * dz;
+    int t1 = origin + (len + 5) / 6, t2 = origin + (3 * len + 5) / 6;
+    int t3 = origin + (5 * len + 5) / 6;
+#if VOLTEX_BC3_SSE2
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i wrg = _mm_set1_epi32(int((uint32_t(dy) << 16) | (uint32_t(dx) & 0xFFFF)));
+    const __m128i wb = _mm_set1_epi32(dz & 0xFFFF);
+    const __m128i c1 = _mm_set1_epi32(t1 - 1), c2 = _mm_set1_epi32(t2 - 1);
+    const __m128i c3 = _mm_set1_epi32(t3 - 1);
+    const __m128i one = _mm_set1_epi32(1), two = _mm_set1_epi32(2);
+    __m128i idx[4];
+    for (int h = 0; h < 2; ++h) {
+        __m128i R = load(blk.r + 8 * h), G = load(blk.g + 8 * h), B = load(blk.b + 8 * h);
+        __m128i dots[2] = {_mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi16(R, G), wrg),
+                                         _mm_madd_epi16(_mm_unpacklo_epi16(B, zero), wb)),
+                           _mm_add_epi32(_mm_madd_epi16(_mm_unpackhi_epi16(R, G), wrg),
+                                         _mm_madd_epi16(_mm_unpackhi_epi16(B, zero), wb))};
+        for (int q = 0; q < 2; ++q) {
+            __m128i m1 = _mm_cmpgt_epi32(dots[q], c1), m2 = _mm_cmpgt_epi32(dots[q], c2);
+            __m128i m3 = _mm_cmpgt_epi32(dots[q], c3);
+            idx[2 * h + q] = _mm_or_si128(_mm_and_si128(_mm_andnot_si128(m3, m1), two),
+                                          _mm_and_si128(m2, one));
+        }
+    }
+    store(ix.k, _mm_packus_epi16(_mm_packs_epi32(idx[0], idx[1]),
+                                 _mm_packs_epi32(idx[2], idx[3])));
+#else
+    for (int i = 0; i < 16; ++i) {
+        int d = blk.r[i] * dx + blk.g[i] * dy + blk.b[i] * dz;
+        int m1 = d >= t1, m2 = d >= t2, m3 = d >= t3;
+        ix.k[i] = uint8_t((m1 & ~m3) << 1 | m2);
+    }
+#endif
+}
+
+// Channel sums and sums of products of the colours.
+struct ColourSums {
+    int s[3];                       // r, g, b
+    int rr, gg, bb, rg, rb, gb;
+};
+
+ColourSums colour_sums(const Block& blk) {
+    ColourSums m;
+#if VOLTEX_BC3_SSE2
+    const __m128i one = _mm_set1_epi16(1);
+    __m128i R0 = load(blk.r), R1 = load(blk.r + 8), G0 = load(blk.g), G1 = load(blk.g + 8);
+    __m128i B0 = load(blk.b), B1 = load(blk.b + 8);
+    auto dot = [](__m128i a0, __m128i b0, __m128i a1, __m128i b1) {
+        return _mm_add_epi32(_mm_madd_epi16(a0, b0), _mm_madd_epi16(a1, b1));
+    };
+    alignas(16) int v[8];
+    store(v, hsum4(_mm_madd_epi16(_mm_add_epi16(R0, R1), one),
+                   _mm_madd_epi16(_mm_add_epi16(G0, G1), one),
+                   _mm_madd_epi16(_mm_add_epi16(B0, B1), one), dot(R0, R0, R1, R1)));
+    store(v + 4, hsum4(dot(G0, G0, G1, G1), dot(B0, B0, B1, B1), dot(R0, G0, R1, G1),
+                       dot(R0, B0, R1, B1)));
+    m.s[0] = v[0], m.s[1] = v[1], m.s[2] = v[2], m.rr = v[3];
+    m.gg = v[4], m.bb = v[5], m.rg = v[6], m.rb = v[7];
+    m.gb = hsum(dot(G0, B0, G1, B1));
+#else
+    m = {{0, 0, 0}, 0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < 16; ++i) {
+        int r = blk.r[i], g = blk.g[i], b = blk.b[i];
+        m.s[0] += r, m.s[1] += g, m.s[2] += b;
+        m.rr += r * r, m.gg += g * g, m.bb += b * b, m.rg += r * g, m.rb += r * b, m.gb += g * b;
+    }
+#endif
+    return m;
+}
+
+// Smallest and largest dot product of the colours with an integer direction.
+void project_extremes(const Block& blk, const int u[3], int& tmin, int& tmax) {
+#if VOLTEX_BC3_SSE2
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i wrg = _mm_set1_epi32(int((uint32_t(u[1]) << 16) | (uint32_t(u[0]) & 0xFFFF)));
+    const __m128i wb = _mm_set1_epi32(u[2] & 0xFFFF);
+    __m128 lo = _mm_set1_ps(1e30f), hi = _mm_set1_ps(-1e30f);
+    for (int h = 0; h < 2; ++h) {
+        __m128i R = load(blk.r + 8 * h), G = load(blk.g + 8 * h), B = load(blk.b + 8 * h);
+        __m128 d0 = _mm_cvtepi32_ps(_mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi16(R, G), wrg),
+                                                  _mm_madd_epi16(_mm_unpacklo_epi16(B, zero), wb)));
+        __m128 d1 = _mm_cvtepi32_ps(_mm_add_epi32(_mm_madd_epi16(_mm_unpackhi_epi16(R, G), wrg),
+                                                  _mm_madd_epi16(_mm_unpackhi_epi16(B, zero), wb)));
+        lo = _mm_min_ps(lo, _mm_min_ps(d0, d1)), hi = _mm_max_ps(hi, _mm_max_ps(d0, d1));
+    }
+    lo = _mm_min_ps(lo, _mm_shuffle_ps(lo, lo, _MM_SHUFFLE(1, 0, 3, 2)));
+    hi = _mm_max_ps(hi, _mm_shuffle_ps(hi, hi, _MM_SHUFFLE(1, 0, 3, 2)));
+    lo = _mm_min_ps(lo, _mm_shuffle_ps(lo, lo, _MM_SHUFFLE(2, 3, 0, 1)));
+    hi = _mm_max_ps(hi, _mm_shuffle_ps(hi, hi, _MM_SHUFFLE(2, 3, 0, 1)));
+    tmin = _mm_cvtss_si32(lo), tmax = _mm_cvtss_si32(hi);
+#else
+    tmin = 1 << 30, tmax = -(1 << 30);
+    for (int i = 0; i < 16; ++i) {
+        int t = blk.r[i] * u[0] + blk.g[i] * u[1] + blk.b[i] * u[2];
+        tmin = std::min(tmin, t), tmax = std::max(tmax, t);
+    }
+#endif
+}
+
+// Weight of endpoint 0 for each colour index, in thirds: entries c0, c1, (2c0+c1)/3, ...
+constexpr int kColourWeight[4] = {3, 0, 2, 1};
+
+// Sums for the least-squares endpoints: sum w, sum w^2, sum w*x per channel, with w the
+// weight of endpoint 0 (in thirds) of each texel's index.
+struct ColourMoments {
+    int w, ww, wx[3], x[3];  // x: plain channel sums
+};
+
+ColourMoments colour_moments(const Block& blk, const Indices& ix) {
+    ColourMoments m;
+#if VOLTEX_BC3_SSE2
+    // Weight of index k (bits k1 k0): bit 1 = !k0, bit 0 = !(k0 ^ k1); byte-wise logic.
+    const __m128i one = _mm_set1_epi8(1), zero = _mm_setzero_si128();
+    __m128i k = load(ix.k);
+    __m128i nk = _mm_xor_si128(k, _mm_set1_epi8(-1));
+    __m128i w = _mm_or_si128(_mm_slli_epi16(_mm_and_si128(nk, one), 1),
+                             _mm_and_si128(_mm_xor_si128(nk, _mm_srli_epi16(k, 1)), one));
+    __m128i w0 = _mm_unpacklo_epi8(w, zero), w1 = _mm_unpackhi_epi8(w, zero);
+    auto dot = [&](const int16_t* x) {
+        return _mm_add_epi32(_mm_madd_epi16(w0, load(x)), _mm_madd_epi16(w1, load(x + 8)));
+    };
+    auto sum = [&](const int16_t* x) {
+        return _mm_madd_epi16(_mm_add_epi16(load(x), load(x + 8)), _mm_set1_epi16(1));
+    };
+    alignas(16) int v[8];
+    store(v, hsum4(_mm_add_epi32(_mm_madd_epi16(w0, w0), _mm_madd_epi16(w1, w1)), dot(blk.r),
+                   dot(blk.g), dot(blk.b)));
+    store(v + 4, hsum4(sum(blk.r), sum(blk.g), sum(blk.b), zero));
+    m.w = byte_sum(w), m.ww = v[0], m.wx[0] = v[1], m.wx[1] = v[2], m.wx[2] = v[3];
+    m.x[0] = v[4], m.x[1] = v[5], m.x[2] = v[6];
+#else
+    m = {0, 0, {0, 0, 0}, {0, 0, 0}};
+    for (int i = 0; i < 16; ++i) {
+        int w = kColourWeight[ix.k[i]];
+        m.w += w, m.ww += w * w;
+        m.wx[0] += w * blk.r[i], m.wx[1] += w * blk.g[i], m.wx[2] += w * blk.b[i];
+        m.x[0] += blk.r[i], m.x[1] += blk.g[i], m.x[2] += blk.b[i];
+    }
+#endif
+    return m;
+}
+
+// ---------------------------------------------------------------------------------------
+// Alpha kernels.
+
+// Exact nearest of the 8 palette values for every texel; returns the squared error.
+uint32_t fit_alpha(const uint8_t a[16], const uint8_t p[8], Indices& ix) {
+#if VOLTEX_BC3_SSE2
+    const __m128i zero = _mm_setzero_si128();
+    __m128i v = load(a);
+    __m128i best = _mm_set1_epi8(-1), idx = zero;
+    for (int k = 0; k < 8; ++k) {
+        __m128i pk = _mm_set1_epi8(char(p[k]));
+        __m128i d = _mm_or_si128(_mm_subs_epu8(v, pk), _mm_subs_epu8(pk, v));
+        __m128i keep = _mm_cmpeq_epi8(_mm_subs_epu8(best, d), zero);  // best <= d
+        idx = _mm_or_si128(_mm_and_si128(keep, idx), _mm_andnot_si128(keep, _mm_set1_epi8(char(k))));
+        best = _mm_min_epu8(best, d);
+    }
+    store(ix.k, idx);
+    __m128i lo = _mm_unpacklo_epi8(best, zero), hi = _mm_unpackhi_epi8(best, zero);
+    return uint32_t(hsum(_mm_add_epi32(_mm_madd_epi16(lo, lo), _mm_madd_epi16(hi, hi))));
+#else
+    uint32_t err = 0;
+    for (int i = 0; i < 16; ++i) {
+        int best = 256, bi = 0;
+        for (int k = 0; k < 8; ++k) {
+            int d = a[i] > p[k] ? a[i] - p[k] : p[k] - a[i];
+            if (d < best) best = d, bi = k;
+        }
+        err += uint32_t(best * best);
+        ix.k[i] = uint8_t(bi);
+    }
+    return err;
+#endif
+}
+
+// Sums for least-squares alpha endpoints: over the texels on endpoint or interpolated
+// entries (not the explicit 0 and 255 of 6-value mode), their count n, sum x, and with w
+// the weight of a0 in steps (7ths or 5ths): sum w, sum w^2, sum w*x.
+struct AlphaMoments {
+    int n, x, w, ww, wx;
+};
+
+// Weight of a0 for index k, in steps: 8-value mode {7, 0, 6, 5, 4, 3, 2, 1},
+// 6-value mode {5, 0, 4, 3, 2, 1, -, -}.
+constexpr int kAlphaWeight8[8] = {7, 0, 6, 5, 4, 3, 2, 1};
+constexpr int kAlphaWeight6[8] = {5, 0, 4, 3, 2, 1, 0, 0};
+
+AlphaMoments alpha_moments(const uint8_t a[16], const Indices& ix, bool six) {
+    AlphaMoments m;
+#if VOLTEX_BC3_SSE2
+    const __m128i zero = _mm_setzero_si128();
+    __m128i k = load(ix.k), x = load(a);
+    // w = (steps + 1 - k) for k >= 2, then k = 0 -> steps and k = 1 -> 0.
+    __m128i steps = _mm_set1_epi8(six ? 5 : 7);
+    __m128i w = _mm_sub_epi8(_mm_add_epi8(steps, _mm_set1_epi8(1)), k);
+    __m128i k0 = _mm_cmpeq_epi8(k, zero), k1 = _mm_cmpeq_epi8(k, _mm_set1_epi8(1));
+    w = _mm_or_si128(_mm_andnot_si128(_mm_or_si128(k0, k1), w), _mm_and_si128(k0, steps));
+    __m128i valid = six ? _mm_cmplt_epi8(k, _mm_set1_epi8(6)) : _mm_set1_epi8(-1);
+    w = _mm_and_si128(w, valid), x = _mm_and_si128(x, valid);
+    __m128i w0 = _mm_unpacklo_epi8(w, zero), w1 = _mm_unpackhi_epi8(w, zero);
+    __m128i x0 = _mm_unpacklo_epi8(x, zero), x1 = _mm_unpackhi_epi8(x, zero);
+    m.n = byte_sum(_mm_and_si128(valid, _mm_set1_epi8(1)));
+    m.x = byte_sum(x), m.w = byte_sum(w);
+    m.ww = hsum(_mm_add_epi32(_mm_madd_epi16(w0, w0), _mm_madd_epi16(w1, w1)));
+    m.wx = hsum(_mm_add_epi32(_mm_madd_epi16(w0, x0), _mm_madd_epi16(w1, x1)));
+#else
+    m = {0, 0, 0, 0, 0};
+    for (int i = 0; i < 16; ++i) {
+        int kk = ix.k[i];
+        if (six && kk >= 6) continue;
+        int w = six ? kAlphaWeight6[kk] : kAlphaWeight8[kk];
+        m.n += 1, m.x += a[i], m.w += w, m.ww += w * w, m.wx += w * a[i];
+    }
+#endif
+    return m;
+}
+
+// ---------------------------------------------------------------------------------------
+// Block output.
+
+inline void put16(uint8_t* p, uint32_t v) { p[0] = uint8_t(v), p[1] = uint8_t(v >> 8); }
+
+inline void write_alpha(uint8_t* out, int a0, int a1, uint64_t idx) {
+    out[0] = uint8_t(a0), out[1] = uint8_t(a1);
+    for (int i = 0; i < 6; ++i) out[2 + i] = uint8_t(idx >> (8 * i));
+}
+
+inline void write_colour(uint8_t* out, uint16_t c0, uint16_t c1, uint32_t idx) {
+    put16(out, c0), put16(out + 2, c1), put16(out + 4, idx), put16(out + 6, idx >> 16);
+}
+
+// ---------------------------------------------------------------------------------------
+// Alpha encoding.
+
+struct AlphaFit {
+    int a0 = 0, a1 = 0;
+    uint32_t err = ~0u;
+    Indices ix;
+};
+
+// Tries the range [lo, hi] in 8-value (six = false) or 6-value mode and keeps it in `best`
+// if better. Both modes are symmetric in their endpoints, so only the range matters; the
+// order in which a0 and a1 are stored selects the mode.
+inline void try_alpha(const uint8_t a[16], int lo, int hi, bool six, AlphaFit& best) {
+    lo = std::clamp(lo, 0, 255), hi = std::clamp(hi, 0, 255);
+    if (lo > hi) std::swap(lo, hi);
+    if (!six && lo == hi) {  // 8-value mode needs a0 > a1
+        if (hi < 255) ++hi;
+        else --lo;
+    }
+    int a0 = six ? lo : hi, a1 = six ? hi : lo;
+    uint8_t p[8];
+    alpha_palette(a0, a1, p);
+    Indices ix;
+    uint32_t err = fit_alpha(a, p, ix);
+    if (err < best.err) best.a0 = a0, best.a1 = a1, best.err = err, best.ix = ix;
+}
+
+// Minimum and maximum of the alphas other than 0 and 255 (lo > hi: there are none).
+inline void inner_alpha_range(const uint8_t a[16], int& lo, int& hi) {
+#if VOLTEX_BC3_SSE2
+    __m128i v = load(a);
+    __m128i is0 = _mm_cmpeq_epi8(v, _mm_setzero_si128());
+    __m128i is255 = _mm_cmpeq_epi8(v, _mm_set1_epi8(-1));
+    __m128i l = _mm_or_si128(v, is0), h = _mm_andnot_si128(is255, v);  // 0 -> 255, 255 -> 0
+    l = _mm_min_epu8(l, _mm_srli_si128(l, 8)), h = _mm_max_epu8(h, _mm_srli_si128(h, 8));
+    l = _mm_min_epu8(l, _mm_srli_si128(l, 4)), h = _mm_max_epu8(h, _mm_srli_si128(h, 4));
+    l = _mm_min_epu8(l, _mm_srli_si128(l, 2)), h = _mm_max_epu8(h, _mm_srli_si128(h, 2));
+    l = _mm_min_epu8(l, _mm_srli_si128(l, 1)), h = _mm_max_epu8(h, _mm_srli_si128(h, 1));
+    lo = _mm_cvtsi128_si32(l) & 0xFF, hi = _mm_cvtsi128_si32(h) & 0xFF;
+#else
+    lo = 255, hi = 0;
+    for (int i = 0; i < 16; ++i) {
+        int v = a[i];
+        if (v != 0 && v != 255) lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+#endif
+}
+
+// Least-squares endpoints of the mode of `fit` for its indices: minimises
+// sum (x - (w*a0 + (1-w)*a1))^2 over the texels on endpoint or interpolated entries.
+bool alpha_least_squares(const uint8_t a[16], const AlphaFit& fit, int& lo, int& hi) {
+    bool six = fit.a0 <= fit.a1;
+    int s = six ? 5 : 7;
+    AlphaMoments m = alpha_moments(a, fit.ix, six);
+    // Normal equations with weights w and s - w, in steps.
+    int aa = m.ww, ab = s * m.w - m.ww, bb = s * s * m.n - 2 * s * m.w + m.ww;
+    int xa = m.wx, xb = s * m.x - m.wx;
+    int det = aa * bb - ab * ab;
+    if (det == 0) return false;
+    float f = float(s) / float(det);
+    float e0 = float(bb * xa - ab * xb) * f, e1 = float(aa * xb - ab * xa) * f;
+    int q0 = int(std::clamp(e0, 0.0f, 255.0f) + 0.5f), q1 = int(std::clamp(e1, 0.0f, 255.0f) + 0.5f);
+    lo = std::min(q0, q1), hi = std::max(q0, q1);
+    return true;
+}
+
+// Least-squares rounds within the mode of `best` while they improve.
+void refine_alpha(const uint8_t a[16], AlphaFit& best, int rounds) {
+    for (int r = 0; r < rounds && best.err > 0; ++r) {
+        int lo, hi;
+        if (!alpha_least_squares(a, best, lo, hi)) return;
+        uint32_t before = best.err;
+        try_alpha(a, lo, hi, best.a0 <= best.a1, best);
+        if (best.err >= before) return;
+    }
+}
+
+// +-1 descent on the range of `best` within its mode, with exact re-fits.
+void descend_alpha(const uint8_t a[16], AlphaFit& best) {
+    static constexpr int moves[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1},
+                                        {-1, 1}, {1, -1}, {-1, -1}, {1, 1}};
+    bool six = best.a0 <= best.a1;
+    for (int step = 0; step < 16 && best.err > 0; ++step) {
+        int lo = std::min(best.a0, best.a1), hi = std::max(best.a0, best.a1);
+        uint32_t before = best.err;
+        for (const auto& m : moves) {
+            int l = lo + m[0], h = hi + m[1];
+            if (l < 0 || h > 255 || l > h || (!six && l == h)) continue;
+            try_alpha(a, l, h, six, best);
+        }
+        if (best.err >= before) return;
+    }
+}
+
+template <Bc3Quality Q>
+void encode_alpha(const Block& blk, uint8_t out[8]) {
+    int lo = blk.lo[3], hi = blk.hi[3];
+    AlphaFit best8, best6;
+    try_alpha(blk.a, lo, hi, false, best8);
+    // 6-value mode can only pay where exact 0 or 255 meet other values.
+    bool extremes = lo == 0 || hi == 255;
+    if (extremes) {
+        int lo6, hi6;
+        inner_alpha_range(blk.a, lo6, hi6);
+        if (lo6 > hi6) lo6 = hi6 = 0;  // only 0 and 255: both are exact entries
+        try_alpha(blk.a, lo6, hi6, true, best6);
+    }
+    if constexpr (Q != Bc3Quality::Fast) {
+        int rounds = Q == Bc3Quality::Best ? 3 : 1;
+        refine_alpha(blk.a, best8, rounds);
+        if (extremes) refine_alpha(blk.a, best6, rounds);
+    }
+    if constexpr (Q == Bc3Quality::Best) {
+        descend_alpha(blk.a, best8);
+        if (extremes) descend_alpha(blk.a, best6);
+    }
+    const AlphaFit& b = best6.err < best8.err ? best6 : best8;
+    write_alpha(out, b.a0, b.a1, pack3(b.ix));
+}
+
+// ---------------------------------------------------------------------------------------
+// Colour encoding.
+
+struct ColourFit {
+    uint16_t c0 = 0, c1 = 0;
+    uint32_t err = ~0u;
+    Indices ix;
+};
+
+inline void try_colour(const Block& blk, uint16_t c0, uint16_t c1, ColourFit& best) {
+    Indices ix;
+    uint32_t err = fit_colour(blk, colour_palette(c0, c1), ix);
+    if (err < best.err) best.c0 = c0, best.c1 = c1, best.err = err, best.ix = ix;
+}
+
+// 256 * covariance from the sums (exact in integers).
+inline void covariance(const ColourSums& m, int c[6]) {
+    c[0] = 16 * m.rr - m.s[0] * m.s[0], c[1] = 16 * m.gg - m.s[1] * m.s[1];
+    c[2] = 16 * m.bb - m.s[2] * m.s[2], c[3] = 16 * m.rg - m.s[0] * m.s[1];
+    c[4] = 16 * m.rb - m.s[0] * m.s[2], c[5] = 16 * m.gb - m.s[1] * m.s[2];
+}
+
+// Fast: the bounding box inset by 1/16 of its extent on each side (the extremes are often
+// outliers), its diagonal picked by the signs of the red-green and blue-green covariance,
+// indices by projection.
+void encode_colour_fast(const Block& blk, uint8_t out[8]) {
+    int c[6];
+    covariance(colour_sums(blk), c);
+    int e0[3], e1[3];
+    for (int k = 0; k < 3; ++k) {
+        int inset = (blk.hi[k] - blk.lo[k]) >> 4;
+        e0[k] = blk.hi[k] - inset, e1[k] = blk.lo[k] + inset;
+    }
+    if (c[3] < 0) std::swap(e0[0], e1[0]);
+    if (c[5] < 0) std::swap(e0[2], e1[2]);
+    const Tables& t = kTables;
+    uint16_t c0 = pack565(t.quant5[e0[0]], t.quant6[e0[1]], t.quant5[e0[2]]);
+    uint16_t c1 = pack565(t.quant5[e1[0]], t.quant6[e1[1]], t.quant5[e1[2]]);
+    Indices ix;
+    project_colour(blk, unpack565(c0), unpack565(c1), ix);
+    write_colour(out, c0, c1, pack2(ix));
+}
+
+// Endpoints at the extreme projections of the colours onto their principal axis, found
+// by power iteration on the covariance.
+void principal_endpoints(const Block& blk, float e0[3], float e1[3]) {
+    ColourSums m = colour_sums(blk);
+    int ci[6];
+    covariance(m, ci);
+    float c[6];
+    for (int k = 0; k < 6; ++k) c[k] = float(ci[k]);
+    // Start from C (1,1,1): premultiplied colours grow together, so the principal axis is
+    // rarely near-orthogonal to the grey axis; where it is, start from the row of the
+    // largest variance instead. No normalisation between steps: entries are below 2^23,
+    // so four products stay far inside the float range, and the dependency chain short.
+    float v[3] = {c[0] + c[3] + c[4], c[3] + c[1] + c[5], c[4] + c[5] + c[2]};
+    float trace = c[0] + c[1] + c[2];
+    if (std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]) < 0.25f * trace) {
+        if (c[0] >= c[1] && c[0] >= c[2]) v[0] = c[0], v[1] = c[3], v[2] = c[4];
+        else if (c[1] >= c[2]) v[0] = c[3], v[1] = c[1], v[2] = c[5];
+        else v[0] = c[4], v[1] = c[5], v[2] = c[2];
+    }
+    for (int it = 0; it < 3; ++it) {
+        float x = v[0], y = v[1], z = v[2];
+        v[0] = c[0] * x + c[3] * y + c[4] * z;
+        v[1] = c[3] * x + c[1] * y + c[5] * z;
+        v[2] = c[4] * x + c[5] * y + c[2] * z;
+    }
+    // Integer direction, largest component +-1024, for the projections.
+    float big = std::max(std::max(std::abs(v[0]), std::abs(v[1])), std::abs(v[2]));
+    float scale = big > 0 ? 1024.0f / big : 0.0f;
+    int u[3] = {int(v[0] * scale), int(v[1] * scale), int(v[2] * scale)};
+    if (big <= 0) u[0] = u[1] = u[2] = 1024;  // no spread at all: any axis will do
+    int tmin, tmax;
+    project_extremes(blk, u, tmin, tmax);
+    float mean[3] = {float(m.s[0]) * (1.0f / 16), float(m.s[1]) * (1.0f / 16),
+                     float(m.s[2]) * (1.0f / 16)};
+    float tm = mean[0] * float(u[0]) + mean[1] * float(u[1]) + mean[2] * float(u[2]);
+    float n = 1.0f / float(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    float l0 = (float(tmax) - tm) * n, l1 = (float(tmin) - tm) * n;
+    for (int k = 0; k < 3; ++k) {
+        e0[k] = mean[k] + l0 * float(u[k]);
+        e1[k] = mean[k] + l1 * float(u[k]);
+    }
+}
+
+// Least-squares endpoints for the indices of `fit`:
+// minimises sum |x - (w*e0 + (1-w)*e1)|^2 with w = kColourWeight / 3.
+bool colour_least_squares(const Block& blk, const ColourFit& fit, float e0[3], float e1[3]) {
+    ColourMoments m = colour_moments(blk, fit.ix);
+    // Normal equations with weights w and 3 - w, in thirds.
+    int aa = m.ww, ab = 3 * m.w - m.ww, bb = 9 * 16 - 6 * m.w + m.ww;
+    int det = aa * bb - ab * ab;
+    if (det == 0) return false;
+    float f = 3.0f / float(det);
+    for (int c = 0; c < 3; ++c) {
+        int xa = m.wx[c], xb = 3 * m.x[c] - m.wx[c];
+        e0[c] = float(bb * xa - ab * xb) * f;
+        e1[c] = float(aa * xb - ab * xa) * f;
+    }
+    return true;
+}
+
+// Least-squares rounds while they improve.
+void refine_colour(const Block& blk, ColourFit& best, int rounds) {
+    for (int r = 0; r < rounds && best.err > 0; ++r) {
+        float e0[3], e1[3];
+        if (!colour_least_squares(blk, best, e0, e1)) return;
+        uint32_t before = best.err;
+        try_colour(blk, quantise565(e0), quantise565(e1), best);
+        if (best.err >= before) return;
+    }
+}
+
+constexpr int kShift565[3] = {11, 5, 0}, kMask565[3] = {31, 63, 31};
+inline int code_of(uint16_t c, int ch) { return (c >> kShift565[ch]) & kMask565[ch]; }
+inline uint16_t with_code(uint16_t c, int ch, int v) {
+    return uint16_t((c & ~(kMask565[ch] << kShift565[ch])) | (v << kShift565[ch]));
+}
+
+// For fixed indices the error of a channel depends on that channel's two codes alone:
+// sum_k n_k p_k^2 - 2 p_k S_k (+ a constant), with n_k texels on entry k summing to S_k.
+// So the best codes in a +-1 window around the current ones are found per channel from
+// the index counts and sums; then the indices are re-fitted. Repeats while it improves.
+void search_colour_window(const Block& blk, ColourFit& best, int rounds) {
+    const int16_t* plane[3] = {blk.r, blk.g, blk.b};
+    for (int round = 0; round < rounds && best.err > 0; ++round) {
+        int n[4] = {0, 0, 0, 0}, s[3][4] = {};
+        for (int i = 0; i < 16; ++i) {
+            int k = best.ix.k[i];
+            n[k] += 1;
+            for (int c = 0; c < 3; ++c) s[c][k] += plane[c][i];
+        }
+        uint16_t c0 = best.c0, c1 = best.c1;
+        for (int c = 0; c < 3; ++c) {
+            int top = kMask565[c];
+            int q0 = code_of(best.c0, c), q1 = code_of(best.c1, c);
+            int best_e = 1 << 30, b0 = q0, b1 = q1;
+            for (int x = std::max(0, q0 - 1); x <= std::min(top, q0 + 1); ++x) {
+                int p0 = c == 1 ? expand6(x) : expand5(x);
+                for (int y = std::max(0, q1 - 1); y <= std::min(top, q1 + 1); ++y) {
+                    int p1 = c == 1 ? expand6(y) : expand5(y);
+                    int p2 = third(p0, p1), p3 = third(p1, p0);
+                    int e = p0 * (n[0] * p0 - 2 * s[c][0]) + p1 * (n[1] * p1 - 2 * s[c][1]) +
+                            p2 * (n[2] * p2 - 2 * s[c][2]) + p3 * (n[3] * p3 - 2 * s[c][3]);
+                    if (e < best_e) best_e = e, b0 = x, b1 = y;
+                }
+            }
+            c0 = with_code(c0, c, b0), c1 = with_code(c1, c, b1);
+        }
+        if (c0 == best.c0 && c1 == best.c1) return;
+        uint32_t before = best.err;
+        try_colour(blk, c0, c1, best);
+        if (best.err >= before) return;
+    }
+}
+
+// +-1 descent on the six endpoint codes with exact re-fits.
+void descend_colour(const Block& blk, ColourFit& best, int rounds) {
+    for (int round = 0; round < rounds && best.err > 0; ++round) {
+        uint32_t before = best.err;
+        for (int e = 0; e < 2; ++e) {
+            for (int c = 0; c < 3; ++c) {
+                for (int d = -1; d <= 1; d += 2) {
+                    uint16_t c0 = best.c0, c1 = best.c1;
+                    uint16_t& ep = e ? c1 : c0;
+                    int v = code_of(ep, c) + d;
+                    if (v < 0 || v > kMask565[c]) continue;
+                    ep = with_code(ep, c, v);
+                    try_colour(blk, c0, c1, best);
+                }
+            }
+        }
+        if (best.err >= before) return;
+    }
+}
+
+template <Bc3Quality Q>
+void encode_colour(const Block& blk, uint8_t out[8]) {
+    if constexpr (Q == Bc3Quality::Fast) {
+        encode_colour_fast(blk, out);
+    } else {
+        float e0[3], e1[3];
+        principal_endpoints(blk, e0, e1);
+        ColourFit best;
+        try_colour(blk, quantise565(e0), quantise565(e1), best);
+        refine_colour(blk, best, Q == Bc3Quality::Best ? 4 : 2);
+        if constexpr (Q == Bc3Quality::Best) {
+            search_colour_window(blk, best, 4);
+            descend_colour(blk, best, 4);
+        }
+        write_colour(out, best.c0, best.c1, pack2(best.ix));
+    }
+}
+
+// A block of one colour: the single-colour tables, index 2 everywhere.
+void encode_colour_single(int r, int g, int b, uint8_t out[8]) {
+    const Tables& t = kTables;
+    uint16_t c0 = pack565(t.single5[r][0], t.single6[g][0], t.single5[b][0]);
+    uint16_t c1 = pack565(t.single5[r][1], t.single6[g][1], t.single5[b][1]);
+    write_colour(out, c0, c1, 0xAAAAAAAAu);
+}
+
+// ---------------------------------------------------------------------------------------
+// Whole blocks.
+
+// All 64 bytes zero: eight 64-bit words OR-ed together.
+inline bool all_zero(const uint8_t* p) {
+    uint64_t w[8];
+    std::memcpy(w, p, 64);
+    return ((w[0] | w[1]) | (w[2] | w[3]) | ((w[4] | w[5]) | (w[6] | w[7]))) == 0;
+}
+
+// Bit 0: the 16 colours are equal; bit 1: the 16 alphas are equal.
+inline int constant_halves(const uint8_t* rgba) {
+#if VOLTEX_BC3_SSE2
+    const __m128i* s = reinterpret_cast<const __m128i*>(rgba);
+    __m128i v0 = _mm_loadu_si128(s);
+    __m128i first = _mm_shuffle_epi32(v0, 0);
+    __m128i eq = _mm_and_si128(_mm_and_si128(_mm_cmpeq_epi8(v0, first),
+                                             _mm_cmpeq_epi8(_mm_loadu_si128(s + 1), first)),
+                               _mm_and_si128(_mm_cmpeq_epi8(_mm_loadu_si128(s + 2), first),
+                                             _mm_cmpeq_epi8(_mm_loadu_si128(s + 3), first)));
+    int m = _mm_movemask_epi8(eq);  // bit 4i + c: channel c of texel i of every vector
+    return ((m & 0x7777) == 0x7777 ? 1 : 0) | ((m & 0x8888) == 0x8888 ? 2 : 0);
+#else
+    int rgb = 0, a = 0;
+    for (int i = 1; i < 16; ++i) {
+        rgb |= (rgba[4 * i] ^ rgba[0]) | (rgba[4 * i + 1] ^ rgba[1]) | (rgba[4 * i + 2] ^ rgba[2]);
+        a |= rgba[4 * i + 3] ^ rgba[3];
+    }
+    return (rgb == 0 ? 1 : 0) | (a == 0 ? 2 : 0);
+#endif
+}
+
+template <Bc3Quality Q>
+Bc3BlockKind encode_block(const uint8_t rgba[64], uint8_t out[16]) {
+    if (all_zero(rgba)) {
+        std::memset(out, 0, 16);  // a0 = a1 = 0 and c0 = c1 = 0: every texel decodes to 0
+        return Bc3BlockKind::Transparent;
+    }
+    int halves = constant_halves(rgba);
+    if (halves == 3) {
+        write_alpha(out, rgba[3], rgba[3], 0);  // a0 = a1: 6-value mode, entry 0 exact
+        encode_colour_single(rgba[0], rgba[1], rgba[2], out + 8);
+        return Bc3BlockKind::Constant;
+    }
+    Block blk;
+    load_block(rgba, blk);
+    if (halves & 2) write_alpha(out, rgba[3], rgba[3], 0);
+    else encode_alpha<Q>(blk, out);
+    if (halves & 1) encode_colour_single(rgba[0], rgba[1], rgba[2], out + 8);
+    else encode_colour<Q>(blk, out + 8);
+    return Bc3BlockKind::General;
+}
+
+// Block rows [begin, end) of the volume (row r = block row r % bh of slice r / bh).
+template <Bc3Quality Q>
+void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint8_t* out,
+                 uint64_t& transparent, uint64_t& constant) {
+    const uint32_t w = src.dims[0], h = src.dims[1];
+    const uint32_t bw = (w + 3) / 4, bh = (h + 3) / 4, full = w / 4;
+    alignas(16) uint8_t texels[64];
+    for (std::size_t r = begin; r < end; ++r) {
+        uint32_t z = uint32_t(r / bh), by = uint32_t(r % bh);
+        const uint8_t* rows[4];
+        for (uint32_t y = 0; y < 4; ++y) rows[y] = src.texel(0, std::min(4 * by + y, h - 1), z);
+        for (uint32_t bx = 0; bx < bw; ++bx, out += 16) {
+            if (bx < full) {
+                for (int y = 0; y < 4; ++y) std::memcpy(texels + 16 * y, rows[y] + 16 * bx, 16);
+            } else {
+                gather_bc3_block(src, bx, by, z, texels);
+            }
+            Bc3BlockKind kind = encode_block<Q>(texels, out);
+            transparent += kind == Bc3BlockKind::Transparent;
+            constant += kind == Bc3BlockKind::Constant;
+        }
+    }
+}
+
+}  // namespace
+
+Bc3BlockKind encode_bc3_block_kind(const uint8_t rgba[64], uint8_t out[16], Bc3Quality q) {
+    switch (q) {
+    case Bc3Quality::Fast: return encode_block<Bc3Quality::Fast>(rgba, out);
+    case Bc3Quality::Balanced: return encode_block<Bc3Quality::Balanced>(rgba, out);
+    case Bc3Quality::Best: break;
+    }
+    return encode_block<Bc3Quality::Best>(rgba, out);
+}
+
+void encode_bc3_block(const uint8_t rgba[64], uint8_t out[16], Bc3Quality q) {
+    encode_bc3_block_kind(rgba, out, q);
+}
+
+bool encode_bc3_volume(const RgbaVolume& src, Bc3Quality q, WorkerPool& pool, uint8_t* out,
+                       Bc3Stats* stats, const CancelToken* cancel, const ProgressFn& progress) {
+    if (src.rgba.size() != 4 * src.voxel_count())
+        throw std::invalid_argument("RgbaVolume: rgba holds " + std::to_string(src.rgba.size()) +
+                                    " bytes, dims need " + std::to_string(4 * src.voxel_count()));
+    const uint32_t bw = (src.dims[0] + 3) / 4, bh = (src.dims[1] + 3) / 4;
+    std::atomic<uint64_t> transparent{0}, constant{0};
+    // Chunks of about 1024 blocks: enough to amortise scheduling, small enough for prompt
+    // cancellation and progress. Each chunk writes its own rows of `out`.
+    std::size_t chunk = std::max<std::size_t>(1, 1024 / std::max<uint32_t>(1, bw));
+    bool ok = pool.parallel_for(
+        std::size_t(bh) * src.dims[2], chunk,
+        [&](std::size_t begin, std::size_t end) {
+            uint64_t nt = 0, nc = 0;
+            uint8_t* dst = out + begin * bw * 16;
+            switch (q) {
+            case Bc3Quality::Fast: encode_rows<Bc3Quality::Fast>(src, begin, end, dst, nt, nc); break;
+            case Bc3Quality::Balanced:
+                encode_rows<Bc3Quality::Balanced>(src, begin, end, dst, nt, nc);
+                break;
+            case Bc3Quality::Best: encode_rows<Bc3Quality::Best>(src, begin, end, dst, nt, nc); break;
+            }
+            transparent += nt;
+            constant += nc;
+        },
+        cancel, progress);
+    if (stats) {
+        stats->blocks = uint64_t(bw) * bh * src.dims[2];
+        stats->transparent_blocks = transparent.load();
+        stats->constant_blocks = constant.load();
+    }
+    return ok;
+}
+
+void decode_bc3_block(const uint8_t in[16], uint8_t rgba[64]) {
+    uint8_t ap[8];
+    alpha_palette(in[0], in[1], ap);
+    uint64_t aidx = 0;
+    for (int i = 0; i < 6; ++i) aidx |= uint64_t(in[2 + i]) << (8 * i);
+    ColourPalette cp = colour_palette(uint16_t(in[8] | in[9] << 8), uint16_t(in[10] | in[11] << 8));
+    uint32_t cidx = uint32_t(in[12]) | uint32_t(in[13]) << 8 | uint32_t(in[14]) << 16 |
+                    uint32_t(in[15]) << 24;
+    for (int i = 0; i < 16; ++i) {
+        int k = int(cidx >> (2 * i)) & 3;
+        rgba[4 * i + 0] = uint8_t(cp.r[k]);
+        rgba[4 * i + 1] = uint8_t(cp.g[k]);
+        rgba[4 * i + 2] = uint8_t(cp.b[k]);
+        rgba[4 * i + 3] = ap[(aidx >> (3 * i)) & 7];
+    }
+}
+
+void gather_bc3_block(const RgbaVolume& v, uint32_t bx, uint32_t by, uint32_t z,
+                      uint8_t rgba[64]) {
+    const uint32_t x0 = 4 * bx, y0 = 4 * by;
+    for (uint32_t y = 0; y < 4; ++y) {
+        const uint8_t* row = v.texel(0, std::min(y0 + y, v.dims[1] - 1), z);
+        if (x0 + 4 <= v.dims[0]) {
+            std::memcpy(rgba + 16 * y, row + 4 * x0, 16);
+        } else {
+            for (uint32_t x = 0; x < 4; ++x)
+                std::memcpy(rgba + 16 * y + 4 * x, row + 4 * std::min(x0 + x, v.dims[0] - 1), 4);
+        }
+    }
+}
+
+uint32_t block_squared_error(const uint8_t a[64], const uint8_t b[64]) {
+    uint32_t e = 0;
+    for (int i = 0; i < 64; ++i) {
+        int d = a[i] - b[i];
+        e += uint32_t(d * d);
+    }
+    return e;
+}
+
+}  // namespace voltex

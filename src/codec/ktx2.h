@@ -1,0 +1,24 @@
+// KTX 2.0 files of encoded volume textures: one mip level, one face, no array layers, no
+// supercompression. vkFormat 137 (VK_FORMAT_BC3_UNORM_BLOCK) or 37 (VK_FORMAT_R8G8B8A8_UNORM),
+// pixelWidth/Height/Depth = the texture's dims, a Basic Data Format Descriptor that marks
+// the alpha as premultiplied, and key/value data.
+#pragma once
+#include <map>
+#include <string>
+
+#include "codec/texture_encoding.h"
+
+namespace voltex {
+
+// Writes `t` to `path` atomically (temporary file beside it, then rename). The key/value
+// data holds "KTXwriter" = "voltex <version>" and `key_values` (keys non-empty, no NUL;
+// values are stored as NUL-terminated strings). Throws voltex::Error("PATH: problem").
+void write_ktx2(const EncodedTexture& t, const std::string& path,
+                const std::map<std::string, std::string>& key_values = {});
+
+// A file as write_ktx2 writes it (with any key/value entries). Everything is checked against
+// the file's real length before use; any problem throws voltex::Error("PATH: problem").
+EncodedTexture read_ktx2(const std::string& path,
+                         std::map<std::string, std::string>* key_values = nullptr);
+
+}  // namespace voltex
