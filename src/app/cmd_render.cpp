@@ -7,6 +7,8 @@
 #include "app/run_stats.h"
 #include "app/scene_options.h"
 #include "scene/gpu_scene.h"
+#include "render/reference_renderer.h"
+#include "util/image_compare.h"
 #include "util/png_io.h"
 
 namespace voltex {
@@ -18,6 +20,8 @@ int cmd_render(const CommandArgs& argv) {
     auto stats_path = args.value("--stats");
     bool validation = args.flag("--validation");
     bool quiet = args.flag("--quiet");
+    auto reference_step = args.number("--reference");
+    if (reference_step && *reference_step <= 0) throw Error("--reference: the step must be positive");
     args.finish();
 
     auto t0 = std::chrono::steady_clock::now();
@@ -29,6 +33,19 @@ int cmd_render(const CommandArgs& argv) {
     PreparedScene prepared = prepare_scene(scene, pool, {ctx.max_image_dim_3d(), true});
     HeadlessResult result = render_headless(ctx, prepared);
     write_png_rgba8(out, result.picture.width, result.picture.height, result.picture.rgba.data());
+    // --reference STEP: how far this image is from the CPU reference at that step (voxels).
+    std::optional<ImageDiff> error;
+    if (reference_step) {
+        std::vector<ReferenceBox> boxes;
+        for (const auto& v : prepared.volumes) boxes.push_back({&v.rgba, v.box});
+        ReferenceImage ref = render_reference(boxes, result.camera, *reference_step * prepared.delta0, prepared.delta0,
+                                              glm::dvec3(scene.render.background), pool);
+        std::vector<float> rgb(ref.rgb.begin(), ref.rgb.end());
+        error = compare_images(rgb_from_rgba8(result.picture), rgb, ref.width, ref.height);
+        if (!quiet)
+            std::cout << "against the CPU reference (step " << *reference_step << " voxel): PSNR " << error->psnr
+                      << " dB, RMSE " << error->rmse << ", max " << error->max_abs << ", SSIM " << error->ssim << "\n";
+    }
     double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
     if (!quiet)
@@ -58,6 +75,9 @@ int cmd_render(const CommandArgs& argv) {
                        {"texture_bytes", result.texture_bytes},
                        {"peak_bytes", ctx.ledger().peak()}};
         j["validation_messages"] = ctx.validation_message_count();
+        if (error)
+            j["error_vs_reference"] = {{"reference_step_voxels", *reference_step}, {"rmse", error->rmse},
+                                       {"psnr_db", error->psnr}, {"max_abs", error->max_abs}, {"ssim", error->ssim}};
         write_json_file(*stats_path, j);
     }
     if (ctx.validation_enabled() && ctx.validation_message_count() > 0) {

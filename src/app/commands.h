@@ -12,5 +12,6 @@ int cmd_render(const CommandArgs& args);
 int cmd_info(const CommandArgs& args);
 int cmd_memory(const CommandArgs& args);
 int cmd_bench(const CommandArgs& args);
+int cmd_tradeoff(const CommandArgs& args);
 
 }  // namespace voltex

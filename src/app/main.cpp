@@ -26,6 +26,9 @@ Usage:
                                                       BC3 encoder speed and error, against peers
   voltex bench render [SCENE.json] [--frames 10] [-o F.png] [--csv F] [--plot F.png]
                                                       memory fit and RGBA8-vs-BC3 frame times
+  voltex tradeoff [SCENE.json] [options] [--csv F] [--plot F.png] [--images DIR]
+                  [--frames 5] [--reference-step 0.05]
+                                                      speed/memory/error sweep against the CPU reference
 
 )";
 
@@ -38,6 +41,7 @@ int main(int argc, char** argv) {
         {"info", cmd_info},
         {"memory", cmd_memory},
         {"bench", cmd_bench},
+        {"tradeoff", cmd_tradeoff},
     };
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
         !std::strcmp(argv[1], "help")) {
