@@ -1,0 +1,137 @@
+// BC3 on the GPU: the device decodes our blocks as our decoder does, BC3 renders stay close
+// to RGBA8 renders, KTX2 volumes load into scenes, and the encoded-texture cache works.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "codec/ktx2.h"
+#include "codec/texture_cache.h"
+#include "gpu/texel_probe.h"
+#include "gpu/texture_upload.h"
+#include "scene/gpu_scene.h"
+#include "scene/prepared_scene.h"
+#include "test_support.h"
+#include "util/image_compare.h"
+#include "volume/phantoms.h"
+#include "volume/nrrd_writer.h"
+
+using namespace voltex;
+using namespace voltex::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A classified phantom with transparent, constant and varying blocks, and dims that are
+// not multiples of 4.
+RgbaVolume test_texels(std::array<uint32_t, 3> dims) {
+    RgbaVolume v;
+    v.dims = dims;
+    v.rgba.resize(4 * v.voxel_count());
+    for (uint32_t z = 0; z < dims[2]; ++z)
+        for (uint32_t y = 0; y < dims[1]; ++y)
+            for (uint32_t x = 0; x < dims[0]; ++x) {
+                uint8_t* t = &v.rgba[4 * ((std::size_t(z) * dims[1] + y) * dims[0] + x)];
+                uint8_t a = x < 8 ? 0 : uint8_t((x * 7 + y * 3 + z * 11) % 256);
+                t[3] = a;
+                t[0] = uint8_t(a * ((x * 5) % 256) / 255);
+                t[1] = uint8_t(a * ((y * 9) % 256) / 255);
+                t[2] = uint8_t(a / 2);
+            }
+    return v;
+}
+
+}  // namespace
+
+// The GPU (lavapipe here, any driver elsewhere) returns, for every texel of an uploaded BC3
+// image, the value our CPU decoder gives. Tolerance: 1/255 per channel — the spec allows
+// decoders to round the 1/3 and 2/3 colour and 1/7 alpha interpolants differently; lavapipe
+// has matched exactly in our runs (the test prints the largest difference).
+TEST(Bc3Gpu, DeviceDecodesWhatWeDecode) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    for (std::array<uint32_t, 3> dims : {std::array<uint32_t, 3>{37, 29, 5}, {64, 16, 3}, {1, 1, 1}}) {
+        RgbaVolume src = test_texels(dims);
+        EncodedTexture tex = *encode_texture(src, Encoding::Bc3, Bc3Quality::Balanced, pool);
+        RgbaVolume cpu = decode_texture(tex, pool);
+        GpuImage img = upload_volume_texture(*ctx, tex, "probe");
+        std::vector<float> gpu = fetch_texels(*ctx, img);
+        ASSERT_EQ(gpu.size(), cpu.rgba.size());
+        double worst = 0;
+        for (std::size_t i = 0; i < gpu.size(); ++i) worst = std::max(worst, std::abs(gpu[i] * 255.0 - cpu.rgba[i]));
+        std::cout << dims[0] << "x" << dims[1] << "x" << dims[2] << ": largest GPU-CPU difference " << worst << "/255\n";
+        EXPECT_LE(worst, 1.0 + 1e-3);
+    }
+    expect_no_validation_messages(*ctx);
+}
+
+// The default scene in BC3 against the same scene in RGBA8. Bound: PSNR >= 30 dB (BC3's
+// block error accumulated over the slices; measured value printed).
+TEST(Bc3Gpu, Bc3RenderOfDefaultSceneIsCloseToRgba8) {
+    auto ctx = make_context();
+    Scene scene = default_scene();
+    scene.render.width = scene.render.height = 256;
+    WorkerPool pool;
+    Scene rgba_scene = scene;
+    for (auto& v : rgba_scene.volumes) v.encoding = Encoding::Rgba8;
+    auto bc3 = render_headless(*ctx, prepare_scene(scene, pool));
+    auto rgba = render_headless(*ctx, prepare_scene(rgba_scene, pool));
+    ImageDiff d = compare_images(bc3.picture, rgba.picture);
+    std::cout << "default scene, BC3 vs RGBA8: PSNR " << d.psnr << " dB, SSIM " << d.ssim << ", max " << d.max_abs
+              << "\n";
+    EXPECT_GE(d.psnr, 30.0);
+    EXPECT_EQ(rgba.texture_bytes, 4 * bc3.texture_bytes);
+    expect_no_validation_messages(*ctx);
+}
+
+// A KTX2 file from `voltex compress` renders exactly as the volume it came from.
+TEST(Bc3Gpu, Ktx2VolumeInASceneRendersLikeItsSource) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    Scene scene = default_scene();
+    scene.render.width = scene.render.height = 128;
+    PreparedScene from_file = prepare_scene(scene, pool);
+    const PreparedVolume& v = from_file.volumes[0];
+    std::string ktx = output_dir() + "/head.ktx2";
+    char spacing[64];
+    std::snprintf(spacing, sizeof spacing, "%g,%g,%g", v.spacing[0], v.spacing[1], v.spacing[2]);
+    write_ktx2(v.bricks[0].texture, ktx, {{"voltex.spacing", spacing}, {"voltex.quality", "balanced"}});
+    Scene k = scene;
+    k.volumes[0].path = ktx;
+    PreparedScene from_ktx = prepare_scene(k, pool);
+    ASSERT_EQ(from_ktx.volumes[0].bricks.size(), 1u);
+    EXPECT_EQ(from_ktx.volumes[0].bricks[0].texture.bytes, v.bricks[0].texture.bytes);
+    auto a = render_headless(*ctx, from_file), b = render_headless(*ctx, from_ktx);
+    EXPECT_EQ(compare_images(a.picture, b.picture).max_abs, 0.0);
+    expect_no_validation_messages(*ctx);
+}
+
+// The cache skips encoding on a second run, and rebuilds a corrupt entry instead of using it.
+TEST(TextureCache, HitsAndRebuildsCorruptEntries) {
+    WorkerPool pool;
+    std::string dir = output_dir() + "/cache";
+    fs::remove_all(dir);
+    Scene scene = default_scene();
+    PrepareOptions po;
+    po.cache_dir = dir;
+    PreparedScene first = prepare_scene(scene, pool, po);
+    EXPECT_EQ(first.volumes[0].cache_hits, 0u);
+    PreparedScene second = prepare_scene(scene, pool, po);
+    EXPECT_EQ(second.volumes[0].cache_hits, 1u);
+    EXPECT_EQ(second.volumes[0].bricks[0].texture.bytes, first.volumes[0].bricks[0].texture.bytes);
+    // Another quality is another entry.
+    Scene fast = scene;
+    fast.volumes[0].quality = Bc3Quality::Fast;
+    EXPECT_EQ(prepare_scene(fast, pool, po).volumes[0].cache_hits, 0u);
+    // Flip bytes inside the payload of every entry: each must be detected and rebuilt.
+    for (auto& e : fs::directory_iterator(dir)) {
+        std::fstream f(e.path(), std::ios::in | std::ios::out | std::ios::binary);
+        f.seekp(std::streamoff(fs::file_size(e.path()) - 100));
+        f.write("corrupt!", 8);
+    }
+    PreparedScene third = prepare_scene(scene, pool, po);
+    EXPECT_EQ(third.volumes[0].cache_hits, 0u);
+    EXPECT_EQ(third.volumes[0].bricks[0].texture.bytes, first.volumes[0].bricks[0].texture.bytes);
+    EXPECT_EQ(prepare_scene(scene, pool, po).volumes[0].cache_hits, 1u);  // rebuilt entry is good
+}
