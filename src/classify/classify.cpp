@@ -22,7 +22,10 @@ std::array<uint8_t, 4> classify_value(const TransferFunction& tf, float value, V
     float x = value;
     if (tf.space == TransferFunction::Space::Normalized) {
         float span = range.max - range.min;
-        x = span > 0 ? (value - range.min) / span : 0.0f;
+        if (std::isfinite(span))
+            x = span > 0 ? (value - range.min) / span : 0.0f;
+        else  // a range wider than FLT_MAX (e.g. -FLT_MAX..FLT_MAX): inf / inf would be NaN
+            x = float((double(value) - range.min) / (double(range.max) - range.min));
     }
     Rgba c = evaluate(tf, x);
     // rgb*a rounds to at most round(a): premultiplied bytes always satisfy rgb <= a.
@@ -30,6 +33,9 @@ std::array<uint8_t, 4> classify_value(const TransferFunction& tf, float value, V
 }
 
 RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
+    // Readers reject NaN and Inf; a volume built in memory must not reach the TF lookup with
+    // them either (NaN has no place in it): same error, naming v.source.
+    check_finite_values(v);
     RgbaVolume out;
     out.dims = v.dims;
     out.rgba.resize(4 * v.voxel_count());
