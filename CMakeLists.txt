@@ -20,6 +20,7 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # Debian libimgui-dev, GLFW + Vulkan backends
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 set(VOLTEX_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -59,7 +60,7 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" VOLTEX_BUILD_TYPE_UPPER)
 target_compile_definitions(voltex_core PRIVATE
   VOLTEX_BUILD_FLAGS="${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${VOLTEX_BUILD_TYPE_UPPER}}")
 target_link_libraries(voltex_core PUBLIC Vulkan::Vulkan PNG::PNG ZLIB::ZLIB Threads::Threads
-  glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW)
+  glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW PkgConfig::IMGUI)
 if(VOLTEX_PEERS)
   # Debian's libsquish.pc names a broken include path, so find the library directly.
   find_library(SQUISH_LIBRARY squish)

@@ -18,6 +18,8 @@ Usage:
   voltex render [SCENE.json] [-o out.png] [options]   headless render to PNG (no scene and no
                                                       --volume: the built-in default scene)
   voltex info VOLUME [--raw-* options] [--bins N]     dims, type, spacing, range, histogram
+  voltex view [SCENE.json] [options] [--script F] [--frames N] [--no-ui]
+                                                      desktop viewer (voltex view --help: keys)
   voltex memory [SCENE.json] [--volume ...] [--encoding rgba8,bc3,r8,r16] [--budget 768MiB]
                 [--json] [--csv F] [--plot F.png] [--images]
                                                       device memory per image, volume, total
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
         {"memory", cmd_memory},
         {"bench", cmd_bench},
         {"tradeoff", cmd_tradeoff},
+        {"view", cmd_view},
     };
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
         !std::strcmp(argv[1], "help")) {

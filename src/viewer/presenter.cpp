@@ -1,0 +1,239 @@
+#include "viewer/presenter.h"
+
+#include <chrono>
+#include <cstring>
+
+#include "gpu/gpu_resources.h"
+
+namespace voltex {
+namespace {
+
+UniqueSemaphore make_semaphore(VkDevice dev) {
+    VkSemaphoreCreateInfo ci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    VkSemaphore s = VK_NULL_HANDLE;
+    vk_check(vkCreateSemaphore(dev, &ci, nullptr, &s), "vkCreateSemaphore");
+    return UniqueSemaphore(dev, s);
+}
+
+// Loads what the blit wrote, lets the UI draw over it, and leaves the image ready to present.
+UniqueRenderPass make_overlay_pass(VkDevice dev, VkFormat format) {
+    VkAttachmentDescription att{};
+    att.format = format;
+    att.samples = VK_SAMPLE_COUNT_1_BIT;
+    att.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+    att.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    att.initialLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    att.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+    VkSubpassDescription sub{};
+    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+    sub.colorAttachmentCount = 1;
+    sub.pColorAttachments = &ref;
+    // The blit's writes must land before the UI blends over them.
+    VkSubpassDependency dep{};
+    dep.srcSubpass = VK_SUBPASS_EXTERNAL;
+    dep.dstSubpass = 0;
+    dep.srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+    dep.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+    ci.attachmentCount = 1;
+    ci.pAttachments = &att;
+    ci.subpassCount = 1;
+    ci.pSubpasses = &sub;
+    ci.dependencyCount = 1;
+    ci.pDependencies = &dep;
+    VkRenderPass rp = VK_NULL_HANDLE;
+    vk_check(vkCreateRenderPass(dev, &ci, nullptr, &rp), "vkCreateRenderPass");
+    return UniqueRenderPass(dev, rp);
+}
+
+Rgba8Image to_rgba(const uint8_t* src, VkExtent2D extent, VkFormat format) {
+    Rgba8Image p;
+    p.width = extent.width;
+    p.height = extent.height;
+    p.rgba.assign(src, src + std::size_t(extent.width) * extent.height * 4);
+    const bool bgra = format == VK_FORMAT_B8G8R8A8_UNORM || format == VK_FORMAT_B8G8R8A8_SRGB;
+    for (std::size_t i = 0; i < p.rgba.size(); i += 4) {
+        if (bgra) std::swap(p.rgba[i], p.rgba[i + 2]);
+        p.rgba[i + 3] = 255;  // the window is opaque whatever alpha the UI blending left
+    }
+    return p;
+}
+
+}  // namespace
+
+Presenter::Presenter(VulkanContext& ctx, VkSurfaceKHR surface, VkExtent2D extent)
+    : ctx_(ctx), surface_(surface) {
+    const VkDevice dev = ctx.device();
+    VkSurfaceFormatKHR format = choose_surface_format(ctx.physical_device(), surface);
+    VkFormatProperties fp;
+    vkGetPhysicalDeviceFormatProperties(ctx.physical_device(), format.format, &fp);
+    if (!(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_BLIT_DST_BIT))
+        throw Error("view: the window's image format cannot be the target of a blit on '" +
+                    ctx.device_name() + "'");
+    swapchain_ = create_swapchain(ctx, surface, format, extent);
+    overlay_pass_ = make_overlay_pass(dev, format.format);
+    create_per_image_objects();
+    acquired_ = make_semaphore(dev);
+    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VkFence fence = VK_NULL_HANDLE;
+    vk_check(vkCreateFence(dev, &fi, nullptr, &fence), "vkCreateFence");
+    done_ = UniqueFence(dev, fence);
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = ctx.command_pool();
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    vk_check(vkAllocateCommandBuffers(dev, &ai, &cb_), "vkAllocateCommandBuffers");
+}
+
+Presenter::~Presenter() {
+    vkDeviceWaitIdle(ctx_.device());
+    if (cb_) vkFreeCommandBuffers(ctx_.device(), ctx_.command_pool(), 1, &cb_);
+}
+
+void Presenter::check_blit_source(VkFormat format) const {
+    VkFormatProperties fp;
+    vkGetPhysicalDeviceFormatProperties(ctx_.physical_device(), format, &fp);
+    if (!(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_BLIT_SRC_BIT))
+        throw Error("view: '" + ctx_.device_name() + "' cannot blit from this framebuffer format; "
+                    "try another --framebuffer");
+}
+
+void Presenter::create_per_image_objects() {
+    const VkDevice dev = ctx_.device();
+    framebuffers_.clear();
+    rendered_.clear();
+    for (std::size_t i = 0; i < swapchain_.images.size(); ++i) {
+        VkImageView view = swapchain_.views[i];
+        VkFramebufferCreateInfo ci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+        ci.renderPass = overlay_pass_;
+        ci.attachmentCount = 1;
+        ci.pAttachments = &view;
+        ci.width = swapchain_.extent.width;
+        ci.height = swapchain_.extent.height;
+        ci.layers = 1;
+        VkFramebuffer fb = VK_NULL_HANDLE;
+        vk_check(vkCreateFramebuffer(dev, &ci, nullptr, &fb), "vkCreateFramebuffer");
+        framebuffers_.emplace_back(dev, fb);
+        rendered_.push_back(make_semaphore(dev));
+    }
+}
+
+void Presenter::recreate(VkExtent2D extent) {
+    vkDeviceWaitIdle(ctx_.device());
+    framebuffers_.clear();
+    Swapchain next = create_swapchain(ctx_, surface_, swapchain_.format, extent, swapchain_.handle);
+    swapchain_ = std::move(next);  // frees the old swapchain after the new one exists
+    create_per_image_objects();
+    stale_ = false;
+}
+
+std::optional<FrameResult> Presenter::draw(const FrameRecipe& recipe) {
+    const VkDevice dev = ctx_.device();
+    uint32_t index = 0;
+    VkResult r = vkAcquireNextImageKHR(dev, swapchain_.handle, UINT64_MAX, acquired_, VK_NULL_HANDLE, &index);
+    if (r == VK_ERROR_OUT_OF_DATE_KHR) {
+        stale_ = true;
+        return std::nullopt;
+    }
+    if (r == VK_SUBOPTIMAL_KHR)
+        stale_ = true;  // still presentable: draw this frame, recreate before the next
+    else
+        vk_check(r, "vkAcquireNextImageKHR");
+    if (recipe.read_back && !swapchain_.can_read_back)
+        throw Error("view: screenshot: this window's images cannot be read back on '" + ctx_.device_name() + "'");
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const VkExtent2D e = swapchain_.extent;
+    const VkImage image = swapchain_.images[index];
+    vk_check(vkResetCommandBuffer(cb_, 0), "vkResetCommandBuffer");
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    vk_check(vkBeginCommandBuffer(cb_, &bi), "vkBeginCommandBuffer");
+    if (recipe.render) recipe.render(cb_);
+
+    // The source is in TRANSFER_SRC_OPTIMAL after the renderer's pass (or a previous frame).
+    transition_image(cb_, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                     VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                     VK_ACCESS_TRANSFER_WRITE_BIT);
+    VkImageBlit blit{};
+    blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    blit.dstSubresource = blit.srcSubresource;
+    blit.srcOffsets[1] = {int32_t(e.width), int32_t(e.height), 1};
+    blit.dstOffsets[1] = blit.srcOffsets[1];
+    vkCmdBlitImage(cb_, recipe.source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
+
+    VkRenderPassBeginInfo rb{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+    rb.renderPass = overlay_pass_;
+    rb.framebuffer = framebuffers_[index];
+    rb.renderArea = {{0, 0}, e};
+    vkCmdBeginRenderPass(cb_, &rb, VK_SUBPASS_CONTENTS_INLINE);
+    if (recipe.overlay) recipe.overlay(cb_);
+    vkCmdEndRenderPass(cb_);
+
+    GpuBuffer readback;
+    if (recipe.read_back) {
+        readback = create_buffer(ctx_, VkDeviceSize(e.width) * e.height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                 true, "screenshot readback", MemoryKind::Readback);
+        transition_image(cb_, image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                         VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {e.width, e.height, 1};
+        vkCmdCopyImageToBuffer(cb_, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.buffer, 1, &region);
+        transition_image(cb_, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
+        VkBufferMemoryBarrier b{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+        b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        b.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+        b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+        b.buffer = readback.buffer;
+        b.size = VK_WHOLE_SIZE;
+        vkCmdPipelineBarrier(cb_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &b,
+                             0, nullptr);
+    }
+    vk_check(vkEndCommandBuffer(cb_), "vkEndCommandBuffer");
+
+    // Only the blit touches the swapchain image before the overlay pass: wait there.
+    VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
+    VkSemaphore acquired = acquired_, rendered = rendered_[index];
+    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    si.waitSemaphoreCount = 1;
+    si.pWaitSemaphores = &acquired;
+    si.pWaitDstStageMask = &wait_stage;
+    si.commandBufferCount = 1;
+    si.pCommandBuffers = &cb_;
+    si.signalSemaphoreCount = 1;
+    si.pSignalSemaphores = &rendered;
+    VkFence fence = done_;
+    vk_check(vkQueueSubmit(ctx_.queue(), 1, &si, fence), "vkQueueSubmit");
+    vk_check(vkWaitForFences(dev, 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+    vk_check(vkResetFences(dev, 1, &fence), "vkResetFences");
+
+    FrameResult out;
+    out.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (recipe.read_back)
+        out.picture = to_rgba(static_cast<const uint8_t*>(readback.mapped()), e, swapchain_.format.format);
+
+    VkSwapchainKHR sc = swapchain_.handle;
+    VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+    pi.waitSemaphoreCount = 1;
+    pi.pWaitSemaphores = &rendered;
+    pi.swapchainCount = 1;
+    pi.pSwapchains = &sc;
+    pi.pImageIndices = &index;
+    r = vkQueuePresentKHR(ctx_.queue(), &pi);
+    if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR)
+        stale_ = true;
+    else
+        vk_check(r, "vkQueuePresentKHR");
+    return out;
+}
+
+}  // namespace voltex

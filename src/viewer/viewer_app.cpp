@@ -1,0 +1,467 @@
+#include "viewer/viewer_app.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+
+#include <GLFW/glfw3.h>
+
+#include "util/png_io.h"
+#include "viewer/imgui_layer.h"
+#include "viewer/presenter.h"
+#include "viewer/swapchain.h"
+#include "viewer/viewer_script.h"
+#include "viewer/viewer_ui.h"
+
+namespace voltex {
+namespace {
+
+constexpr double kMinSpacing = 1.0 / 64, kMaxSpacing = 16;
+
+ViewerApp& app_of(GLFWwindow* w) { return *static_cast<ViewerApp*>(glfwGetWindowUserPointer(w)); }
+
+// GLFW reports the cursor in window coordinates; on scaled (HiDPI) displays the framebuffer
+// has more pixels than that, and the camera works in framebuffer pixels.
+glm::dvec2 framebuffer_pixels(GLFWwindow* w, double x, double y) {
+    int ww = 0, wh = 0, fw = 0, fh = 0;
+    glfwGetWindowSize(w, &ww, &wh);
+    glfwGetFramebufferSize(w, &fw, &fh);
+    if (ww <= 0 || wh <= 0) return {x, y};
+    return {x * fw / ww, y * fh / wh};
+}
+
+bool same(VkExtent2D a, VkExtent2D b) { return a.width == b.width && a.height == b.height; }
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+}  // namespace
+
+ViewerApp::ViewerApp(const ViewerOptions& options) : options_(options) {
+    const Scene& scene = options.scene;
+    // A typo in the script fails now, before anything slow.
+    if (!options.script_path.empty()) script_ = std::make_unique<ScriptRunner>(load_script(options.script_path));
+    ContextOptions co;
+    co.validation = options.validation;
+    co.device = scene.render.device;
+    co.instance_extensions = glfw_.required_instance_extensions();
+    co.swapchain = true;
+    ctx_ = std::make_unique<VulkanContext>(co);
+    pool_ = std::make_unique<WorkerPool>(scene.render.threads);
+
+    std::cout << "view: preparing " << scene.volumes.size() << " volume(s) on " << pool_->thread_count()
+              << " threads ..." << std::endl;
+    scene_ = load_viewer_scene(*ctx_, scene, *pool_);
+    camera_.home = camera_.params = scene.camera;
+    spacing_ = scene.render.spacing;
+    framebuffer_ = scene.render.framebuffer;
+    ui_visible_ = options.show_ui;
+
+    // The window opens only now, so that it never sits unresponsive while volumes load.
+    window_ = std::make_unique<Window>(scene.render.width, scene.render.height, "voltex - " + scene.source);
+    surface_ = std::make_unique<Surface>(ctx_->instance(), window_->get());
+    if (!queue_can_present(*ctx_, surface_->get()))
+        throw Error("view: the graphics queue family of '" + ctx_->device_name() +
+                    "' cannot present to this window; voltex needs one family that does both");
+    VkExtent2D extent = surface_extent(ctx_->physical_device(), surface_->get(), window_->framebuffer_size());
+    if (extent.width == 0 || extent.height == 0) extent = {scene.render.width, scene.render.height};
+    presenter_ = std::make_unique<Presenter>(*ctx_, surface_->get(), extent);
+    install_callbacks();  // before ImGui's backend, which chains to them
+    imgui_ = std::make_unique<ImGuiLayer>(*ctx_, window_->get(), *presenter_);
+
+    std::vector<EncodeSource> sources;
+    for (std::size_t i = 0; i < scene_.volumes.size(); ++i) sources.push_back(encode_source(scene_, i));
+    encoder_ = std::make_unique<BackgroundEncoder>(std::move(sources), *pool_, [] { glfwPostEmptyEvent(); });
+    if (options.frames > 0) {
+        request_frames(options.frames);
+        quit_after_frames_ = !script_;
+    }
+}
+
+ViewerApp::~ViewerApp() { shutdown_gpu(); }
+
+void ViewerApp::shutdown_gpu() {
+    // Threads and GPU objects go before the context; the order matters for validation.
+    script_.reset();
+    encoder_.reset();
+    if (ctx_) vkDeviceWaitIdle(ctx_->device());
+    imgui_.reset();
+    renderer_.reset();
+    presenter_.reset();
+    scene_.volumes.clear();
+    surface_.reset();
+}
+
+void ViewerApp::install_callbacks() {
+    GLFWwindow* w = window_->get();
+    glfwSetWindowUserPointer(w, this);
+    glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int) {
+        ViewerApp& app = app_of(win);
+        app.redraw_ui();
+        if (action != GLFW_PRESS || (app.ui_visible_ && ImGuiLayer::wants_keyboard())) return;
+        app.key(key);
+    });
+    glfwSetCharCallback(w, [](GLFWwindow* win, unsigned codepoint) {
+        ViewerApp& app = app_of(win);
+        app.redraw_ui();
+        if (app.ui_visible_ && ImGuiLayer::wants_keyboard()) return;  // typing into a UI field
+        app.typed(codepoint);
+    });
+    glfwSetMouseButtonCallback(w, [](GLFWwindow* win, int button, int action, int mods) {
+        ViewerApp& app = app_of(win);
+        app.redraw_ui();
+        double x = 0, y = 0;
+        glfwGetCursorPos(win, &x, &y);
+        // A press on the UI belongs to the UI; a release always ends a drag.
+        if (action == GLFW_PRESS && app.ui_visible_ && ImGuiLayer::wants_mouse()) return;
+        glm::dvec2 p = framebuffer_pixels(win, x, y);
+        app.mouse_button(button, action == GLFW_PRESS, mods, p.x, p.y);
+    });
+    glfwSetCursorPosCallback(w, [](GLFWwindow* win, double x, double y) {
+        ViewerApp& app = app_of(win);
+        app.redraw_ui();
+        glm::dvec2 p = framebuffer_pixels(win, x, y);
+        app.mouse_move(p.x, p.y);
+    });
+    glfwSetScrollCallback(w, [](GLFWwindow* win, double, double dy) {
+        ViewerApp& app = app_of(win);
+        app.redraw_ui();
+        if (app.ui_visible_ && ImGuiLayer::wants_mouse()) return;
+        app.scroll(dy);
+    });
+    glfwSetFramebufferSizeCallback(w, [](GLFWwindow* win, int, int) { app_of(win).redraw_ui(); });
+    glfwSetWindowRefreshCallback(w, [](GLFWwindow* win) { app_of(win).redraw_ui(); });
+}
+
+// --- input ----------------------------------------------------------------------------------
+
+void ViewerApp::typed(unsigned codepoint) {
+    switch (codepoint) {
+        case 'e': case 'E': set_encoding(encoding() == Encoding::Bc3 ? Encoding::Rgba8 : Encoding::Bc3); break;
+        case '+': case '=': set_spacing(spacing_ * 2); break;  // '=' is '+' without shift on many layouts
+        case '-': set_spacing(spacing_ / 2); break;
+        case 'f': case 'F': set_framebuffer(FramebufferFormat((int(framebuffer_) + 1) % 3)); break;
+        case 't': case 'T': next_preset(selected_); break;
+        case 's': case 'S': request_screenshot("voltex-view-" + std::to_string(++screenshot_count_) + ".png"); break;
+        case 'h': case 'H': set_help_visible(!help_visible_); break;
+        case 'u': case 'U': set_ui_visible(!ui_visible_); break;
+        case 'r': case 'R': reset_camera(); break;
+        case 'q': case 'Q': quit(); break;
+        default: break;
+    }
+}
+
+void ViewerApp::key(int glfw_key) {
+    if (glfw_key == GLFW_KEY_F1) set_help_visible(!help_visible_);
+    if (glfw_key == GLFW_KEY_ESCAPE) quit();
+}
+
+void ViewerApp::mouse_button(int glfw_button, bool pressed, int mods, double x, double y) {
+    if (pressed) {
+        begin_drag(camera_, drag_mode_for(glfw_button, (mods & GLFW_MOD_SHIFT) != 0), x, y);
+    } else if (camera_.mode != DragMode::None) {
+        end_drag(camera_);
+    }
+}
+
+void ViewerApp::mouse_move(double x, double y) {
+    if (camera_.mode == DragMode::None || !presenter_) return;
+    VkExtent2D e = presenter_->extent();
+    Camera cam = make_orbit_camera(camera_.params, scene_.centre, scene_.radius, e.width, e.height);
+    if (drag_to(camera_, x, y, cam, scene_.radius)) moved();
+}
+
+void ViewerApp::scroll(double clicks) {
+    if (scroll_zoom(camera_, clicks)) moved();
+}
+
+void ViewerApp::moved() {
+    interactive_ = true;
+    last_motion_ = glfwGetTime();
+    scene_dirty_ = true;
+}
+
+// --- camera, volumes, settings --------------------------------------------------------------
+
+void ViewerApp::set_camera(const CameraParams& p) {
+    make_orbit_camera(p, scene_.centre, scene_.radius, 1, 1);  // throws for values that make no image
+    camera_.params = p;
+    scene_dirty_ = true;
+}
+
+void ViewerApp::reset_camera() {
+    reset_view(camera_);
+    interactive_ = false;
+    scene_dirty_ = true;
+}
+
+void ViewerApp::select_volume(std::size_t i) {
+    if (i < scene_.volumes.size()) selected_ = i;
+    editor_ = {};
+    redraw_ui();
+}
+
+void ViewerApp::set_tf(std::size_t i, const TransferFunction& tf) {
+    ViewerVolume& v = scene_.volumes.at(i);
+    if (!v.not_editable.empty()) throw Error("view: volume " + std::to_string(i) + " is " + v.not_editable);
+    v.tf = tf;
+    encoder_->submit({i, tf, v.wanted_encoding, v.spec.quality});
+    redraw_ui();
+}
+
+void ViewerApp::next_preset(std::size_t i) {
+    if (!scene_.volumes.at(i).not_editable.empty()) return;
+    const std::vector<std::string> presets = preset_names();
+    const std::string& now = scene_.volumes.at(i).tf.name;
+    auto it = std::find(presets.begin(), presets.end(), now);
+    std::size_t next = it == presets.end() ? 0 : std::size_t(it - presets.begin() + 1) % presets.size();
+    TransferFunction tf = load_transfer_function(presets[next]);
+    tf.name = presets[next];
+    set_tf(i, tf);
+}
+
+void ViewerApp::set_visible(std::size_t i, bool visible) {
+    scene_.volumes.at(i).visible = visible;
+    if (renderer_) renderer_->set_boxes(draw_boxes(scene_));
+    scene_dirty_ = true;
+}
+
+void ViewerApp::set_spacing(double voxels) {
+    spacing_ = std::clamp(voxels, kMinSpacing, kMaxSpacing);
+    scene_dirty_ = true;
+}
+
+void ViewerApp::set_framebuffer(FramebufferFormat f) {
+    framebuffer_ = f;  // ensure_renderer() makes the new target before the next frame
+    scene_dirty_ = true;
+}
+
+Encoding ViewerApp::encoding() const {
+    return scene_.volumes.empty() ? Encoding::Bc3 : scene_.volumes.front().wanted_encoding;
+}
+
+void ViewerApp::set_encoding(Encoding e) {
+    for (std::size_t i = 0; i < scene_.volumes.size(); ++i) {
+        ViewerVolume& v = scene_.volumes[i];
+        if (!v.not_editable.empty()) continue;
+        v.wanted_encoding = e;
+        encoder_->submit({i, v.tf, e, v.spec.quality});
+    }
+    redraw_ui();
+}
+
+void ViewerApp::set_ui_visible(bool v) {
+    ui_visible_ = v;
+    redraw_ui();
+}
+
+void ViewerApp::set_help_visible(bool v) {
+    help_visible_ = v;
+    redraw_ui();
+}
+
+// --- window ---------------------------------------------------------------------------------
+
+void ViewerApp::resize_window(uint32_t width, uint32_t height) {
+    glfwSetWindowSize(window_->get(), int(width), int(height));
+    redraw_ui();
+}
+
+void ViewerApp::minimise() { glfwIconifyWindow(window_->get()); }
+
+void ViewerApp::restore() {
+    glfwRestoreWindow(window_->get());
+    redraw_ui();
+}
+
+void ViewerApp::pretend_minimised(bool on) {
+    pretend_minimised_ = on;
+    redraw_ui();
+}
+
+bool ViewerApp::minimised() const {
+    VkExtent2D fb = window_->framebuffer_size();
+    return pretend_minimised_ || fb.width == 0 || fb.height == 0 ||
+           glfwGetWindowAttrib(window_->get(), GLFW_ICONIFIED) == GLFW_TRUE;
+}
+
+VkExtent2D ViewerApp::window_size() const { return window_->framebuffer_size(); }
+
+VkExtent2D ViewerApp::drawn_size() const { return presenter_ ? presenter_->extent() : VkExtent2D{0, 0}; }
+
+// --- frames, screenshots, encodes -----------------------------------------------------------
+
+void ViewerApp::request_screenshot(const std::string& path) {
+    screenshot_ = path;
+    // ImGui lays out a window that has just appeared on its first frame and draws it from
+    // the second; two frames first, so the picture shows the UI as it settles.
+    screenshot_warmup_ = 2;
+    if (interactive_) {
+        interactive_ = false;  // a screenshot shows the chosen spacing, not the coarse one
+        scene_dirty_ = true;
+    }
+    redraw_ui(1);
+}
+
+void ViewerApp::request_frames(uint32_t n) {
+    frames_left_ = n;
+    frame_times_.clear();
+}
+
+bool ViewerApp::encodes_idle() const { return !encoder_->status().busy; }
+
+EncodeStatus ViewerApp::encode_status() const { return encoder_->status(); }
+
+std::map<Encoding, uint64_t> ViewerApp::texture_bytes() const { return texture_bytes_by_encoding(ctx_->ledger()); }
+
+uint64_t ViewerApp::texture_bytes_if(std::size_t volume, Encoding e) const {
+    const auto& as = scene_.volumes.at(volume).device_bytes_as;
+    auto it = as.find(e);
+    return it == as.end() ? 0 : it->second;
+}
+
+std::string ViewerApp::device_name() const { return ctx_->device_name(); }
+
+// --- the loop -------------------------------------------------------------------------------
+
+int ViewerApp::run() {
+    while (!quit_ && !glfwWindowShouldClose(window_->get())) {
+        wait_for_events();
+        collect_encodes();
+        if (script_) script_->step(*this, glfwGetTime());
+        update_motion();
+        if (quit_ || !ensure_swapchain()) continue;
+        const bool progress_due = ui_visible_ && !encodes_idle() && glfwGetTime() - last_progress_frame_ > 0.1;
+        if (scene_dirty_ || ui_frames_ > 0 || frames_left_ > 0 || screenshot_ || progress_due) draw_frame();
+    }
+    shutdown_gpu();
+    if (ctx_->validation_enabled() && ctx_->validation_message_count() > 0) {
+        std::cerr << "voltex: " << ctx_->validation_message_count() << " Vulkan validation message(s)\n";
+        return 3;
+    }
+    return 0;
+}
+
+void ViewerApp::wait_for_events() {
+    // Minimised, nothing is drawn: sleep until an event (a finished encode posts one).
+    const bool drawable = !minimised();
+    const bool now = drawable && (scene_dirty_ || ui_frames_ > 0 || frames_left_ > 0 || screenshot_);
+    const bool soon = (script_ && !script_->finished()) || (drawable && (interactive_ || !encodes_idle()));
+    if (now)
+        glfwPollEvents();
+    else if (soon)
+        glfwWaitEventsTimeout(0.02);
+    else
+        glfwWaitEvents();  // nothing changes until an event: no frames, no CPU
+}
+
+void ViewerApp::collect_encodes() {
+    std::vector<EncodeResult> done = encoder_->take_finished();
+    if (done.empty()) return;
+    for (EncodeResult& r : done) upload_volume(*ctx_, scene_, r.volume, std::move(r.encoded));
+    if (renderer_) renderer_->set_boxes(draw_boxes(scene_));
+    scene_dirty_ = true;
+    redraw_ui();
+}
+
+void ViewerApp::update_motion() {
+    if (interactive_ && glfwGetTime() - last_motion_ > kMotionSettleSeconds) {
+        interactive_ = false;
+        scene_dirty_ = true;  // draw the chosen spacing again
+        redraw_ui();
+    }
+}
+
+bool ViewerApp::ensure_swapchain() {
+    if (minimised()) return false;  // 0x0 framebuffer: nothing to draw on, wait
+    VkExtent2D want = surface_extent(ctx_->physical_device(), surface_->get(), window_->framebuffer_size());
+    if (want.width == 0 || want.height == 0) return false;
+    if (presenter_->stale() || !same(want, presenter_->extent())) {
+        const uint32_t old_min = presenter_->min_image_count();
+        presenter_->recreate(want);
+        if (presenter_->min_image_count() != old_min) imgui_->set_min_image_count(presenter_->min_image_count());
+        redraw_ui();
+    }
+    return true;
+}
+
+void ViewerApp::ensure_renderer() {
+    const VkExtent2D e = presenter_->extent();
+    if (renderer_) {
+        const TargetDesc& t = renderer_->target();
+        if (t.width == e.width && t.height == e.height && t.format == framebuffer_) return;
+    }
+    presenter_->check_blit_source(vk_format(framebuffer_));
+    renderer_.reset();  // its target goes before the new one is allocated
+    renderer_ = std::make_unique<Renderer>(*ctx_, TargetDesc{e.width, e.height, framebuffer_,
+                                                             scene_.scene.render.background});
+    renderer_->set_boxes(draw_boxes(scene_));
+    scene_dirty_ = true;
+}
+
+void ViewerApp::draw_frame() {
+    // The UI first: its widgets may change settings that this frame should already show.
+    if (ui_visible_) {
+        imgui_->begin_frame();
+        draw_viewer_ui(*this, editor_);
+        imgui_->end_frame();
+    }
+    ensure_renderer();
+    const VkExtent2D e = presenter_->extent();
+    const bool render = scene_dirty_ || frames_left_ > 0;
+    const double spacing = spacing_ * (interactive_ ? kInteractiveSpacingFactor : 1);
+    const Camera cam = make_orbit_camera(camera_.params, scene_.centre, scene_.radius, e.width, e.height);
+
+    FrameRecipe recipe;
+    FrameInfo info;
+    if (render)
+        recipe.render = [&](VkCommandBuffer cb) {
+            info = renderer_->record(cb, cam, scene_.centre, spacing * scene_.delta0, scene_.delta0);
+        };
+    recipe.source = renderer_->target_image();
+    if (ui_visible_) recipe.overlay = [&](VkCommandBuffer cb) { imgui_->draw(cb); };
+    recipe.read_back = screenshot_.has_value() && (!ui_visible_ || screenshot_warmup_ == 0);
+    std::optional<FrameResult> result = presenter_->draw(recipe);
+    if (!result) return;  // out of date: recreated on the next turn, drawn then
+
+    last_progress_frame_ = glfwGetTime();
+    stats_.frame_ms = result->frame_ms;
+    if (render) {
+        scene_dirty_ = false;
+        stats_.render_ms = result->frame_ms;
+        stats_.render = info;
+        stats_.spacing_drawn = spacing;
+    }
+    if (ui_frames_ > 0) --ui_frames_;
+    if (screenshot_warmup_ > 0) --screenshot_warmup_;
+    if (ui_visible_ && render) redraw_ui(1);  // the panel shows this frame's time next frame
+    if (frames_left_ > 0) {
+        frame_times_.push_back(result->frame_ms);
+        if (--frames_left_ == 0) report_frames();
+    }
+    if (screenshot_ && result->picture) {
+        write_png_rgba8(*screenshot_, *result->picture);
+        std::cout << "view: screenshot " << *screenshot_ << " (" << e.width << "x" << e.height << ")" << std::endl;
+        screenshot_.reset();
+    }
+}
+
+void ViewerApp::report_frames() {
+    const VkExtent2D e = presenter_->extent();
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "view: %zu frames at %ux%u, %s, %s, spacing %g, %u slices: median %.2f ms, min %.2f, max %.2f "
+                  "(recording + GPU per frame, vsync waits excluded, UI %s) on %s",
+                  frame_times_.size(), e.width, e.height, framebuffer_name(framebuffer_),
+                  encoding_name(scene_.volumes.front().spec.encoding), spacing_, stats_.render.planes, median(frame_times_),
+                  *std::min_element(frame_times_.begin(), frame_times_.end()),
+                  *std::max_element(frame_times_.begin(), frame_times_.end()), ui_visible_ ? "on" : "off",
+                  ctx_->device_name().c_str());
+    std::cout << text << std::endl;
+    if (quit_after_frames_) quit();
+}
+
+}  // namespace voltex

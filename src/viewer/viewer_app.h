@@ -1,0 +1,172 @@
+// ViewerApp: the `voltex view` window. It owns the Vulkan context, the scene, the renderer,
+// the swapchain, the UI and the background encoder, and runs the main loop.
+//
+// The loop redraws only when something changed: the camera, a TF, a setting, the window
+// size, a finished encode, or the UI (which needs a few frames after each input event).
+// Without changes it sleeps in glfwWaitEvents. A frame that only changes the UI blits the
+// last volume picture again instead of rendering it.
+//
+// Its public methods are the viewer's actions: the GLFW callbacks, the ImGui panels and the
+// --script runner all call these, so scripted tests exercise the same paths as the mouse.
+#pragma once
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "viewer/background_encoder.h"
+#include "viewer/camera_controller.h"
+#include "viewer/tf_editor.h"
+#include "viewer/viewer_scene.h"
+#include "viewer/window.h"
+
+namespace voltex {
+
+class Presenter;
+class ImGuiLayer;
+class ScriptRunner;
+
+struct ViewerOptions {
+    Scene scene;              // render.width/height: the window's initial size
+    std::string script_path;  // --script FILE (viewer_script.h)
+    uint32_t frames = 0;      // --frames N: render N frames, print the median time, quit
+    bool validation = false;  // also on with VOLTEX_VALIDATION=1
+    bool show_ui = true;      // --no-ui starts with the overlay hidden
+};
+
+// Shown in the UI; the frame times also go to stdout for --frames.
+struct ViewerStats {
+    double render_ms = 0;    // last frame that rendered the volume: recording + GPU, no vsync
+    double frame_ms = 0;     // last frame of any kind
+    FrameInfo render;        // slices etc. of that render
+    double spacing_drawn = 0;  // voxels, after the interactive factor
+};
+
+// While the camera moves the slice spacing is multiplied by this; when the motion stops for
+// kMotionSettleSeconds the chosen spacing is drawn again.
+constexpr double kInteractiveSpacingFactor = 4;
+constexpr double kMotionSettleSeconds = 0.2;
+
+class ViewerApp {
+public:
+    explicit ViewerApp(const ViewerOptions& options);
+    ~ViewerApp();
+    ViewerApp(const ViewerApp&) = delete;
+    ViewerApp& operator=(const ViewerApp&) = delete;
+
+    // Runs until quit or the window closes. Returns the exit status: 0, or 3 if the
+    // validation layer reported anything (as `voltex render` does).
+    int run();
+
+    // --- input, as GLFW reports it (framebuffer pixels, GLFW key and button codes).
+    // Letters and +/- arrive as typed characters, so they follow the keyboard layout.
+    void typed(unsigned codepoint);
+    void key(int glfw_key);  // keys that type nothing: Esc, F1
+    void mouse_button(int glfw_button, bool pressed, int mods, double x, double y);
+    void mouse_move(double x, double y);
+    void scroll(double clicks);
+
+    // --- camera
+    const CameraParams& camera() const { return camera_.params; }
+    void set_camera(const CameraParams& p);
+    void reset_camera();
+    bool interactive() const { return interactive_; }
+
+    // --- volumes and transfer functions
+    std::size_t volume_count() const { return scene_.volumes.size(); }
+    const ViewerVolume& volume(std::size_t i) const { return scene_.volumes.at(i); }
+    std::size_t selected_volume() const { return selected_; }
+    void select_volume(std::size_t i);
+    void set_tf(std::size_t i, const TransferFunction& tf);  // re-encodes in the background
+    void next_preset(std::size_t i);
+    void set_visible(std::size_t i, bool visible);
+
+    // --- settings
+    double spacing() const { return spacing_; }
+    void set_spacing(double voxels);
+    FramebufferFormat framebuffer() const { return framebuffer_; }
+    void set_framebuffer(FramebufferFormat f);
+    Encoding encoding() const;      // what the next encode of the volumes produces
+    void set_encoding(Encoding e);  // re-encodes every volume in the background
+    bool ui_visible() const { return ui_visible_; }
+    void set_ui_visible(bool v);
+    bool help_visible() const { return help_visible_; }
+    void set_help_visible(bool v);
+
+    // --- window
+    void resize_window(uint32_t width, uint32_t height);
+    void minimise();
+    void restore();
+    // No window manager (plain Xvfb) ignores iconify requests; the script then asks the
+    // viewer to behave as if minimised, which exercises the same waiting path.
+    void pretend_minimised(bool on);
+    bool minimised() const;
+    VkExtent2D window_size() const;  // framebuffer pixels
+    VkExtent2D drawn_size() const;   // swapchain extent
+
+    // --- frames, screenshots, encodes
+    void request_screenshot(const std::string& path);  // atomic PNG of the next frame
+    bool screenshot_pending() const { return screenshot_.has_value(); }
+    void request_frames(uint32_t n);  // N full renders; prints their median time
+    bool frames_pending() const { return frames_left_ > 0; }
+    bool encodes_idle() const;
+    EncodeStatus encode_status() const;
+    const ViewerStats& stats() const { return stats_; }
+    std::map<Encoding, uint64_t> texture_bytes() const;
+    // Device bytes the volume's textures would take in encoding `e` (image requirements).
+    uint64_t texture_bytes_if(std::size_t volume, Encoding e) const;
+    std::string device_name() const;
+    void quit() { quit_ = true; }
+
+private:
+    void install_callbacks();
+    void wait_for_events();
+    void collect_encodes();
+    void update_motion();
+    bool ensure_swapchain();  // false while there is nothing to draw on (minimised)
+    void ensure_renderer();
+    void draw_frame();
+    void report_frames();
+    void moved();  // the camera moved by mouse: draw coarsely until it settles
+    void redraw_ui(int frames = 3) { ui_frames_ = std::max(ui_frames_, frames); }
+    void shutdown_gpu();
+
+    ViewerOptions options_;
+    GlfwLibrary glfw_;
+    std::unique_ptr<VulkanContext> ctx_;
+    std::unique_ptr<WorkerPool> pool_;
+    ViewerScene scene_;
+    std::unique_ptr<Window> window_;
+    std::unique_ptr<Surface> surface_;
+    std::unique_ptr<Presenter> presenter_;
+    std::unique_ptr<Renderer> renderer_;
+    std::unique_ptr<ImGuiLayer> imgui_;
+    std::unique_ptr<BackgroundEncoder> encoder_;
+    std::unique_ptr<ScriptRunner> script_;
+
+    CameraController camera_;
+    TfEditorState editor_;
+    std::size_t selected_ = 0;
+    double spacing_ = 0.5;
+    FramebufferFormat framebuffer_ = FramebufferFormat::Rgba16f;
+    bool ui_visible_ = true, help_visible_ = false;
+    bool quit_ = false, pretend_minimised_ = false;
+    bool scene_dirty_ = true;  // the volume picture must be rendered again
+    bool interactive_ = false;
+    double last_motion_ = 0;
+    int ui_frames_ = 3;
+    double last_progress_frame_ = 0;
+    uint32_t frames_left_ = 0;
+    bool quit_after_frames_ = false;
+    std::vector<double> frame_times_;
+    std::optional<std::string> screenshot_;
+    int screenshot_warmup_ = 0;  // UI frames still to draw before the screenshot
+    int screenshot_count_ = 0;
+    ViewerStats stats_;
+};
+
+}  // namespace voltex

@@ -1,0 +1,164 @@
+#include "viewer/viewer_ui.h"
+
+#include <imgui.h>
+
+#include "viewer/viewer_app.h"
+
+namespace voltex {
+namespace {
+
+constexpr float kPanelWidth = 380;
+
+std::string mib(uint64_t bytes) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / (1024.0 * 1024.0));
+    return text;
+}
+
+void settings_section(ViewerApp& app) {
+    const ViewerStats& s = app.stats();
+    VkExtent2D e = app.drawn_size();
+    ImGui::Text("%s", app.device_name().c_str());
+    ImGui::Text("%ux%u  %s  spacing %.4g voxel", e.width, e.height, framebuffer_name(app.framebuffer()),
+                app.spacing());
+    ImGui::Text("render %.1f ms  (%u slices, %u draws)", s.render_ms, s.render.planes, s.render.draw_calls);
+    ImGui::Text("frame  %.1f ms", s.frame_ms);
+    if (app.interactive())
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "interactive: spacing x%g", kInteractiveSpacingFactor);
+
+    int fb = int(app.framebuffer());
+    const char* fb_names[] = {"rgba8", "rgba16f", "rgba32f"};
+    if (ImGui::Combo("framebuffer", &fb, fb_names, 3)) app.set_framebuffer(FramebufferFormat(fb));
+    float spacing = float(app.spacing());
+    if (ImGui::SliderFloat("spacing", &spacing, 0.0625f, 8.0f, "%.4g voxel", ImGuiSliderFlags_Logarithmic))
+        app.set_spacing(double(spacing));
+    int enc = app.encoding() == Encoding::Bc3 ? 1 : 0;
+    if (ImGui::RadioButton("rgba8", &enc, 0)) app.set_encoding(Encoding::Rgba8);
+    ImGui::SameLine();
+    if (ImGui::RadioButton("bc3", &enc, 1)) app.set_encoding(Encoding::Bc3);
+    ImGui::SameLine();
+    ImGui::TextDisabled("(E)");
+}
+
+void memory_section(ViewerApp& app) {
+    auto bytes = app.texture_bytes();
+    for (Encoding e : {Encoding::Rgba8, Encoding::Bc3}) {
+        uint64_t would = 0;
+        for (std::size_t i = 0; i < app.volume_count(); ++i) would += app.texture_bytes_if(i, e);
+        auto it = bytes.find(e);
+        if (it != bytes.end())
+            ImGui::Text("%-5s textures: %s on the device", encoding_name(e), mib(it->second).c_str());
+        else
+            ImGui::TextDisabled("%-5s textures: would take %s", encoding_name(e), mib(would).c_str());
+    }
+}
+
+void encode_section(ViewerApp& app) {
+    EncodeStatus st = app.encode_status();
+    if (!st.stage.empty()) {
+        char label[96];
+        std::snprintf(label, sizeof label, "volume %zu: %s %.0f%%", st.volume, st.stage.c_str(), st.fraction * 100);
+        ImGui::ProgressBar(float(st.fraction), ImVec2(-1, 0), label);
+        if (st.queued) ImGui::Text("%zu more queued", st.queued);
+    } else if (st.busy) {
+        ImGui::ProgressBar(1.0f, ImVec2(-1, 0), "uploading");
+    } else {
+        ImGui::TextDisabled("textures up to date (%zu encodes superseded)", st.cancelled);
+    }
+}
+
+void volumes_section(ViewerApp& app) {
+    for (std::size_t i = 0; i < app.volume_count(); ++i) {
+        const ViewerVolume& v = app.volume(i);
+        ImGui::PushID(int(i));
+        bool visible = v.visible;
+        if (ImGui::Checkbox("##visible", &visible)) app.set_visible(i, visible);
+        ImGui::SameLine();
+        std::string name = v.spec.path.substr(v.spec.path.find_last_of('/') + 1);
+        char label[256];
+        std::snprintf(label, sizeof label, "%s  (%s)", name.c_str(), encoding_name(v.spec.encoding));
+        if (ImGui::Selectable(label, app.selected_volume() == i)) app.select_volume(i);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("%s\n%ux%ux%u %s, %zu of %zu bricks drawn (the others are empty)", v.spec.path.c_str(),
+                              v.scalar.dims[0], v.scalar.dims[1], v.scalar.dims[2], voxel_type_name(v.scalar.type),
+                              v.images.size(), v.bricks_planned);
+        ImGui::PopID();
+    }
+}
+
+void tf_section(ViewerApp& app, TfEditorState& editor) {
+    const std::size_t i = app.selected_volume();
+    const ViewerVolume& v = app.volume(i);
+    TransferFunction tf = v.tf;
+    std::string name = tf.name.substr(tf.name.find_last_of('/') + 1);
+    ImGui::Text("transfer function: %s", name.c_str());
+    if (!v.not_editable.empty()) {
+        ImGui::TextWrapped("Fixed: %s", v.not_editable.c_str());
+        return;
+    }
+    ImGui::SameLine();
+    if (ImGui::SmallButton("next preset (T)")) app.next_preset(i);
+    TfAxis axis{v.range, tf.space};
+    if (tf_editor(editor, tf, v.histogram, axis)) app.set_tf(i, tf);
+    ImGui::TextDisabled("opacity on a square-root scale, histogram log-scaled");
+}
+
+void help_window(ViewerApp& app) {
+    ImGuiIO& io = ImGui::GetIO();
+    ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x * 0.5f, io.DisplaySize.y * 0.5f), ImGuiCond_Always,
+                            ImVec2(0.5f, 0.5f));
+    bool open = true;
+    if (ImGui::Begin("keys and mouse", &open, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse))
+        ImGui::TextUnformatted(viewer_bindings_text());
+    ImGui::End();
+    if (!open) app.set_help_visible(false);
+}
+
+}  // namespace
+
+const char* viewer_bindings_text() {
+    return "left drag          orbit (arcball)\n"
+           "right drag, wheel  zoom\n"
+           "middle drag,\n"
+           "shift+left drag    pan\n"
+           "R                  reset the camera\n"
+           "E                  toggle texture encoding rgba8 / bc3\n"
+           "+ / -              slice spacing x2 / /2\n"
+           "F                  next framebuffer precision\n"
+           "T                  next TF preset (selected volume)\n"
+           "S                  screenshot to voltex-view-N.png\n"
+           "H, F1              this help\n"
+           "U                  hide / show the UI\n"
+           "Esc, Q             quit\n"
+           "TF curve: drag a point, double-click adds, right-click removes,\n"
+           "          middle or ctrl+left drag: window/level\n"
+           "colour strip: click picks a colour, drag moves, double-click adds\n";
+}
+
+void draw_viewer_ui(ViewerApp& app, TfEditorState& editor) {
+    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(kPanelWidth, 0), ImGuiCond_FirstUseEver);
+    if (ImGui::Begin("voltex")) {
+        settings_section(app);
+        if (ImGui::CollapsingHeader("volumes", ImGuiTreeNodeFlags_DefaultOpen)) volumes_section(app);
+        if (ImGui::CollapsingHeader("transfer function", ImGuiTreeNodeFlags_DefaultOpen)) tf_section(app, editor);
+        if (ImGui::CollapsingHeader("memory and encoding", ImGuiTreeNodeFlags_DefaultOpen)) {
+            memory_section(app);
+            encode_section(app);
+        }
+        ImGui::TextDisabled("H: keys and mouse");
+    }
+    ImGui::End();
+    if (app.help_visible()) help_window(app);
+    if (app.interactive()) {
+        // Also on the picture itself, where the eye is while dragging.
+        ImGuiIO& io = ImGui::GetIO();
+        char text[64];
+        std::snprintf(text, sizeof text, "interactive: spacing x%g", kInteractiveSpacingFactor);
+        ImVec2 size = ImGui::CalcTextSize(text);
+        ImGui::GetForegroundDrawList()->AddText(ImVec2(io.DisplaySize.x - size.x - 12, 10),
+                                                IM_COL32(255, 205, 80, 255), text);
+    }
+}
+
+}  // namespace voltex

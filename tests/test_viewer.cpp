@@ -1,0 +1,391 @@
+// Viewer tests. First the parts that need no window: script parsing, TF edits, the camera
+// controller, the background encoder. Then `voltex view` itself under Xvfb with lavapipe and
+// the validation layer on: scripted input, screenshots compared with `voltex render` of the
+// same camera and settings, resize and minimise, TF edits, and a clean exit.
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sys/wait.h>
+#include <thread>
+
+#include <GLFW/glfw3.h>
+#include <gtest/gtest.h>
+
+#include "classify/transfer_function.h"
+#include "test_support.h"
+#include "util/image_compare.h"
+#include "util/png_io.h"
+#include "viewer/background_encoder.h"
+#include "viewer/camera_controller.h"
+#include "viewer/tf_edit.h"
+#include "viewer/viewer_scene.h"
+#include "viewer/viewer_script.h"
+#include "volume/phantoms.h"
+
+using namespace voltex;
+using namespace voltex::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// --- helpers for the end-to-end runs ------------------------------------------------------
+
+struct ViewerRun {
+    int status;
+    std::string out;  // stdout and stderr together
+};
+
+ViewerRun run_shell(const std::string& command) {
+    FILE* p = popen((command + " 2>&1").c_str(), "r");
+    if (!p) return {-1, ""};
+    std::string out;
+    std::array<char, 4096> buf;
+    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+    int st = pclose(p);
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+// How to reach a display: a private Xvfb per run (xvfb-run -a picks a free server number),
+// or the session's own display. Empty optional: no display at all.
+std::optional<std::string> display_prefix() {
+    if (std::system("command -v xvfb-run > /dev/null 2>&1") == 0)
+        return std::string("xvfb-run -a -s \"-screen 0 1280x1024x24\" ");
+    if (std::getenv("DISPLAY")) return std::string();
+    return std::nullopt;
+}
+
+#define VOLTEX_REQUIRE_DISPLAY()                                                         \
+    do {                                                                                 \
+        if (!display_prefix()) GTEST_SKIP() << "no xvfb-run and no DISPLAY: viewer not run"; \
+    } while (0)
+
+std::string out_path(const std::string& name) { return output_dir() + "/viewer_" + name; }
+
+// `voltex view` with validation on and the script given; fails the test unless the exit is
+// clean: status 0 and not one validation message (teardown included).
+ViewerRun view(const std::string& name, const std::string& args, const std::string& script) {
+    const std::string script_path = out_path(name + ".script");
+    std::ofstream(script_path) << script;
+    ViewerRun r = run_shell("VOLTEX_VALIDATION=1 " + *display_prefix() + VOLTEX_CLI + " view " + args + " --script " +
+                      script_path);
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_EQ(r.out.find("Vulkan validation"), std::string::npos) << r.out;
+    return r;
+}
+
+Rgba8Image render(const std::string& name, const std::string& args) {
+    const std::string png = out_path(name + "_render.png");
+    ViewerRun r = run_shell("VOLTEX_VALIDATION=1 " + std::string(VOLTEX_CLI) + " render " + args + " -o " + png);
+    EXPECT_EQ(r.status, 0) << r.out;
+    return read_png_rgba8(png);
+}
+
+// The bound for "the same pixels": the viewer blits the renderer's target to an 8-bit UNORM
+// swapchain image, `voltex render` rounds the same target to 8 bits on the CPU. Vulkan lets a
+// blit's float-to-UNORM conversion round either way, so one level of difference is allowed
+// (and PSNR >= 50 dB); on lavapipe the two are identical.
+void expect_same_pixels(const std::string& what, const Rgba8Image& viewer, const Rgba8Image& rendered) {
+    ASSERT_EQ(viewer.width, rendered.width) << what;
+    ASSERT_EQ(viewer.height, rendered.height) << what;
+    ImageDiff d = compare_images(viewer, rendered);
+    std::cout << what << ": max |diff| " << d.max_abs << ", PSNR " << d.psnr << " dB\n";
+    EXPECT_LE(d.max_abs, 1.0) << what;
+    EXPECT_GE(d.psnr, 50.0) << what;
+    if (d.max_abs > 1.0)
+        write_png_rgba8(out_path(what + "_diff.png"), diff_image(viewer, rendered, 16));
+}
+
+void expect_different(const std::string& what, const Rgba8Image& a, const Rgba8Image& b) {
+    ImageDiff d = compare_images(a, b);
+    EXPECT_LT(d.psnr, 40.0) << what << ": the pictures should differ";
+}
+
+const std::string kCamera = "--azimuth 40 --elevation 25 --zoom 1.2";
+const std::string kSmall = "--width 256 --height 256";
+
+// --- a scene for the encoder tests ------------------------------------------------------------
+
+// Noise does not hit the BC3 encoder's fast paths for flat blocks, so an encode takes long
+// enough to be cancelled half way.
+Volume noise_volume(uint32_t n) {
+    Volume v;
+    v.dims = {n, n, n};
+    v.type = VoxelType::U16;
+    v.values.resize(v.voxel_count());
+    uint32_t state = 12345;
+    for (float& x : v.values) {
+        state = state * 1664525u + 1013904223u;
+        x = float(state >> 20);  // 0 .. 4095
+    }
+    v.source = "noise";
+    return v;
+}
+
+std::string tf_file(const std::string& name, const TransferFunction& tf) {
+    std::string path = out_path(name + ".json");
+    std::ofstream(path) << transfer_function_to_json(tf);
+    return path;
+}
+
+}  // namespace
+
+// --- no window needed ---------------------------------------------------------------------------
+
+TEST(ViewerScript, ParsesCommandsAndRejectsMistakesUpFront) {
+    Script s = parse_script("# a comment\ncamera 30 20\n\ncamera 30 20 1.5  # zoom too\n"
+                            "drag left 10 10 50 60 5\nkey e\nresize 320 200\nscreenshot /tmp/x.png\nquit\n",
+                            "t.script");
+    ASSERT_EQ(s.commands.size(), 7u);
+    EXPECT_EQ(s.commands[1].args.size(), 3u);
+    EXPECT_EQ(s.commands[1].line, 4);
+    EXPECT_EQ(s.commands[2].name, "drag");
+
+    auto error_of = [](const std::string& text) {
+        try {
+            parse_script(text, "t.script");
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_NE(error_of("quit\nfrobnicate 3\n").find("t.script:2: unknown command 'frobnicate'"), std::string::npos);
+    EXPECT_NE(error_of("camera 30\n").find("expected 2 to 3 arguments"), std::string::npos);
+    EXPECT_NE(error_of("camera 30 north\n").find("'north' is not a number"), std::string::npos);
+    EXPECT_NE(error_of("resize 320 -2\n").find("not a whole number"), std::string::npos);
+    EXPECT_NE(error_of("key ctrl-alt-del\n").find("unknown key"), std::string::npos);
+    EXPECT_NE(error_of("framebuffer rgba64\n").find("rgba8, rgba16f or rgba32f"), std::string::npos);
+    EXPECT_NE(error_of("drag up 0 0 1 1\n").find("left, right, middle or shift-left"), std::string::npos);
+    EXPECT_TRUE(is_script_key("e"));
+    EXPECT_TRUE(is_script_key("plus"));
+    EXPECT_FALSE(is_script_key("E"));
+}
+
+TEST(ViewerTfEdit, PointsStaySortedAndOneOfEachKindRemains) {
+    TransferFunction tf = load_transfer_function("grayscale");  // opacity at 0, 0.1, 1
+    EXPECT_EQ(set_opacity_point(tf, 0.5f, 0.2f), 2u);
+    EXPECT_EQ(tf.opacity.size(), 4u);
+    EXPECT_EQ(set_opacity_point(tf, 0.5f, 0.7f), 2u);  // same x: set, not added
+    EXPECT_EQ(tf.opacity[2][1], 0.7f);
+    move_opacity_point(tf, 2, 5.0f, 2.0f);  // clamped between neighbours and to [0, 1]
+    EXPECT_EQ(tf.opacity[2][0], 1.0f);
+    EXPECT_EQ(tf.opacity[2][1], 1.0f);
+    while (tf.opacity.size() > 1) ASSERT_TRUE(remove_opacity_point(tf, 0));
+    EXPECT_FALSE(remove_opacity_point(tf, 0));
+    EXPECT_FALSE(remove_color_point(tf, 5));
+    set_color_point(tf, 0.25f, {1, 0, 0});
+    EXPECT_EQ(tf.color.size(), 3u);
+    EXPECT_EQ(tf.color[1][0], 0.25f);
+    // Whatever was done, the TF is one the parser accepts.
+    EXPECT_NO_THROW(parse_transfer_function(transfer_function_to_json(tf), "edited"));
+}
+
+TEST(ViewerTfEdit, WindowLevelMovesAndStretchesEveryPoint) {
+    TransferFunction tf = load_transfer_function("ct-bone");  // points from -1000 to 2000 HU
+    WindowLevel wl = window_level(tf);
+    EXPECT_FLOAT_EQ(wl.level, 500);
+    EXPECT_FLOAT_EQ(wl.width, 3000);
+    const float x = tf.opacity[3][0];
+    set_window_level(tf, {700, 1500});
+    EXPECT_FLOAT_EQ(tf.opacity.front()[0], -50);
+    EXPECT_FLOAT_EQ(tf.opacity.back()[0], 1450);
+    EXPECT_FLOAT_EQ(tf.opacity[3][0], 700 + (x - 500) / 2);
+    TfAxis axis{{-1000, 3000}, TransferFunction::Space::Normalized};
+    EXPECT_FLOAT_EQ(axis.to_data(0.25f), 0);
+    EXPECT_FLOAT_EQ(axis.to_tf(1000), 0.5f);
+}
+
+TEST(ViewerCamera, ArcballOrbitZoomPanAndReset) {
+    CameraController c;
+    c.home.elevation_deg = 0;
+    c.home.azimuth_deg = 30;
+    c.params = c.home;
+    auto cam = [&] { return make_orbit_camera(c.params, glm::dvec3(0), 1, 400, 400); };
+    // Sideways from the centre, level camera: a turn about world z only.
+    begin_drag(c, drag_mode_for(GLFW_MOUSE_BUTTON_LEFT, false), 200, 200);
+    EXPECT_TRUE(drag_to(c, 240, 200, cam(), 1));
+    end_drag(c);
+    EXPECT_LT(c.params.azimuth_deg, 30);  // the scene follows the mouse, the eye goes the other way
+    EXPECT_NEAR(c.params.elevation_deg, 0, 1e-9);
+    // Up from the centre: the eye rises, the azimuth stays.
+    const double az = c.params.azimuth_deg;
+    begin_drag(c, DragMode::Orbit, 200, 200);
+    EXPECT_TRUE(drag_to(c, 200, 260, cam(), 1));
+    EXPECT_NEAR(c.params.azimuth_deg, az, 1e-9);
+    EXPECT_GT(c.params.elevation_deg, 10);
+    end_drag(c);
+    // Zoom: dragging up zooms in; the wheel too.
+    begin_drag(c, drag_mode_for(GLFW_MOUSE_BUTTON_RIGHT, false), 0, 100);
+    drag_to(c, 0, 50, cam(), 1);
+    EXPECT_GT(c.params.zoom, 1.2);
+    const double z = c.params.zoom;
+    EXPECT_TRUE(scroll_zoom(c, 1));
+    EXPECT_NEAR(c.params.zoom, z * 1.1, 1e-12);
+    // Pan with shift+left: the orbit centre moves against the mouse, in the view plane.
+    begin_drag(c, drag_mode_for(GLFW_MOUSE_BUTTON_LEFT, true), 0, 0);
+    Camera before = cam();
+    drag_to(c, 10, 0, before, 1);
+    EXPECT_LT(glm::dot(c.params.pan, before.right), 0);
+    EXPECT_NEAR(glm::dot(c.params.pan, before.forward), 0, 1e-12);
+    reset_view(c);
+    EXPECT_EQ(c.params.zoom, 1);
+    EXPECT_EQ(c.params.pan, glm::dvec3(0));
+    EXPECT_EQ(c.mode, DragMode::None);
+}
+
+// The background path (rescale, classify, plan bricks, encode) must give exactly the
+// textures that prepare_volume gives `voltex render` for the same TF.
+TEST(ViewerEncoder, BackgroundEncodeEqualsPrepareVolume) {
+    WorkerPool pool(2);
+    VolumeSpec spec;
+    spec.rescale_slope = 2;
+    spec.rescale_intercept = -100;
+    spec.bricking.division = {1, 1, 2};
+    spec.encoding = Encoding::Bc3;
+    Volume vol = make_shepp_logan_3d(48);
+    TransferFunction tf = load_transfer_function("mri-brain");
+    set_opacity_point(tf, 0.5f, 0.6f);
+    spec.tf = tf_file("encoder_tf", tf);
+    PreparedVolume expected = prepare_volume(spec, vol, pool);
+
+    Volume scalar = vol;
+    for (float& x : scalar.values) x = float(2.0 * x - 100.0);  // as the scene rescale
+    EncodeSource src{&scalar, spec, expected.box.unit_to_world, 2048};
+    auto got = classify_and_encode(src, parse_transfer_function(transfer_function_to_json(tf), "tf"),
+                                   Encoding::Bc3, spec.quality, pool);
+    ASSERT_TRUE(got);
+    ASSERT_EQ(got->bricks.size(), expected.bricks.size());
+    ASSERT_EQ(got->bricks_planned, expected.plan.size());
+    for (std::size_t k = 0; k < got->bricks.size(); ++k) {
+        EXPECT_EQ(got->bricks[k].texture.bytes, expected.bricks[k].texture.bytes) << "brick " << k;
+        EXPECT_EQ(got->bricks[k].box.unit_to_world, expected.bricks[k].box.unit_to_world) << "brick " << k;
+    }
+}
+
+TEST(ViewerEncoder, NewerRequestCancelsTheEncodeInProgress) {
+    WorkerPool pool(2);
+    Volume vol = noise_volume(128);
+    VolumeSpec spec;
+    EncodeSource src{&vol, spec, glm::dmat4(1.0), 2048};
+    TransferFunction opaque = load_transfer_function("grayscale");
+    set_opacity_point(opaque, 0.0f, 0.5f);  // nothing empty: every brick is encoded
+    BackgroundEncoder encoder({src}, pool, {});
+    encoder.submit({0, opaque, Encoding::Bc3, Bc3Quality::Best});
+    auto t0 = std::chrono::steady_clock::now();
+    while (encoder.status().stage != "encoding") {
+        ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    TransferFunction newer = opaque;
+    set_opacity_point(newer, 1.0f, 0.9f);
+    encoder.submit({0, newer, Encoding::Rgba8, Bc3Quality::Best});
+    std::vector<EncodeResult> results;
+    while (encoder.status().busy) {
+        ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(120));
+        for (auto& r : encoder.take_finished()) results.push_back(std::move(r));
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    for (auto& r : encoder.take_finished()) results.push_back(std::move(r));
+    ASSERT_EQ(results.size(), 1u);  // only the newest request's result
+    EXPECT_EQ(results[0].encoded.encoding, Encoding::Rgba8);
+    EXPECT_EQ(results[0].encoded.tf.opacity, newer.opacity);
+    EXPECT_EQ(encoder.status().cancelled, 1u);
+}
+
+TEST(ViewerScene, TextureBytesPerEncodingComeFromTheLedger) {
+    MemoryLedger ledger;
+    ledger.add("viewer volume 0 brick 0 'a.nii' (bc3)", MemoryKind::VolumeTexture, 1000, 0);
+    ledger.add("viewer volume 1 brick 0 'b.nii' (rgba8)", MemoryKind::VolumeTexture, 4000, 0);
+    ledger.add("viewer volume 1 brick 1 'b.nii' (rgba8)", MemoryKind::VolumeTexture, 4000, 0);
+    ledger.add("render target rgba16f", MemoryKind::RenderTarget, 9999, 0);
+    auto bytes = texture_bytes_by_encoding(ledger);
+    EXPECT_EQ(bytes[Encoding::Bc3], 1000u);
+    EXPECT_EQ(bytes[Encoding::Rgba8], 8000u);
+}
+
+// --- the viewer under Xvfb ----------------------------------------------------------------------
+
+// A scripted camera, a mouse drag (drawn coarsely while it moves), and the +, F and E keys,
+// each screenshot compared with `voltex render` of the same camera and settings.
+TEST(ViewerXvfb, ScreenshotsMatchVoltexRender) {
+    VOLTEX_REQUIRE_DISPLAY();
+    ViewerRun r = view("match", kSmall,
+                 "camera 40 25 1.2\nui off\nscreenshot " + out_path("match_a.png") +
+                     "\n"
+                     "drag left 128 128 170 100 4\nprint-state\nwait 0.5\nprint-state\nprint-camera\nscreenshot " +
+                     out_path("match_b.png") +
+                     "\n"
+                     "key plus\nkey f\nscreenshot " + out_path("match_c.png") +
+                     "\n"
+                     "key e\nwait-encode\nscreenshot " + out_path("match_d.png") + "\nquit\n");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.out, m, std::regex("camera: (--azimuth \\S+ --elevation \\S+ --zoom \\S+)")))
+        << r.out;
+    const std::string dragged = m[1];
+    // While the camera moved it was drawn at 4x the spacing; once still, at the chosen one.
+    EXPECT_NE(r.out.find("state: interactive yes, spacing drawn 2,"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("state: interactive no, spacing drawn 0.5,"), std::string::npos) << r.out;
+    Rgba8Image a = read_png_rgba8(out_path("match_a.png")), b = read_png_rgba8(out_path("match_b.png"));
+    expect_same_pixels("scripted camera", a, render("match_a", kSmall + " " + kCamera));
+    expect_same_pixels("after a drag", b, render("match_b", kSmall + " " + dragged));
+    expect_different("the drag turned the camera", a, b);
+    expect_same_pixels("spacing 1, rgba32f", read_png_rgba8(out_path("match_c.png")),
+                       render("match_c", kSmall + " " + dragged + " --spacing 1 --framebuffer rgba32f"));
+    expect_same_pixels("rgba8 textures", read_png_rgba8(out_path("match_d.png")),
+                       render("match_d", kSmall + " " + dragged + " --spacing 1 --framebuffer rgba32f --encoding rgba8"));
+}
+
+// The swapchain is recreated for each size; minimised, the viewer waits and draws nothing;
+// afterwards it still draws what `voltex render` draws at that size.
+TEST(ViewerXvfb, SurvivesResizeAndMinimise) {
+    VOLTEX_REQUIRE_DISPLAY();
+    view("resize", kSmall,
+         "camera 40 25 1.2\nresize 320 200\nwait 0.2\nui off\nscreenshot " + out_path("resize_a.png") +
+             "\n"
+             "ui on\nminimise\nwait 0.3\nrestore\nresize 200 300\nresize 256 256\nui off\nscreenshot " +
+             out_path("resize_b.png") + "\nquit\n");
+    expect_same_pixels("resized to 320x200", read_png_rgba8(out_path("resize_a.png")),
+                       render("resize_a", "--width 320 --height 200 " + kCamera));
+    expect_same_pixels("after minimise and restore", read_png_rgba8(out_path("resize_b.png")),
+                       render("resize_b", kSmall + " " + kCamera));
+}
+
+// A preset change and point edits re-encode in the background; each result differs from the
+// picture before and equals `voltex render --tf` of the same TF.
+TEST(ViewerXvfb, ScriptedTfEditsMatchRenderWithTheSameTf) {
+    VOLTEX_REQUIRE_DISPLAY();
+    const std::string edited_tf = out_path("tf_edited.json");
+    view("tf", kSmall,
+         "camera 40 25 1.2\nui off\nscreenshot " + out_path("tf_a.png") +
+             "\n"
+             "tf ct-soft-tissue\nwait-encode\nscreenshot " + out_path("tf_b.png") +
+             "\n"
+             "opacity 300 0.9\ncolor 300 1 0 0\nopacity 100 0.5\nwait-encode\nsave-tf " + edited_tf +
+             "\nscreenshot " + out_path("tf_c.png") + "\nquit\n");
+    Rgba8Image a = read_png_rgba8(out_path("tf_a.png")), b = read_png_rgba8(out_path("tf_b.png")),
+               c = read_png_rgba8(out_path("tf_c.png"));
+    expect_different("preset change", a, b);
+    expect_different("point edits", b, c);
+    expect_same_pixels("preset ct-soft-tissue", b, render("tf_b", kSmall + " " + kCamera + " --tf ct-soft-tissue"));
+    expect_same_pixels("edited TF", c, render("tf_c", kSmall + " " + kCamera + " --tf " + edited_tf));
+}
+
+// With the UI drawn (ImGui's Vulkan backend, the help overlay), keys that re-encode, and
+// --frames: still no validation message, exit status 0, and the frame time is reported.
+TEST(ViewerXvfb, ExitsCleanlyWithTheUiUnderValidation) {
+    VOLTEX_REQUIRE_DISPLAY();
+    ViewerRun r = view("ui", kSmall + " --frames 3",
+                 "help on\nkey t\nkey e\nwait-encode\nscreenshot " + out_path("ui.png") + "\nhelp off\nkey q\n");
+    EXPECT_NE(r.out.find("median"), std::string::npos) << r.out;
+    Rgba8Image ui = read_png_rgba8(out_path("ui.png"));
+    EXPECT_EQ(ui.width, 256u);
+    // A bad script is refused before the window opens, with one line naming it.
+    const std::string bad = out_path("bad.script");
+    std::ofstream(bad) << "camera 1 2\nfly away\n";
+    ViewerRun b = run_shell(*display_prefix() + VOLTEX_CLI + " view " + kSmall + " --script " + bad);
+    EXPECT_NE(b.status, 0);
+    EXPECT_NE(b.out.find("bad.script:2: unknown command 'fly'"), std::string::npos) << b.out;
+}
