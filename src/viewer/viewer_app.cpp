@@ -100,19 +100,19 @@ void ViewerApp::install_callbacks() {
     glfwSetWindowUserPointer(w, this);
     glfwSetKeyCallback(w, [](GLFWwindow* win, int key, int, int action, int) {
         ViewerApp& app = app_of(win);
-        app.redraw_ui();
+        app.input_seen();
         if (action != GLFW_PRESS || (app.ui_visible_ && ImGuiLayer::wants_keyboard())) return;
         app.key(key);
     });
     glfwSetCharCallback(w, [](GLFWwindow* win, unsigned codepoint) {
         ViewerApp& app = app_of(win);
-        app.redraw_ui();
+        app.input_seen();
         if (app.ui_visible_ && ImGuiLayer::wants_keyboard()) return;  // typing into a UI field
         app.typed(codepoint);
     });
     glfwSetMouseButtonCallback(w, [](GLFWwindow* win, int button, int action, int mods) {
         ViewerApp& app = app_of(win);
-        app.redraw_ui();
+        app.input_seen();
         double x = 0, y = 0;
         glfwGetCursorPos(win, &x, &y);
         // A press on the UI belongs to the UI; a release always ends a drag.
@@ -122,13 +122,13 @@ void ViewerApp::install_callbacks() {
     });
     glfwSetCursorPosCallback(w, [](GLFWwindow* win, double x, double y) {
         ViewerApp& app = app_of(win);
-        app.redraw_ui();
+        app.input_seen();
         glm::dvec2 p = framebuffer_pixels(win, x, y);
         app.mouse_move(p.x, p.y);
     });
     glfwSetScrollCallback(w, [](GLFWwindow* win, double, double dy) {
         ViewerApp& app = app_of(win);
-        app.redraw_ui();
+        app.input_seen();
         if (app.ui_visible_ && ImGuiLayer::wants_mouse()) return;
         app.scroll(dy);
     });

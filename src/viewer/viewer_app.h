@@ -133,6 +133,11 @@ private:
     void report_frames();
     void moved();  // the camera moved by mouse: draw coarsely until it settles
     void redraw_ui(int frames = 3) { ui_frames_ = std::max(ui_frames_, frames); }
+    // ImGui needs a few frames after each input event (hover, clicks); without the UI, input
+    // redraws only through what it changes.
+    void input_seen() {
+        if (ui_visible_) redraw_ui();
+    }
     void shutdown_gpu();
 
     ViewerOptions options_;

@@ -15,7 +15,9 @@ namespace {
 std::string g_last_glfw_error;
 
 void on_glfw_error(int code, const char* text) {
-    g_last_glfw_error = std::string(text ? text : "unknown error") + " (" + std::to_string(code) + ")";
+    std::string t = text ? text : "unknown error";
+    while (!t.empty() && t.back() == ' ') t.pop_back();
+    g_last_glfw_error = t + " (" + std::to_string(code) + ")";
 }
 
 }  // namespace
