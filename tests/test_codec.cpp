@@ -313,6 +313,21 @@ TEST(Bc3Encode, TwoColourBlockWithRepresentableColoursIsExact) {
     EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Fast)), 24);
 }
 
+TEST(Bc3Encode, AntiCorrelatedChannelsFindTheirDiagonal) {
+    // Red rises while blue falls: the box diagonal from (min, min, min) to (max, max, max)
+    // would miss every texel; the covariance signs flip it.
+    Block b;
+    for (int i = 0; i < 16; ++i) {
+        uint8_t* p = &b[4 * i];
+        p[0] = uint8_t(20 + 14 * i), p[1] = 100, p[2] = uint8_t(230 - 14 * i), p[3] = 255;
+    }
+    // 16 ramp values on 4 levels 70 apart: up to about 35 off.
+    for (Bc3Quality q : kQualities) EXPECT_LE(max_abs_error(b, round_trip(b, q)), 40) << quality_name(q);
+    // The same with green rising too (red is then the reference for blue).
+    for (int i = 0; i < 16; ++i) b[4 * i + 1] = uint8_t(10 + 5 * i);
+    for (Bc3Quality q : kQualities) EXPECT_LE(max_abs_error(b, round_trip(b, q)), 40) << quality_name(q);
+}
+
 struct SetError {
     double psnr;
     int max_error;

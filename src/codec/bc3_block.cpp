@@ -2,17 +2,24 @@
 //
 // Colour and alpha halves are independent, so each is fitted on its own against plain
 // squared error. Three quality levels:
-//   fast:     colour: bounding box inset by 1/16, diagonal chosen by covariance signs,
-//             indices by projection onto the endpoint line.
-//             alpha: min/max; 6-value mode also tried where the block holds 0 or 255.
-//   balanced: colour: principal axis (power iteration) -> extreme projections -> nearest
-//             565 codes -> least-squares endpoints from the indices (1-2 rounds), exact
-//             nearest-palette indices.  alpha: min/max, then least squares, both modes.
-//   best:     balanced with more rounds, then for fixed indices the optimal 565 codes in a
-//             +-1 window (the error is separable per channel then), re-fit, repeat; then a
-//             +-1 descent on the six codes with exact re-fits. alpha: balanced, then a +-1
-//             descent on both endpoints in both modes.
+//   fast      colour: bounding box inset by 1/16, diagonal from the signs of the channel
+//             covariances, nearest 565 codes, indices by projection; boxes narrower than
+//             two 565 steps take the single-colour endpoints of their centre.
+//             alpha: min/max, one fit, in the mode with the finer steps.
+//   balanced  colour: principal axis (power iteration on the covariance) -> extreme
+//             projections -> nearest codes -> projected indices -> least-squares
+//             endpoints -> nearest codes -> projected indices; where the endpoints end up
+//             within two codes per channel, exact fits decide between them and the
+//             single-colour endpoints of the mean. alpha: min/max in both modes (exact
+//             fits), least squares on the better one.
+//   best      colour: principal axis, least squares with exact fits while it improves,
+//             the single-colour alternative, then for fixed indices the optimal codes in
+//             a +-1 window per channel (the error is separable then) with re-fits, then a
+//             +-1 descent on the six codes. alpha: balanced, then a +-1 descent.
 // Blocks that are all zero, constant, or constant in one half take exact fast paths.
+//
+// The round counts were measured on classified MRI brain and CT engine volumes: more power
+// iterations, least-squares or descent rounds each changed PSNR by less than 0.05 dB.
 //
 // Hot kernels have SSE2 versions (baseline on x86-64, behind __SSE2__) and portable scalar
 // versions that produce the same bytes. Define VOLTEX_BC3_SCALAR to force the latter.
@@ -159,8 +166,20 @@ inline uint16_t quantise565(const float e[3]) {
 struct Block {
     alignas(16) int16_t r[16], g[16], b[16];
     alignas(16) uint8_t a[16];
-    uint8_t lo[4], hi[4];  // per-channel minimum and maximum (r, g, b, a)
+    alignas(8) uint8_t lo[4];  // per-channel minimum (r, g, b, a)...
+    uint8_t hi[4];             // ...and maximum, right after it (one 8-byte store)
 };
+
+// An endpoint pair as expanded 8-bit colours, in the lanes of one SSE2 register:
+// r0 g0 b0 0 r1 g1 b1 0.
+struct Endpoints {
+    alignas(16) int16_t x[8];
+};
+
+inline Endpoints endpoints_of(uint16_t c0, uint16_t c1) {
+    Rgb a = unpack565(c0), b = unpack565(c1);
+    return {{int16_t(a.r), int16_t(a.g), int16_t(a.b), 0, int16_t(b.r), int16_t(b.g), int16_t(b.b), 0}};
+}
 
 struct Indices {
     alignas(16) uint8_t k[16];  // palette entry of each texel
@@ -215,8 +234,7 @@ inline void load_block(const uint8_t* rgba, Block& blk) {
     hi = _mm_max_epu8(hi, _mm_shuffle_epi32(hi, _MM_SHUFFLE(1, 0, 3, 2)));
     lo = _mm_min_epu8(lo, _mm_shuffle_epi32(lo, _MM_SHUFFLE(2, 3, 0, 1)));
     hi = _mm_max_epu8(hi, _mm_shuffle_epi32(hi, _MM_SHUFFLE(2, 3, 0, 1)));
-    uint32_t l = uint32_t(_mm_cvtsi128_si32(lo)), h = uint32_t(_mm_cvtsi128_si32(hi));
-    std::memcpy(blk.lo, &l, 4), std::memcpy(blk.hi, &h, 4);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(blk.lo), _mm_unpacklo_epi32(lo, hi));
 #else
     for (int c = 0; c < 4; ++c) blk.lo[c] = 255, blk.hi[c] = 0;
     for (int i = 0; i < 16; ++i) {
@@ -269,30 +287,89 @@ inline uint64_t pack3(const Indices& ix) {
 // ---------------------------------------------------------------------------------------
 // Colour kernels.
 
+#if VOLTEX_BC3_SSE2
+// fit_colour in 16-bit lanes, eight texels a register: squares by mullo (exact up to 255^2
+// as unsigned), sums and the x4 for the key saturating. Exact whenever every texel's
+// nearest distance is below 16384; returns false (and nothing else) where one is not.
+bool fit_colour16(const Block& blk, const ColourPalette& p, Indices& ix, uint32_t& err) {
+    const __m128i PR = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.r));
+    const __m128i PG = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.g));
+    const __m128i PB = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.b));
+    const __m128i flip = _mm_set1_epi16(short(0x8000));  // unsigned order for min_epi16
+    __m128i best[2];
+    auto entry = [&]<int K>() {
+        constexpr int s = K * 0x55;
+        __m128i pr = _mm_shuffle_epi32(_mm_shufflelo_epi16(PR, s), 0);
+        __m128i pg = _mm_shuffle_epi32(_mm_shufflelo_epi16(PG, s), 0);
+        __m128i pb = _mm_shuffle_epi32(_mm_shufflelo_epi16(PB, s), 0);
+        for (int h = 0; h < 2; ++h) {
+            __m128i dr = _mm_sub_epi16(load(blk.r + 8 * h), pr);
+            __m128i dg = _mm_sub_epi16(load(blk.g + 8 * h), pg);
+            __m128i db = _mm_sub_epi16(load(blk.b + 8 * h), pb);
+            __m128i d = _mm_adds_epu16(_mm_adds_epu16(_mm_mullo_epi16(dr, dr), _mm_mullo_epi16(dg, dg)),
+                                       _mm_mullo_epi16(db, db));
+            d = _mm_adds_epu16(d, d);
+            d = _mm_adds_epu16(d, d);  // 4d, saturating at 0xFFFF
+            __m128i key = _mm_xor_si128(_mm_or_si128(d, _mm_set1_epi16(K)), flip);
+            best[h] = K ? _mm_min_epi16(best[h], key) : key;
+        }
+    };
+    entry.template operator()<0>();
+    entry.template operator()<1>();
+    entry.template operator()<2>();
+    entry.template operator()<3>();
+    // A saturated minimum (flipped: 0x7FFC and up) means some texel is too far for 16 bits.
+    const __m128i limit = _mm_set1_epi16(0x7FFB);
+    if (_mm_movemask_epi8(_mm_or_si128(_mm_cmpgt_epi16(best[0], limit), _mm_cmpgt_epi16(best[1], limit))))
+        return false;
+    __m128i k0 = _mm_xor_si128(best[0], flip), k1 = _mm_xor_si128(best[1], flip);
+    const __m128i three = _mm_set1_epi16(3), one = _mm_set1_epi16(1);
+    store(ix.k, _mm_packus_epi16(_mm_and_si128(k0, three), _mm_and_si128(k1, three)));
+    __m128i e = _mm_add_epi32(_mm_madd_epi16(_mm_srli_epi16(k0, 2), one),
+                              _mm_madd_epi16(_mm_srli_epi16(k1, 2), one));
+    err = uint32_t(hsum(e));
+    return true;
+}
+#endif
+
 // Exact nearest palette entry for every texel; returns the squared error. The SSE2 version
-// keys each distance as 4*d + k, so that one float min per entry keeps distance and index
-// together (keys stay below 2^24, so the floats are exact); ties go to the lower entry.
+// first tries 16-bit lanes (fit_colour16); the 32-bit one keys each distance as 4*d + k,
+// so that one float min per entry keeps distance and index together (keys stay below
+// 2^24, so the floats are exact). Ties go to the lower entry in every version.
 uint32_t fit_colour(const Block& blk, const ColourPalette& p, Indices& ix) {
 #if VOLTEX_BC3_SSE2
+    uint32_t err16;
+    if (fit_colour16(blk, p, ix, err16)) return err16;
     const __m128i zero = _mm_setzero_si128();
+    // Palette channels as 4 lanes each, broadcast per entry by shuffles (no scalar moves).
+    const __m128i PR = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.r));
+    const __m128i PG = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.g));
+    const __m128i PB = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.b));
     __m128 best[4];
-    for (int h = 0; h < 2; ++h) {
-        __m128i R = load(blk.r + 8 * h), G = load(blk.g + 8 * h), B = load(blk.b + 8 * h);
-        for (int k = 0; k < 4; ++k) {
-            __m128i dr = _mm_sub_epi16(R, _mm_set1_epi16(p.r[k]));
-            __m128i dg = _mm_sub_epi16(G, _mm_set1_epi16(p.g[k]));
-            __m128i db = _mm_sub_epi16(B, _mm_set1_epi16(p.b[k]));
+    auto entry = [&]<int K>() {
+        constexpr int s = K * 0x55;
+        __m128i pr = _mm_shuffle_epi32(_mm_shufflelo_epi16(PR, s), 0);
+        __m128i pg = _mm_shuffle_epi32(_mm_shufflelo_epi16(PG, s), 0);
+        __m128i pb = _mm_shuffle_epi32(_mm_shufflelo_epi16(PB, s), 0);
+        const __m128i kk = _mm_set1_epi32(K);
+        for (int h = 0; h < 2; ++h) {
+            __m128i dr = _mm_sub_epi16(load(blk.r + 8 * h), pr);
+            __m128i dg = _mm_sub_epi16(load(blk.g + 8 * h), pg);
+            __m128i db = _mm_sub_epi16(load(blk.b + 8 * h), pb);
             __m128i lo = _mm_unpacklo_epi16(dr, dg), hi = _mm_unpackhi_epi16(dr, dg);
             __m128i blo = _mm_unpacklo_epi16(db, zero), bhi = _mm_unpackhi_epi16(db, zero);
             __m128i dlo = _mm_add_epi32(_mm_madd_epi16(lo, lo), _mm_madd_epi16(blo, blo));
             __m128i dhi = _mm_add_epi32(_mm_madd_epi16(hi, hi), _mm_madd_epi16(bhi, bhi));
-            __m128i kk = _mm_set1_epi32(k);
             __m128 klo = _mm_cvtepi32_ps(_mm_or_si128(_mm_slli_epi32(dlo, 2), kk));
             __m128 khi = _mm_cvtepi32_ps(_mm_or_si128(_mm_slli_epi32(dhi, 2), kk));
-            best[2 * h] = k ? _mm_min_ps(best[2 * h], klo) : klo;
-            best[2 * h + 1] = k ? _mm_min_ps(best[2 * h + 1], khi) : khi;
+            best[2 * h] = K ? _mm_min_ps(best[2 * h], klo) : klo;
+            best[2 * h + 1] = K ? _mm_min_ps(best[2 * h + 1], khi) : khi;
         }
-    }
+    };
+    entry.template operator()<0>();
+    entry.template operator()<1>();
+    entry.template operator()<2>();
+    entry.template operator()<3>();
     __m128i k0 = _mm_cvttps_epi32(best[0]), k1 = _mm_cvttps_epi32(best[1]);
     __m128i k2 = _mm_cvttps_epi32(best[2]), k3 = _mm_cvttps_epi32(best[3]);
     __m128i e = _mm_add_epi32(_mm_add_epi32(_mm_srli_epi32(k0, 2), _mm_srli_epi32(k1, 2)),
@@ -317,26 +394,27 @@ uint32_t fit_colour(const Block& blk, const ColourPalette& p, Indices& ix) {
 #endif
 }
 
-// Indices by projection onto the line from e0 to e1 (expanded colours): the nearest of
-// four evenly spaced points. Cheaper than fit_colour and nearly always the same choice.
-void project_colour(const Block& blk, Rgb e0, Rgb e1, Indices& ix) {
-    int dx = e1.r - e0.r, dy = e1.g - e0.g, dz = e1.b - e0.b;
-    int len = dx * dx + dy * dy + dz * dz;
-    if (len == 0) {
-        std::memset(ix.k, 0, 16);
-        return;
-    }
-    // Position j = round(3t / len) along the line, t = dot - origin, passes 1, 2, 3 at
-    // t >= len/6, 3len/6, 5len/6; positions 0, 1, 2, 3 are palette entries 0, 2, 3, 1.
-    int origin = e0.r * dx + e0.g * dy + e0.b * dz;
-    int t1 = origin + (len + 5) / 6, t2 = origin + (3 * len + 5) / 6;
-    int t3 = origin + (5 * len + 5) / 6;
+// Indices by projection onto the line from endpoint 0 to 1: the nearest of four evenly
+// spaced points. Cheaper than fit_colour and nearly always the same choice.
+void project_colour(const Block& blk, const Endpoints& ep, Indices& ix) {
+    // Position j = round(3t / len) along the line, t = dot(x - e0, e1 - e0), passes 1, 2, 3
+    // where 6t >= len, 3len, 5len; positions 0, 1, 2, 3 are palette entries 0, 2, 3, 1.
+    // With the direction scaled by 6 no division is needed, and all of it stays in
+    // registers. (len = 0 makes every texel entry 1, the same colour as entry 0.)
 #if VOLTEX_BC3_SSE2
     const __m128i zero = _mm_setzero_si128();
-    const __m128i wrg = _mm_set1_epi32(int((uint32_t(dy) << 16) | (uint32_t(dx) & 0xFFFF)));
-    const __m128i wb = _mm_set1_epi32(dz & 0xFFFF);
-    const __m128i c1 = _mm_set1_epi32(t1 - 1), c2 = _mm_set1_epi32(t2 - 1);
-    const __m128i c3 = _mm_set1_epi32(t3 - 1);
+    __m128i X = load(ep.x);
+    __m128i D = _mm_sub_epi16(_mm_shuffle_epi32(X, _MM_SHUFFLE(1, 0, 3, 2)), X);  // e1 - e0
+    __m128i D6 = _mm_mullo_epi16(D, _mm_set1_epi16(6));
+    __m128i wrg = _mm_shuffle_epi32(_mm_shufflelo_epi16(D6, _MM_SHUFFLE(1, 0, 1, 0)), 0);
+    __m128i wb = _mm_shuffle_epi32(_mm_shufflelo_epi16(D6, _MM_SHUFFLE(3, 2, 3, 2)), 0);
+    __m128i sq = _mm_madd_epi16(D, D), org = _mm_madd_epi16(X, D6);  // lanes 0 + 1 of each
+    __m128i len = _mm_add_epi32(sq, _mm_shuffle_epi32(sq, _MM_SHUFFLE(2, 3, 0, 1)));
+    org = _mm_add_epi32(org, _mm_shuffle_epi32(org, _MM_SHUFFLE(2, 3, 0, 1)));
+    len = _mm_shuffle_epi32(len, 0), org = _mm_shuffle_epi32(org, 0);
+    __m128i len2 = _mm_add_epi32(len, len);
+    const __m128i c1 = _mm_sub_epi32(_mm_add_epi32(org, len), _mm_set1_epi32(1));
+    const __m128i c2 = _mm_add_epi32(c1, len2), c3 = _mm_add_epi32(c2, len2);
     const __m128i one = _mm_set1_epi32(1), two = _mm_set1_epi32(2);
     __m128i idx[4];
     for (int h = 0; h < 2; ++h) {
@@ -355,9 +433,13 @@ void project_colour(const Block& blk, Rgb e0, Rgb e1, Indices& ix) {
     store(ix.k, _mm_packus_epi16(_mm_packs_epi32(idx[0], idx[1]),
                                  _mm_packs_epi32(idx[2], idx[3])));
 #else
+    const int16_t* x = ep.x;
+    int dx = x[4] - x[0], dy = x[5] - x[1], dz = x[6] - x[2];
+    int len = dx * dx + dy * dy + dz * dz;
+    int org = 6 * (x[0] * dx + x[1] * dy + x[2] * dz);
     for (int i = 0; i < 16; ++i) {
-        int d = blk.r[i] * dx + blk.g[i] * dy + blk.b[i] * dz;
-        int m1 = d >= t1, m2 = d >= t2, m3 = d >= t3;
+        int d = 6 * (blk.r[i] * dx + blk.g[i] * dy + blk.b[i] * dz) - org;
+        int m1 = d >= len, m2 = d >= 3 * len, m3 = d >= 5 * len;
         ix.k[i] = uint8_t((m1 & ~m3) << 1 | m2);
     }
 #endif
@@ -398,30 +480,31 @@ ColourSums colour_sums(const Block& blk) {
     return m;
 }
 
-// Smallest and largest dot product of the colours with an integer direction.
-void project_extremes(const Block& blk, const int u[3], int& tmin, int& tmax) {
+// Smallest and largest dot product of the colours with a direction.
+void project_extremes(const Block& blk, const float u[3], float& tmin, float& tmax) {
 #if VOLTEX_BC3_SSE2
     const __m128i zero = _mm_setzero_si128();
-    const __m128i wrg = _mm_set1_epi32(int((uint32_t(u[1]) << 16) | (uint32_t(u[0]) & 0xFFFF)));
-    const __m128i wb = _mm_set1_epi32(u[2] & 0xFFFF);
+    const __m128 ur = _mm_set1_ps(u[0]), ug = _mm_set1_ps(u[1]), ub = _mm_set1_ps(u[2]);
     __m128 lo = _mm_set1_ps(1e30f), hi = _mm_set1_ps(-1e30f);
     for (int h = 0; h < 2; ++h) {
         __m128i R = load(blk.r + 8 * h), G = load(blk.g + 8 * h), B = load(blk.b + 8 * h);
-        __m128 d0 = _mm_cvtepi32_ps(_mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi16(R, G), wrg),
-                                                  _mm_madd_epi16(_mm_unpacklo_epi16(B, zero), wb)));
-        __m128 d1 = _mm_cvtepi32_ps(_mm_add_epi32(_mm_madd_epi16(_mm_unpackhi_epi16(R, G), wrg),
-                                                  _mm_madd_epi16(_mm_unpackhi_epi16(B, zero), wb)));
-        lo = _mm_min_ps(lo, _mm_min_ps(d0, d1)), hi = _mm_max_ps(hi, _mm_max_ps(d0, d1));
+        for (int q = 0; q < 2; ++q) {
+            __m128 r = _mm_cvtepi32_ps(q ? _mm_unpackhi_epi16(R, zero) : _mm_unpacklo_epi16(R, zero));
+            __m128 g = _mm_cvtepi32_ps(q ? _mm_unpackhi_epi16(G, zero) : _mm_unpacklo_epi16(G, zero));
+            __m128 b = _mm_cvtepi32_ps(q ? _mm_unpackhi_epi16(B, zero) : _mm_unpacklo_epi16(B, zero));
+            __m128 t = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r, ur), _mm_mul_ps(g, ug)), _mm_mul_ps(b, ub));
+            lo = _mm_min_ps(lo, t), hi = _mm_max_ps(hi, t);
+        }
     }
     lo = _mm_min_ps(lo, _mm_shuffle_ps(lo, lo, _MM_SHUFFLE(1, 0, 3, 2)));
     hi = _mm_max_ps(hi, _mm_shuffle_ps(hi, hi, _MM_SHUFFLE(1, 0, 3, 2)));
     lo = _mm_min_ps(lo, _mm_shuffle_ps(lo, lo, _MM_SHUFFLE(2, 3, 0, 1)));
     hi = _mm_max_ps(hi, _mm_shuffle_ps(hi, hi, _MM_SHUFFLE(2, 3, 0, 1)));
-    tmin = _mm_cvtss_si32(lo), tmax = _mm_cvtss_si32(hi);
+    tmin = _mm_cvtss_f32(lo), tmax = _mm_cvtss_f32(hi);
 #else
-    tmin = 1 << 30, tmax = -(1 << 30);
+    tmin = 1e30f, tmax = -1e30f;
     for (int i = 0; i < 16; ++i) {
-        int t = blk.r[i] * u[0] + blk.g[i] * u[1] + blk.b[i] * u[2];
+        float t = (float(blk.r[i]) * u[0] + float(blk.g[i]) * u[1]) + float(blk.b[i]) * u[2];
         tmin = std::min(tmin, t), tmax = std::max(tmax, t);
     }
 #endif
@@ -473,32 +556,88 @@ ColourMoments colour_moments(const Block& blk, const Indices& ix) {
 // ---------------------------------------------------------------------------------------
 // Alpha kernels.
 
-// Exact nearest of the 8 palette values for every texel; returns the squared error.
-uint32_t fit_alpha(const uint8_t a[16], const uint8_t p[8], Indices& ix) {
+// Exact nearest palette entry for every texel's alpha, for the range [lo, hi] in 8-value
+// mode (Six = false, stored as a0 = hi > a1 = lo) or 6-value mode (a0 = lo <= a1 = hi);
+// returns the squared error. Both palettes sorted ascending are evenly spaced runs:
+//   8-value: lo + j*(hi-lo)/7, j = 0..7            (entries 1, 7, 6, 5, 4, 3, 2, 0)
+//   6-value: 0, lo + j*(hi-lo)/5 for j = 0..5, 255 (entries 6, 0, 2, 3, 4, 5, 1, 7)
+// so the rank of a texel is the number of midpoints between neighbours below it: seven
+// byte compares for 16 texels. The value of a rank comes back by the same arithmetic.
+template <bool Six, bool WantError = true>
+uint32_t fit_alpha(const uint8_t a[16], int lo, int hi, Indices& ix) {
+    const int d = hi - lo;
+    // base + rank*d, divided by the steps: the decoder's rounding of the exact values.
+    const int base = Six ? 5 * lo + 2 : 7 * lo + 3;
 #if VOLTEX_BC3_SSE2
-    const __m128i zero = _mm_setzero_si128();
-    __m128i v = load(a);
-    __m128i best = _mm_set1_epi8(-1), idx = zero;
-    for (int k = 0; k < 8; ++k) {
-        __m128i pk = _mm_set1_epi8(char(p[k]));
-        __m128i d = _mm_or_si128(_mm_subs_epu8(v, pk), _mm_subs_epu8(pk, v));
-        __m128i keep = _mm_cmpeq_epi8(_mm_subs_epu8(best, d), zero);  // best <= d
-        idx = _mm_or_si128(_mm_and_si128(keep, idx), _mm_andnot_si128(keep, _mm_set1_epi8(char(k))));
-        best = _mm_min_epu8(best, d);
+    // Division by 7 or 5 as a 16-bit multiply-high: exact for every x < 1800 here.
+    const __m128i recip = _mm_set1_epi16(Six ? 13108 : 9363);
+    const __m128i vd = _mm_set1_epi16(int16_t(d)), vbase = _mm_set1_epi16(int16_t(base));
+    const __m128i zero = _mm_setzero_si128(), bias = _mm_set1_epi8(char(0x80));
+    // value(r) for 16-bit ranks r (8-value: r; 6-value: 0 for r = 0, 255 for r = 7, else
+    // the run at r - 1).
+    auto value = [&](__m128i r) {
+        __m128i j = Six ? _mm_subs_epu16(r, _mm_set1_epi16(1)) : r;
+        __m128i v = _mm_mulhi_epu16(_mm_add_epi16(_mm_mullo_epi16(j, vd), vbase), recip);
+        if (Six) {
+            __m128i r0 = _mm_cmpeq_epi16(r, zero), r7 = _mm_cmpeq_epi16(r, _mm_set1_epi16(7));
+            v = _mm_or_si128(_mm_andnot_si128(_mm_or_si128(r0, r7), v),
+                             _mm_and_si128(r7, _mm_set1_epi16(255)));
+        }
+        return v;
+    };
+    // The sorted palette in eight 16-bit lanes, then the midpoints of neighbours as bytes
+    // (biased for signed compares), each broadcast over 16 lanes.
+    __m128i sorted = value(_mm_set_epi16(7, 6, 5, 4, 3, 2, 1, 0));
+    __m128i mid = _mm_srli_epi16(_mm_add_epi16(sorted, _mm_srli_si128(sorted, 2)), 1);
+    mid = _mm_xor_si128(_mm_packus_epi16(mid, mid), bias);
+    __m128i m8 = _mm_unpacklo_epi8(mid, mid);
+    __m128i mlo = _mm_unpacklo_epi16(m8, m8), mhi = _mm_unpackhi_epi16(m8, m8);
+    __m128i x = _mm_xor_si128(load(a), bias), rank = zero;
+    rank = _mm_sub_epi8(rank, _mm_cmpgt_epi8(x, _mm_shuffle_epi32(mlo, 0x00)));
+    rank = _mm_sub_epi8(rank, _mm_cmpgt_epi8(x, _mm_shuffle_epi32(mlo, 0x55)));
+    rank = _mm_sub_epi8(rank, _mm_cmpgt_epi8(x, _mm_shuffle_epi32(mlo, 0xAA)));
+    rank = _mm_sub_epi8(rank, _mm_cmpgt_epi8(x, _mm_shuffle_epi32(mlo, 0xFF)));
+    rank = _mm_sub_epi8(rank, _mm_cmpgt_epi8(x, _mm_shuffle_epi32(mhi, 0x00)));
+    rank = _mm_sub_epi8(rank, _mm_cmpgt_epi8(x, _mm_shuffle_epi32(mhi, 0x55)));
+    rank = _mm_sub_epi8(rank, _mm_cmpgt_epi8(x, _mm_shuffle_epi32(mhi, 0xAA)));
+    // Squared error against the value of each rank.
+    uint32_t err = 0;
+    if (WantError) {
+        __m128i a0 = _mm_unpacklo_epi8(load(a), zero), a1 = _mm_unpackhi_epi8(load(a), zero);
+        __m128i e0 = _mm_sub_epi16(a0, value(_mm_unpacklo_epi8(rank, zero)));
+        __m128i e1 = _mm_sub_epi16(a1, value(_mm_unpackhi_epi8(rank, zero)));
+        err = uint32_t(hsum(_mm_add_epi32(_mm_madd_epi16(e0, e0), _mm_madd_epi16(e1, e1))));
     }
-    store(ix.k, idx);
-    __m128i lo = _mm_unpacklo_epi8(best, zero), hi = _mm_unpackhi_epi8(best, zero);
-    return uint32_t(hsum(_mm_add_epi32(_mm_madd_epi16(lo, lo), _mm_madd_epi16(hi, hi))));
+    // Rank -> palette entry.
+    __m128i k;
+    if (Six) {
+        __m128i r0 = _mm_cmpeq_epi8(rank, zero), r1 = _mm_cmpeq_epi8(rank, _mm_set1_epi8(1));
+        __m128i r6 = _mm_cmpeq_epi8(rank, _mm_set1_epi8(6));
+        k = _mm_xor_si128(rank, _mm_and_si128(r0, _mm_set1_epi8(6)));
+        k = _mm_xor_si128(k, _mm_and_si128(r1, _mm_set1_epi8(1)));
+        k = _mm_xor_si128(k, _mm_and_si128(r6, _mm_set1_epi8(7)));
+    } else {
+        k = _mm_and_si128(_mm_sub_epi8(_mm_set1_epi8(8), rank), _mm_set1_epi8(7));  // 8 - r
+        k = _mm_xor_si128(k, _mm_and_si128(_mm_cmpgt_epi8(_mm_set1_epi8(2), k), _mm_set1_epi8(1)));
+    }
+    store(ix.k, k);
+    return err;
 #else
+    static constexpr uint8_t entry[2][8] = {{1, 7, 6, 5, 4, 3, 2, 0}, {6, 0, 2, 3, 4, 5, 1, 7}};
+    int sorted[8];
+    for (int r = 0; r < 8; ++r) {
+        int j = Six ? std::max(r - 1, 0) : r;
+        sorted[r] = Six && r == 0 ? 0 : Six && r == 7 ? 255 : (base + j * d) / (Six ? 5 : 7);
+    }
+    int mid[7];
+    for (int r = 0; r < 7; ++r) mid[r] = (sorted[r] + sorted[r + 1]) >> 1;
     uint32_t err = 0;
     for (int i = 0; i < 16; ++i) {
-        int best = 256, bi = 0;
-        for (int k = 0; k < 8; ++k) {
-            int d = a[i] > p[k] ? a[i] - p[k] : p[k] - a[i];
-            if (d < best) best = d, bi = k;
-        }
-        err += uint32_t(best * best);
-        ix.k[i] = uint8_t(bi);
+        int r = 0;
+        for (int m : mid) r += a[i] > m;
+        int e = a[i] - sorted[r];
+        if (WantError) err += uint32_t(e * e);
+        ix.k[i] = entry[Six][r];
     }
     return err;
 #endif
@@ -549,15 +688,19 @@ AlphaMoments alpha_moments(const uint8_t a[16], const Indices& ix, bool six) {
 // ---------------------------------------------------------------------------------------
 // Block output.
 
-inline void put16(uint8_t* p, uint32_t v) { p[0] = uint8_t(v), p[1] = uint8_t(v >> 8); }
+// One little-endian 64-bit store per half.
+inline void put64(uint8_t* p, uint64_t v) {
+    uint8_t b[8];
+    for (int i = 0; i < 8; ++i) b[i] = uint8_t(v >> (8 * i));  // a single store once optimised
+    std::memcpy(p, b, 8);
+}
 
 inline void write_alpha(uint8_t* out, int a0, int a1, uint64_t idx) {
-    out[0] = uint8_t(a0), out[1] = uint8_t(a1);
-    for (int i = 0; i < 6; ++i) out[2 + i] = uint8_t(idx >> (8 * i));
+    put64(out, uint64_t(a0) | uint64_t(a1) << 8 | idx << 16);
 }
 
 inline void write_colour(uint8_t* out, uint16_t c0, uint16_t c1, uint32_t idx) {
-    put16(out, c0), put16(out + 2, c1), put16(out + 4, idx), put16(out + 6, idx >> 16);
+    put64(out, uint64_t(c0) | uint64_t(c1) << 16 | uint64_t(idx) << 32);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -580,10 +723,8 @@ inline void try_alpha(const uint8_t a[16], int lo, int hi, bool six, AlphaFit& b
         else --lo;
     }
     int a0 = six ? lo : hi, a1 = six ? hi : lo;
-    uint8_t p[8];
-    alpha_palette(a0, a1, p);
     Indices ix;
-    uint32_t err = fit_alpha(a, p, ix);
+    uint32_t err = six ? fit_alpha<true>(a, lo, hi, ix) : fit_alpha<false>(a, lo, hi, ix);
     if (err < best.err) best.a0 = a0, best.a1 = a1, best.err = err, best.ix = ix;
 }
 
@@ -637,10 +778,10 @@ void refine_alpha(const uint8_t a[16], AlphaFit& best, int rounds) {
     }
 }
 
-// +-1 descent on the range of `best` within its mode, with exact re-fits.
+// +-1 descent on the range of `best` within its mode, with exact re-fits: each endpoint
+// alone, then widening and narrowing. (Shifting both did not pay for its fits.)
 void descend_alpha(const uint8_t a[16], AlphaFit& best) {
-    static constexpr int moves[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1},
-                                        {-1, 1}, {1, -1}, {-1, -1}, {1, 1}};
+    static constexpr int moves[6][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, 1}, {1, -1}};
     bool six = best.a0 <= best.a1;
     for (int step = 0; step < 16 && best.err > 0; ++step) {
         int lo = std::min(best.a0, best.a1), hi = std::max(best.a0, best.a1);
@@ -656,28 +797,36 @@ void descend_alpha(const uint8_t a[16], AlphaFit& best) {
 
 template <Bc3Quality Q>
 void encode_alpha(const Block& blk, uint8_t out[8]) {
-    int lo = blk.lo[3], hi = blk.hi[3];
-    AlphaFit best8, best6;
-    try_alpha(blk.a, lo, hi, false, best8);
+    const int lo = blk.lo[3], hi = blk.hi[3];
     // 6-value mode can only pay where exact 0 or 255 meet other values.
-    bool extremes = lo == 0 || hi == 255;
+    const bool extremes = lo == 0 || hi == 255;
+    int lo6 = 0, hi6 = 0;
     if (extremes) {
-        int lo6, hi6;
         inner_alpha_range(blk.a, lo6, hi6);
         if (lo6 > hi6) lo6 = hi6 = 0;  // only 0 and 255: both are exact entries
-        try_alpha(blk.a, lo6, hi6, true, best6);
     }
-    if constexpr (Q != Bc3Quality::Fast) {
-        int rounds = Q == Bc3Quality::Best ? 3 : 1;
-        refine_alpha(blk.a, best8, rounds);
-        if (extremes) refine_alpha(blk.a, best6, rounds);
+    if constexpr (Q == Bc3Quality::Fast) {
+        // One fit, no error: the mode whose steps are finer, 6-value steps being range/5
+        // of the inner texels against range/7 of all.
+        Indices ix;
+        if (extremes && 7 * (hi6 - lo6) < 5 * (hi - lo)) {
+            fit_alpha<true, false>(blk.a, lo6, hi6, ix);
+            write_alpha(out, lo6, hi6, pack3(ix));
+        } else {
+            fit_alpha<false, false>(blk.a, lo, hi, ix);
+            write_alpha(out, hi, lo, pack3(ix));
+        }
+        return;
     }
-    if constexpr (Q == Bc3Quality::Best) {
-        descend_alpha(blk.a, best8);
-        if (extremes) descend_alpha(blk.a, best6);
-    }
-    const AlphaFit& b = best6.err < best8.err ? best6 : best8;
-    write_alpha(out, b.a0, b.a1, pack3(b.ix));
+    AlphaFit best8, best6;
+    try_alpha(blk.a, lo, hi, false, best8);
+    if (extremes) try_alpha(blk.a, lo6, hi6, true, best6);
+    // Least squares (and the descent) on the better mode only: the other rarely catches up
+    // (descending both gained 0.06 dB on the MRI test volume for a quarter more time).
+    AlphaFit& best = best6.err < best8.err ? best6 : best8;
+    refine_alpha(blk.a, best, Q == Bc3Quality::Best ? 3 : 1);
+    if constexpr (Q == Bc3Quality::Best) descend_alpha(blk.a, best);
+    write_alpha(out, best.a0, best.a1, pack3(best.ix));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -695,74 +844,165 @@ inline void try_colour(const Block& blk, uint16_t c0, uint16_t c1, ColourFit& be
     if (err < best.err) best.c0 = c0, best.c1 = c1, best.err = err, best.ix = ix;
 }
 
-// 256 * covariance from the sums (exact in integers).
-inline void covariance(const ColourSums& m, int c[6]) {
-    c[0] = 16 * m.rr - m.s[0] * m.s[0], c[1] = 16 * m.gg - m.s[1] * m.s[1];
-    c[2] = 16 * m.bb - m.s[2] * m.s[2], c[3] = 16 * m.rg - m.s[0] * m.s[1];
-    c[4] = 16 * m.rb - m.s[0] * m.s[2], c[5] = 16 * m.gb - m.s[1] * m.s[2];
+constexpr int kShift565[3] = {11, 5, 0}, kMask565[3] = {31, 63, 31};
+inline int code_of(uint16_t c, int ch) { return (c >> kShift565[ch]) & kMask565[ch]; }
+inline uint16_t with_code(uint16_t c, int ch, int v) {
+    return uint16_t((c & ~(kMask565[ch] << kShift565[ch])) | (v << kShift565[ch]));
+}
+
+// Do the codes of c0 and c1 differ by at most `d` in every channel?
+inline bool near_codes(uint16_t c0, uint16_t c1, int d) {
+    for (int ch = 0; ch < 3; ++ch)
+        if (std::abs(code_of(c0, ch) - code_of(c1, ch)) > d) return false;
+    return true;
+}
+
+// The single-colour endpoints of the mean colour.
+inline void single_colour_endpoints(const ColourSums& m, uint16_t& c0, uint16_t& c1) {
+    const Tables& t = kTables;
+    int r = (m.s[0] + 8) >> 4, g = (m.s[1] + 8) >> 4, b = (m.s[2] + 8) >> 4;
+    c0 = pack565(t.single5[r][0], t.single6[g][0], t.single5[b][0]);
+    c1 = pack565(t.single5[r][1], t.single6[g][1], t.single5[b][1]);
+}
+
+// Which channels to flip so that the box diagonal follows the colours: the channel of the
+// largest extent is the reference, and another channel flips where its covariance with it
+// (about the centre of the box) is negative. Bit c set: flip channel c.
+inline int diagonal_flips(const Block& blk) {
+    int rg, rb, gb;
+#if VOLTEX_BC3_SSE2
+    const __m128i cr = _mm_set1_epi16(int16_t((blk.lo[0] + blk.hi[0] + 1) >> 1));
+    const __m128i cg = _mm_set1_epi16(int16_t((blk.lo[1] + blk.hi[1] + 1) >> 1));
+    const __m128i cb = _mm_set1_epi16(int16_t((blk.lo[2] + blk.hi[2] + 1) >> 1));
+    __m128i vrg = _mm_setzero_si128(), vrb = vrg, vgb = vrg;
+    for (int h = 0; h < 2; ++h) {
+        __m128i r = _mm_sub_epi16(load(blk.r + 8 * h), cr);
+        __m128i g = _mm_sub_epi16(load(blk.g + 8 * h), cg);
+        __m128i b = _mm_sub_epi16(load(blk.b + 8 * h), cb);
+        vrg = _mm_add_epi32(vrg, _mm_madd_epi16(r, g));
+        vrb = _mm_add_epi32(vrb, _mm_madd_epi16(r, b));
+        vgb = _mm_add_epi32(vgb, _mm_madd_epi16(g, b));
+    }
+    alignas(16) int sums[4];
+    store(sums, hsum4(vrg, vrb, vgb, _mm_setzero_si128()));
+    rg = sums[0], rb = sums[1], gb = sums[2];
+#else
+    int cr = (blk.lo[0] + blk.hi[0] + 1) >> 1, cg = (blk.lo[1] + blk.hi[1] + 1) >> 1;
+    int cb = (blk.lo[2] + blk.hi[2] + 1) >> 1;
+    rg = rb = gb = 0;
+    for (int i = 0; i < 16; ++i) {
+        int r = blk.r[i] - cr, g = blk.g[i] - cg, b = blk.b[i] - cb;
+        rg += r * g, rb += r * b, gb += g * b;
+    }
+#endif
+    int er = blk.hi[0] - blk.lo[0], eg = blk.hi[1] - blk.lo[1], eb = blk.hi[2] - blk.lo[2];
+    if (eg >= er && eg >= eb) return (rg < 0 ? 1 : 0) | (gb < 0 ? 4 : 0);
+    if (er >= eb) return (rg < 0 ? 2 : 0) | (rb < 0 ? 4 : 0);
+    return (rb < 0 ? 1 : 0) | (gb < 0 ? 2 : 0);
 }
 
 // Fast: the bounding box inset by 1/16 of its extent on each side (the extremes are often
-// outliers), its diagonal picked by the signs of the red-green and blue-green covariance,
-// indices by projection.
+// outliers), its diagonal picked by the signs of the covariance (diagonal_flips),
+// indices by projection. Boxes narrower than two 565 steps take the single-colour
+// endpoints of their centre instead, with the 1/3 interpolant for every texel.
 void encode_colour_fast(const Block& blk, uint8_t out[8]) {
-    int c[6];
-    covariance(colour_sums(blk), c);
-    int e0[3], e1[3];
-    for (int k = 0; k < 3; ++k) {
-        int inset = (blk.hi[k] - blk.lo[k]) >> 4;
-        e0[k] = blk.hi[k] - inset, e1[k] = blk.lo[k] + inset;
+    int extent = std::max({blk.hi[0] - blk.lo[0], blk.hi[1] - blk.lo[1], blk.hi[2] - blk.lo[2]});
+    uint16_t c0, c1;
+    if (extent <= 8) {
+        const Tables& t = kTables;
+        int r = (blk.lo[0] + blk.hi[0] + 1) >> 1, g = (blk.lo[1] + blk.hi[1] + 1) >> 1;
+        int b = (blk.lo[2] + blk.hi[2] + 1) >> 1;
+        c0 = pack565(t.single5[r][0], t.single6[g][0], t.single5[b][0]);
+        c1 = pack565(t.single5[r][1], t.single6[g][1], t.single5[b][1]);
+        write_colour(out, c0, c1, 0xAAAAAAAAu);
+        return;
     }
-    if (c[3] < 0) std::swap(e0[0], e1[0]);
-    if (c[5] < 0) std::swap(e0[2], e1[2]);
-    const Tables& t = kTables;
-    uint16_t c0 = pack565(t.quant5[e0[0]], t.quant6[e0[1]], t.quant5[e0[2]]);
-    uint16_t c1 = pack565(t.quant5[e1[0]], t.quant6[e1[1]], t.quant5[e1[2]]);
     Indices ix;
-    project_colour(blk, unpack565(c0), unpack565(c1), ix);
+    Endpoints ep;
+    {
+        const int flips = diagonal_flips(blk);
+#if VOLTEX_BC3_SSE2
+        // Box, inset, diagonal, nearest codes and their expansion in one register:
+        // q5 = (31x + 131) >> 8 and q6 = (63x + 129) >> 8 are the nearest codes after
+        // expansion for every 8-bit x: the same as the tables the scalar version reads.
+        const __m128i zero = _mm_setzero_si128();
+        __m128i lh = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(blk.lo)), zero);
+        __m128i L = _mm_unpacklo_epi64(lh, lh), H = _mm_unpackhi_epi64(lh, lh);
+        __m128i I = _mm_srli_epi16(_mm_sub_epi16(H, L), 4);
+        __m128i E = _mm_unpacklo_epi64(_mm_sub_epi16(H, I), _mm_add_epi16(L, I));
+        const short fr = short(-(flips & 1)), fg = short(-((flips >> 1) & 1)), fb = short(-(flips >> 2));
+        __m128i m = _mm_set_epi16(0, fb, fg, fr, 0, fb, fg, fr);
+        E = _mm_or_si128(_mm_and_si128(m, _mm_shuffle_epi32(E, _MM_SHUFFLE(1, 0, 3, 2))),
+                         _mm_andnot_si128(m, E));
+        __m128i Q = _mm_srli_epi16(_mm_add_epi16(_mm_mullo_epi16(E, _mm_set_epi16(0, 31, 63, 31, 0, 31, 63, 31)),
+                                                 _mm_set_epi16(0, 131, 129, 131, 0, 131, 129, 131)), 8);
+        __m128i X = _mm_or_si128(_mm_mullo_epi16(Q, _mm_set_epi16(0, 8, 4, 8, 0, 8, 4, 8)),
+                                 _mm_mulhi_epu16(Q, _mm_set_epi16(0, 16384, 4096, 16384, 0, 16384, 4096, 16384)));
+        store(ep.x, X);
+        __m128i codes = _mm_madd_epi16(Q, _mm_set_epi16(0, 1, 32, 2048, 0, 1, 32, 2048));
+        codes = _mm_add_epi32(codes, _mm_srli_epi64(codes, 32));
+        c0 = uint16_t(_mm_cvtsi128_si32(codes));
+        c1 = uint16_t(_mm_cvtsi128_si32(_mm_srli_si128(codes, 8)));
+#else
+        int e0[3], e1[3];
+        for (int k = 0; k < 3; ++k) {
+            int inset = (blk.hi[k] - blk.lo[k]) >> 4;
+            e0[k] = blk.hi[k] - inset, e1[k] = blk.lo[k] + inset;
+        }
+        for (int k = 0; k < 3; ++k)
+            if (flips >> k & 1) std::swap(e0[k], e1[k]);
+        const Tables& t = kTables;
+        c0 = pack565(t.quant5[e0[0]], t.quant6[e0[1]], t.quant5[e0[2]]);
+        c1 = pack565(t.quant5[e1[0]], t.quant6[e1[1]], t.quant5[e1[2]]);
+        ep = endpoints_of(c0, c1);
+#endif
+    }
+    project_colour(blk, ep, ix);
     write_colour(out, c0, c1, pack2(ix));
 }
 
 // Endpoints at the extreme projections of the colours onto their principal axis, found
 // by power iteration on the covariance.
-void principal_endpoints(const Block& blk, float e0[3], float e1[3]) {
-    ColourSums m = colour_sums(blk);
-    int ci[6];
-    covariance(m, ci);
-    float c[6];
-    for (int k = 0; k < 6; ++k) c[k] = float(ci[k]);
+void principal_endpoints(const Block& blk, const ColourSums& m, float e0[3], float e1[3]) {
+    // 256 x the covariance, straight in floats: every term is an integer below 2^24.
+    const float s0 = float(m.s[0]), s1 = float(m.s[1]), s2 = float(m.s[2]);
+    const float c[6] = {16.0f * float(m.rr) - s0 * s0, 16.0f * float(m.gg) - s1 * s1,
+                        16.0f * float(m.bb) - s2 * s2, 16.0f * float(m.rg) - s0 * s1,
+                        16.0f * float(m.rb) - s0 * s2, 16.0f * float(m.gb) - s1 * s2};
     // Start from C (1,1,1): premultiplied colours grow together, so the principal axis is
     // rarely near-orthogonal to the grey axis; where it is, start from the row of the
-    // largest variance instead. No normalisation between steps: entries are below 2^23,
-    // so four products stay far inside the float range, and the dependency chain short.
+    // largest variance instead. Two more steps (more changed nothing measurable on the
+    // test volumes); no normalisation between them: entries are below 2^24, so three
+    // products stay far inside the float range.
     float v[3] = {c[0] + c[3] + c[4], c[3] + c[1] + c[5], c[4] + c[5] + c[2]};
-    float trace = c[0] + c[1] + c[2];
-    if (std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]) < 0.25f * trace) {
+    if (std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]) < 0.25f * (c[0] + c[1] + c[2])) {
         if (c[0] >= c[1] && c[0] >= c[2]) v[0] = c[0], v[1] = c[3], v[2] = c[4];
         else if (c[1] >= c[2]) v[0] = c[3], v[1] = c[1], v[2] = c[5];
         else v[0] = c[4], v[1] = c[5], v[2] = c[2];
     }
-    for (int it = 0; it < 3; ++it) {
-        float x = v[0], y = v[1], z = v[2];
-        v[0] = c[0] * x + c[3] * y + c[4] * z;
-        v[1] = c[3] * x + c[1] * y + c[5] * z;
-        v[2] = c[4] * x + c[5] * y + c[2] * z;
-    }
-    // Integer direction, largest component +-1024, for the projections.
+    auto step = [&c](float (&w)[3]) {
+        float x = w[0], y = w[1], z = w[2];
+        w[0] = c[0] * x + c[3] * y + c[4] * z;
+        w[1] = c[3] * x + c[1] * y + c[5] * z;
+        w[2] = c[4] * x + c[5] * y + c[2] * z;
+    };
+    step(v);
+    step(v);
+    // Normalise (the largest component to 1), then project the colours: the extremes.
     float big = std::max(std::max(std::abs(v[0]), std::abs(v[1])), std::abs(v[2]));
-    float scale = big > 0 ? 1024.0f / big : 0.0f;
-    int u[3] = {int(v[0] * scale), int(v[1] * scale), int(v[2] * scale)};
-    if (big <= 0) u[0] = u[1] = u[2] = 1024;  // no spread at all: any axis will do
-    int tmin, tmax;
+    if (!(big > 1e-30f)) v[0] = v[1] = v[2] = big = 1.0f;  // no spread: any axis will do
+    float inv = 1.0f / big;
+    float u[3] = {v[0] * inv, v[1] * inv, v[2] * inv};
+    float tmin, tmax;
     project_extremes(blk, u, tmin, tmax);
     float mean[3] = {float(m.s[0]) * (1.0f / 16), float(m.s[1]) * (1.0f / 16),
                      float(m.s[2]) * (1.0f / 16)};
-    float tm = mean[0] * float(u[0]) + mean[1] * float(u[1]) + mean[2] * float(u[2]);
-    float n = 1.0f / float(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    float l0 = (float(tmax) - tm) * n, l1 = (float(tmin) - tm) * n;
+    float tm = mean[0] * u[0] + mean[1] * u[1] + mean[2] * u[2];
+    float n = 1.0f / (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    float l0 = (tmax - tm) * n, l1 = (tmin - tm) * n;
     for (int k = 0; k < 3; ++k) {
-        e0[k] = mean[k] + l0 * float(u[k]);
-        e1[k] = mean[k] + l1 * float(u[k]);
+        e0[k] = mean[k] + l0 * u[k];
+        e1[k] = mean[k] + l1 * u[k];
     }
 }
 
@@ -792,12 +1032,6 @@ void refine_colour(const Block& blk, ColourFit& best, int rounds) {
         try_colour(blk, quantise565(e0), quantise565(e1), best);
         if (best.err >= before) return;
     }
-}
-
-constexpr int kShift565[3] = {11, 5, 0}, kMask565[3] = {31, 63, 31};
-inline int code_of(uint16_t c, int ch) { return (c >> kShift565[ch]) & kMask565[ch]; }
-inline uint16_t with_code(uint16_t c, int ch, int v) {
-    return uint16_t((c & ~(kMask565[ch] << kShift565[ch])) | (v << kShift565[ch]));
 }
 
 // For fixed indices the error of a channel depends on that channel's two codes alone:
@@ -857,22 +1091,60 @@ void descend_colour(const Block& blk, ColourFit& best, int rounds) {
     }
 }
 
+// Balanced: principal axis -> extreme projections -> nearest codes -> projected indices
+// -> least-squares endpoints -> nearest codes -> projected indices. No error is needed on
+// that path. Where the endpoints come within two codes per channel, the single-colour
+// endpoints of the mean are the alternative, and exact fits decide.
+void encode_colour_balanced(const Block& blk, uint8_t out[8]) {
+    float e0[3], e1[3];
+    ColourSums sums = colour_sums(blk);
+    principal_endpoints(blk, sums, e0, e1);
+    uint16_t c0 = quantise565(e0), c1 = quantise565(e1);
+    if (!near_codes(c0, c1, 2)) {
+        ColourFit axis;
+        axis.c0 = c0, axis.c1 = c1;
+        project_colour(blk, endpoints_of(c0, c1), axis.ix);
+        if (colour_least_squares(blk, axis, e0, e1)) c0 = quantise565(e0), c1 = quantise565(e1);
+        if (!near_codes(c0, c1, 2)) {
+            Indices ix;
+            project_colour(blk, endpoints_of(c0, c1), ix);
+            write_colour(out, c0, c1, pack2(ix));
+            return;
+        }
+    }
+    // Colours closer together than the 565 grid collapse onto one or two codes per
+    // channel; the 1/3 interpolants of the single-colour tables reach between them.
+    ColourFit best;
+    try_colour(blk, c0, c1, best);
+    single_colour_endpoints(sums, c0, c1);
+    try_colour(blk, c0, c1, best);
+    write_colour(out, best.c0, best.c1, pack2(best.ix));
+}
+
+// Best: principal axis, least squares while it improves (exact fits), the single-colour
+// alternative for narrow blocks, then the per-channel window search and the descent.
+void encode_colour_best(const Block& blk, uint8_t out[8]) {
+    float e0[3], e1[3];
+    ColourSums sums = colour_sums(blk);
+    principal_endpoints(blk, sums, e0, e1);
+    ColourFit best;
+    try_colour(blk, quantise565(e0), quantise565(e1), best);
+    refine_colour(blk, best, 2);
+    if (near_codes(best.c0, best.c1, 2)) {
+        uint16_t c0, c1;
+        single_colour_endpoints(sums, c0, c1);
+        try_colour(blk, c0, c1, best);
+    }
+    search_colour_window(blk, best, 4);
+    descend_colour(blk, best, 1);  // further rounds: +0.03 dB for 10% more time
+    write_colour(out, best.c0, best.c1, pack2(best.ix));
+}
+
 template <Bc3Quality Q>
 void encode_colour(const Block& blk, uint8_t out[8]) {
-    if constexpr (Q == Bc3Quality::Fast) {
-        encode_colour_fast(blk, out);
-    } else {
-        float e0[3], e1[3];
-        principal_endpoints(blk, e0, e1);
-        ColourFit best;
-        try_colour(blk, quantise565(e0), quantise565(e1), best);
-        refine_colour(blk, best, Q == Bc3Quality::Best ? 4 : 2);
-        if constexpr (Q == Bc3Quality::Best) {
-            search_colour_window(blk, best, 4);
-            descend_colour(blk, best, 4);
-        }
-        write_colour(out, best.c0, best.c1, pack2(best.ix));
-    }
+    if constexpr (Q == Bc3Quality::Fast) encode_colour_fast(blk, out);
+    else if constexpr (Q == Bc3Quality::Balanced) encode_colour_balanced(blk, out);
+    else encode_colour_best(blk, out);
 }
 
 // A block of one colour: the single-colour tables, index 2 everywhere.
@@ -937,6 +1209,8 @@ Bc3BlockKind encode_block(const uint8_t rgba[64], uint8_t out[16]) {
 }
 
 // Block rows [begin, end) of the volume (row r = block row r % bh of slice r / bh).
+// Transparent blocks, most of a classified volume, are recognised in the rows themselves:
+// four 16-byte loads OR-ed together, and sixteen zero bytes out.
 template <Bc3Quality Q>
 void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint8_t* out,
                  uint64_t& transparent, uint64_t& constant) {
@@ -949,7 +1223,21 @@ void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint
         for (uint32_t y = 0; y < 4; ++y) rows[y] = src.texel(0, std::min(4 * by + y, h - 1), z);
         for (uint32_t bx = 0; bx < bw; ++bx, out += 16) {
             if (bx < full) {
+#if VOLTEX_BC3_SSE2
+                __m128i v0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[0] + 16 * bx));
+                __m128i v1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[1] + 16 * bx));
+                __m128i v2 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[2] + 16 * bx));
+                __m128i v3 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[3] + 16 * bx));
+                __m128i any = _mm_or_si128(_mm_or_si128(v0, v1), _mm_or_si128(v2, v3));
+                if (_mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) == 0xFFFF) {
+                    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_setzero_si128());
+                    ++transparent;
+                    continue;
+                }
+                store(texels, v0), store(texels + 16, v1), store(texels + 32, v2), store(texels + 48, v3);
+#else
                 for (int y = 0; y < 4; ++y) std::memcpy(texels + 16 * y, rows[y] + 16 * bx, 16);
+#endif
             } else {
                 gather_bc3_block(src, bx, by, z, texels);
             }

@@ -111,7 +111,9 @@ RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool) {
         v.rgba = t.bytes;
         return v;
     }
-    const auto [w, h, d] = t.dims;
+    // Named copies, not a structured binding: clang 14 (the fuzz and sanitizer build) cannot
+    // capture bindings in the lambda below.
+    const uint32_t w = t.dims[0], h = t.dims[1], d = t.dims[2];
     const uint32_t bw = (w + 3) / 4, bh = (h + 3) / 4;
     pool.parallel_for(std::size_t(bh) * d, rows_per_chunk(bw), [&](std::size_t begin,
                                                                    std::size_t end) {
