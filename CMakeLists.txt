@@ -11,6 +11,24 @@ endif()
 option(VOLTEX_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(VOLTEX_TESTS "Build the unit and render tests" ON)
 option(VOLTEX_PEERS "Build stb_dxt and libsquish into 'bench compress --peers'" ON)
+option(VOLTEX_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VOLTEX_FUZZ "Build the libFuzzer targets in fuzz/ (clang; implies VOLTEX_SANITIZE)" OFF)
+
+if(VOLTEX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VOLTEX_FUZZ needs clang (libFuzzer): CXX=clang++-14 CC=clang-14")
+  endif()
+  set(VOLTEX_SANITIZE ON)
+  # Coverage feedback for the fuzzer in every object; the fuzzer's main only in fuzz/.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(VOLTEX_SANITIZE)
+  # Before any target, so the library, the app, the tests and the fuzz targets all get it.
+  # No recovery: the first report aborts the process, so a test or CI step fails on it.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Vulkan REQUIRED)
 find_package(PNG REQUIRED)
@@ -18,6 +36,8 @@ find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(GDCM REQUIRED)   # DICOM series (libgdcm-dev)
+find_package(TIFF REQUIRED)   # TIFF stacks (libtiff-dev)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # Debian libimgui-dev, GLFW + Vulkan backends
@@ -48,6 +68,11 @@ add_custom_target(voltex_shaders DEPENDS ${SPIRV_HEADERS})
 # --- Library: everything but main() ---------------------------------------------------------
 file(GLOB_RECURSE VOLTEX_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER VOLTEX_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
+# Development aid: leave out work in progress, e.g. -DVOLTEX_EXCLUDE_REGEX="src/viewer/".
+set(VOLTEX_EXCLUDE_REGEX "" CACHE STRING "regex of source files to leave out of voltex_core")
+if(VOLTEX_EXCLUDE_REGEX)
+  list(FILTER VOLTEX_SOURCES EXCLUDE REGEX "${VOLTEX_EXCLUDE_REGEX}")
+endif()
 add_library(voltex_core STATIC ${VOLTEX_SOURCES})
 add_dependencies(voltex_core voltex_shaders)
 target_include_directories(voltex_core PUBLIC ${CMAKE_SOURCE_DIR}/src
@@ -60,7 +85,7 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" VOLTEX_BUILD_TYPE_UPPER)
 target_compile_definitions(voltex_core PRIVATE
   VOLTEX_BUILD_FLAGS="${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${VOLTEX_BUILD_TYPE_UPPER}}")
 target_link_libraries(voltex_core PUBLIC Vulkan::Vulkan PNG::PNG ZLIB::ZLIB Threads::Threads
-  glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW PkgConfig::IMGUI)
+  glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW PkgConfig::IMGUI gdcmMSFF TIFF::TIFF)
 if(VOLTEX_PEERS)
   # Debian's libsquish.pc names a broken include path, so find the library directly.
   find_library(SQUISH_LIBRARY squish)
@@ -82,4 +107,7 @@ target_link_libraries(voltex PRIVATE voltex_core)
 if(VOLTEX_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VOLTEX_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config ninja-build python3
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libglm-dev libglfw3-dev libimgui-dev
-  libpng-dev zlib1g-dev nlohmann-json3-dev
+  libpng-dev zlib1g-dev nlohmann-json3-dev libgdcm-dev libtiff-dev
   libgtest-dev libbenchmark-dev
   libstb-dev libsquish-dev
   mricron-data

@@ -28,7 +28,6 @@ int cmd_compress(const CommandArgs& argv) {
     sargs.value("-o");
     bool quiet = sargs.flag("--quiet");
     sargs.finish();
-    (void)args;
 
     WorkerPool pool(scene.render.threads);
     PrepareOptions po;

@@ -13,10 +13,12 @@ int cmd_info(const CommandArgs& argv) {
     Args args(argv, {});
     auto pos = args.positionals();
     if (pos.size() != 1) throw Error("info: give exactly one VOLUME file");
-    auto raw = raw_options_from_args(args);
+    ReadOptions options;
+    options.raw = raw_options_from_args(args);
+    options.series = args.value("--series").value_or("");
     auto bins = args.count("--bins", 2, 256).value_or(16);
     args.finish();
-    Volume vol = read_volume(pos[0], raw ? &*raw : nullptr);
+    Volume vol = read_volume(pos[0], options);
     std::cout << describe_volume(vol, int(bins));
     return 0;
 }

@@ -30,7 +30,7 @@ int cmd_render(const CommandArgs& argv) {
     co.validation = validation;
     co.device = scene.render.device;
     VulkanContext ctx(co);
-    PreparedScene prepared = prepare_scene(scene, pool, {ctx.max_image_dim_3d(), true});
+    PreparedScene prepared = prepare_scene(scene, pool, {ctx.max_image_dim_3d(), true, scene.render.cache_dir});
     HeadlessResult result = render_headless(ctx, prepared);
     write_png_rgba8(out, result.picture.width, result.picture.height, result.picture.rgba.data());
     // --reference STEP: how far this image is from the CPU reference at that step (voxels).

@@ -13,6 +13,7 @@ int cmd_info(const CommandArgs& args);
 int cmd_memory(const CommandArgs& args);
 int cmd_bench(const CommandArgs& args);
 int cmd_tradeoff(const CommandArgs& args);
+int cmd_compress(const CommandArgs& args);
 int cmd_view(const CommandArgs& args);
 
 }  // namespace voltex

@@ -20,6 +20,8 @@ Usage:
   voltex info VOLUME [--raw-* options] [--bins N]     dims, type, spacing, range, histogram
   voltex view [SCENE.json] [options] [--script F] [--frames N] [--no-ui]
                                                       desktop viewer (voltex view --help: keys)
+  voltex compress VOLUME --tf TF [--encoding bc3|rgba8] [--quality Q] -o out.ktx2
+                                                      classify + encode to KTX2 (scenes load it)
   voltex memory [SCENE.json] [--volume ...] [--encoding rgba8,bc3,r8,r16] [--budget 768MiB]
                 [--json] [--csv F] [--plot F.png] [--images]
                                                       device memory per image, volume, total
@@ -44,6 +46,7 @@ int main(int argc, char** argv) {
         {"memory", cmd_memory},
         {"bench", cmd_bench},
         {"tradeoff", cmd_tradeoff},
+        {"compress", cmd_compress},
         {"view", cmd_view},
     };
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||

@@ -39,6 +39,7 @@ nlohmann::json scene_settings_json(const PreparedScene& scene) {
                         {"bricks_skipped_empty", v.plan.size() - v.bricks.size()},
                         {"bytes_saved_by_skipping", skipped_brick_bytes(v)},
                         {"border_bytes", border_bytes(v)},
+                        {"cache_hits", v.cache_hits},
                         {"read_ms", v.times.read_ms},
                         {"classify_ms", v.times.classify_ms},
                         {"encode_ms", v.times.encode_ms}});

@@ -33,14 +33,19 @@ std::optional<RawOptions> raw_options_from_args(Args& args) {
     auto spacing = args.value("--raw-spacing");
     auto offset = args.number("--raw-offset");
     if (!dims && !type && !endian && !spacing && !offset) return std::nullopt;
-    if (!dims || !type) throw Error("--raw-dims and --raw-type: both are needed to read a raw volume");
+    // --raw-spacing alone is how a TIFF stack gets its voxel size; dims stay 0 then.
+    const bool spacing_only = spacing && !dims && !type && !endian && !offset;
+    if (!spacing_only && (!dims || !type))
+        throw Error("--raw-dims and --raw-type: both are needed to read a raw volume");
     RawOptions o{};
-    auto d = triple("--raw-dims", *dims);
-    for (int i = 0; i < 3; ++i) {
-        if (d[i] != std::floor(d[i])) throw Error("--raw-dims: dims must be whole numbers");
-        o.dims[i] = int64_t(d[i]);
+    if (!spacing_only) {
+        auto d = triple("--raw-dims", *dims);
+        for (int i = 0; i < 3; ++i) {
+            if (d[i] != std::floor(d[i])) throw Error("--raw-dims: dims must be whole numbers");
+            o.dims[i] = int64_t(d[i]);
+        }
+        o.type = parse_voxel_type(*type);
     }
-    o.type = parse_voxel_type(*type);
     if (endian) {
         if (*endian != "little" && *endian != "big") throw Error("--raw-endian: must be little or big");
         o.big_endian = *endian == "big";
@@ -70,11 +75,16 @@ Scene scene_from_args(Args& args) {
         scene.source = "command line";
     }
     auto raw = raw_options_from_args(args);
+    auto series = args.value("--series");
     for (const auto& path : volumes) {
         VolumeSpec v;
         v.path = path;
+        if (series) v.series = *series;
         v.raw = raw;
         scene.volumes.push_back(v);
+    }
+    if (series && volumes.empty()) {
+        for (auto& v : scene.volumes) v.series = *series;  // overrides the scene's choice
     }
     auto brick_size = args.count("--brick-size", 4, 16384);
     if (brick_size && *brick_size % 4 != 0) throw Error("--brick-size: must be a multiple of 4");
@@ -132,14 +142,18 @@ Scene scene_from_args(Args& args) {
     }
     if (auto b = args.value("--budget")) r.budget = parse_size(*b, "--budget");
     if (auto d = args.value("--device")) r.device = *d;
+    if (auto c = args.value("--cache")) r.cache_dir = *c;
     return scene;
 }
 
 std::string shared_options_help() {
     return R"(Shared options (override the scene file):
-  --volume PATH           add a volume (.nii .nii.gz .nrrd .nhdr .raw .raw.gz); repeatable
+  --volume PATH           add a volume (.nii .nii.gz .nrrd .nhdr .raw .raw.gz, a DICOM series
+                          or TIFF stack: folder or one file of it); repeatable
+  --series UID|N          DICOM folder with several series: which one (UID or 1-based index)
   --raw-dims X,Y,Z --raw-type u8|i16|u16|f32 --raw-endian little|big
-  --raw-spacing X,Y,Z --raw-offset N        how to read raw files
+  --raw-spacing X,Y,Z --raw-offset N        how to read raw files (--raw-spacing alone:
+                          voxel size of a TIFF stack)
   --tf NAME|FILE          ct-bone, ct-soft-tissue, mri-brain, grayscale, or a JSON file
   --encoding rgba8|bc3    texture encoding (default bc3)
   --quality fast|balanced|best               BC3 encoder quality (default balanced)
@@ -153,6 +167,7 @@ std::string shared_options_help() {
   --division X,Y,Z        split volumes into X*Y*Z bricks (a division pattern)
   --budget SIZE           device-memory budget (768MiB, 2GiB, bytes)
   --device N|TEXT         Vulkan device index or name substring
+  --cache DIR             keep encoded textures in DIR (KTX2) and reuse them
   --stats FILE.json       write timings, memory and counts of this run
 )";
 }

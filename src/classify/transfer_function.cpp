@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -55,7 +56,9 @@ std::vector<std::array<float, N>> parse_rows(const json& j, const char* key,
         for (std::size_t i = 0; i < N; ++i) {
             if (!row[i].is_number()) throw fail("each point must hold numbers only");
             double v = row[i].get<double>();
-            if (!std::isfinite(v)) throw fail("values must be finite");
+            // Finite as a float too: x = 1e300 would become inf, and inf - inf in lookup() NaN.
+            if (!std::isfinite(v) || std::abs(v) > std::numeric_limits<float>::max())
+                throw fail("values must be finite (and within the float range)");
             if (i > 0 && (v < 0.0 || v > 1.0))
                 throw fail("colour and opacity values must lie in [0, 1], got " +
                            std::to_string(v));
@@ -82,12 +85,14 @@ TransferFunction parse_transfer_function(const std::string& json_text,
     json j;
     try {
         j = json::parse(json_text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers too large for a double
         throw file_error(source, std::string("not valid JSON: ") + e.what());
     }
     if (!j.is_object()) throw file_error(source, "a transfer function must be a JSON object");
     TransferFunction tf;
     tf.name = source;
+    if (j.contains("space") && !j["space"].is_string())
+        throw file_error(source, "transfer function 'space' must be \"data\" or \"normalized\"");
     std::string space = j.value("space", std::string("normalized"));
     if (space == "data") {
         tf.space = TransferFunction::Space::Data;

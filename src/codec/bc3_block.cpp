@@ -8,14 +8,15 @@
 //             alpha: min/max, one fit, in the mode with the finer steps.
 //   balanced  colour: principal axis (power iteration on the covariance) -> extreme
 //             projections -> nearest codes -> projected indices -> least-squares
-//             endpoints -> nearest codes -> projected indices; where the endpoints end up
-//             within two codes per channel, exact fits decide between them and the
-//             single-colour endpoints of the mean. alpha: min/max in both modes (exact
-//             fits), least squares on the better one.
-//   best      colour: principal axis, least squares with exact fits while it improves,
-//             the single-colour alternative, then for fixed indices the optimal codes in
-//             a +-1 window per channel (the error is separable then) with re-fits, then a
-//             +-1 descent on the six codes. alpha: balanced, then a +-1 descent.
+//             endpoints -> nearest codes (two rounds) -> projected indices; where they
+//             end up within two codes per channel, exact fits decide between them and
+//             the single-colour endpoints of the mean. alpha: min/max in both modes
+//             (exact fits), least squares on the better one.
+//   best      colour: the better of principal-axis and inset-box endpoints, least squares
+//             with exact fits while it improves, the single-colour alternative, then for
+//             fixed indices the optimal codes in a +-1 window per channel (the error is
+//             separable then) with re-fits, then a +-1 descent on the six codes with exact
+//             re-fits. alpha: balanced, then a +-1 descent on the endpoints.
 // Blocks that are all zero, constant, or constant in one half take exact fast paths.
 //
 // The round counts were measured on classified MRI brain and CT engine volumes: more power
@@ -188,9 +189,7 @@ struct Indices {
 #if VOLTEX_BC3_SSE2
 inline __m128i load(const void* p) { return _mm_load_si128(static_cast<const __m128i*>(p)); }
 inline void store(void* p, __m128i v) { _mm_store_si128(static_cast<__m128i*>(p), v); }
-#endif
 
-#if VOLTEX_BC3_SSE2
 template <int Shift>
 inline __m128i channel_words(__m128i v0, __m128i v1) {
     const __m128i m = _mm_set1_epi32(0xFF);
@@ -709,7 +708,7 @@ inline void write_colour(uint8_t* out, uint16_t c0, uint16_t c1, uint32_t idx) {
 struct AlphaFit {
     int a0 = 0, a1 = 0;
     uint32_t err = ~0u;
-    Indices ix;
+    Indices ix{};
 };
 
 // Tries the range [lo, hi] in 8-value (six = false) or 6-value mode and keeps it in `best`
@@ -835,7 +834,7 @@ void encode_alpha(const Block& blk, uint8_t out[8]) {
 struct ColourFit {
     uint16_t c0 = 0, c1 = 0;
     uint32_t err = ~0u;
-    Indices ix;
+    Indices ix{};
 };
 
 inline void try_colour(const Block& blk, uint16_t c0, uint16_t c1, ColourFit& best) {
@@ -901,6 +900,46 @@ inline int diagonal_flips(const Block& blk) {
     return (rb < 0 ? 1 : 0) | (gb < 0 ? 2 : 0);
 }
 
+// The inset box with its diagonal: codes and their expansion.
+void box_endpoints(const Block& blk, uint16_t& c0, uint16_t& c1, Endpoints& ep) {
+    const int flips = diagonal_flips(blk);
+#if VOLTEX_BC3_SSE2
+    // Box, inset, diagonal, nearest codes and their expansion in one register:
+    // q5 = (31x + 131) >> 8 and q6 = (63x + 129) >> 8 are the nearest codes after
+    // expansion for every 8-bit x: the same as the tables the scalar version reads.
+    const __m128i zero = _mm_setzero_si128();
+    __m128i lh = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(blk.lo)), zero);
+    __m128i L = _mm_unpacklo_epi64(lh, lh), H = _mm_unpackhi_epi64(lh, lh);
+    __m128i I = _mm_srli_epi16(_mm_sub_epi16(H, L), 4);
+    __m128i E = _mm_unpacklo_epi64(_mm_sub_epi16(H, I), _mm_add_epi16(L, I));
+    const short fr = short(-(flips & 1)), fg = short(-((flips >> 1) & 1)), fb = short(-(flips >> 2));
+    __m128i m = _mm_set_epi16(0, fb, fg, fr, 0, fb, fg, fr);
+    E = _mm_or_si128(_mm_and_si128(m, _mm_shuffle_epi32(E, _MM_SHUFFLE(1, 0, 3, 2))),
+                     _mm_andnot_si128(m, E));
+    __m128i Q = _mm_srli_epi16(_mm_add_epi16(_mm_mullo_epi16(E, _mm_set_epi16(0, 31, 63, 31, 0, 31, 63, 31)),
+                                             _mm_set_epi16(0, 131, 129, 131, 0, 131, 129, 131)), 8);
+    __m128i X = _mm_or_si128(_mm_mullo_epi16(Q, _mm_set_epi16(0, 8, 4, 8, 0, 8, 4, 8)),
+                             _mm_mulhi_epu16(Q, _mm_set_epi16(0, 16384, 4096, 16384, 0, 16384, 4096, 16384)));
+    store(ep.x, X);
+    __m128i codes = _mm_madd_epi16(Q, _mm_set_epi16(0, 1, 32, 2048, 0, 1, 32, 2048));
+    codes = _mm_add_epi32(codes, _mm_srli_epi64(codes, 32));
+    c0 = uint16_t(_mm_cvtsi128_si32(codes));
+    c1 = uint16_t(_mm_cvtsi128_si32(_mm_srli_si128(codes, 8)));
+#else
+    int e0[3], e1[3];
+    for (int k = 0; k < 3; ++k) {
+        int inset = (blk.hi[k] - blk.lo[k]) >> 4;
+        e0[k] = blk.hi[k] - inset, e1[k] = blk.lo[k] + inset;
+    }
+    for (int k = 0; k < 3; ++k)
+        if (flips >> k & 1) std::swap(e0[k], e1[k]);
+    const Tables& t = kTables;
+    c0 = pack565(t.quant5[e0[0]], t.quant6[e0[1]], t.quant5[e0[2]]);
+    c1 = pack565(t.quant5[e1[0]], t.quant6[e1[1]], t.quant5[e1[2]]);
+    ep = endpoints_of(c0, c1);
+#endif
+}
+
 // Fast: the bounding box inset by 1/16 of its extent on each side (the extremes are often
 // outliers), its diagonal picked by the signs of the covariance (diagonal_flips),
 // indices by projection. Boxes narrower than two 565 steps take the single-colour
@@ -919,44 +958,7 @@ void encode_colour_fast(const Block& blk, uint8_t out[8]) {
     }
     Indices ix;
     Endpoints ep;
-    {
-        const int flips = diagonal_flips(blk);
-#if VOLTEX_BC3_SSE2
-        // Box, inset, diagonal, nearest codes and their expansion in one register:
-        // q5 = (31x + 131) >> 8 and q6 = (63x + 129) >> 8 are the nearest codes after
-        // expansion for every 8-bit x: the same as the tables the scalar version reads.
-        const __m128i zero = _mm_setzero_si128();
-        __m128i lh = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(blk.lo)), zero);
-        __m128i L = _mm_unpacklo_epi64(lh, lh), H = _mm_unpackhi_epi64(lh, lh);
-        __m128i I = _mm_srli_epi16(_mm_sub_epi16(H, L), 4);
-        __m128i E = _mm_unpacklo_epi64(_mm_sub_epi16(H, I), _mm_add_epi16(L, I));
-        const short fr = short(-(flips & 1)), fg = short(-((flips >> 1) & 1)), fb = short(-(flips >> 2));
-        __m128i m = _mm_set_epi16(0, fb, fg, fr, 0, fb, fg, fr);
-        E = _mm_or_si128(_mm_and_si128(m, _mm_shuffle_epi32(E, _MM_SHUFFLE(1, 0, 3, 2))),
-                         _mm_andnot_si128(m, E));
-        __m128i Q = _mm_srli_epi16(_mm_add_epi16(_mm_mullo_epi16(E, _mm_set_epi16(0, 31, 63, 31, 0, 31, 63, 31)),
-                                                 _mm_set_epi16(0, 131, 129, 131, 0, 131, 129, 131)), 8);
-        __m128i X = _mm_or_si128(_mm_mullo_epi16(Q, _mm_set_epi16(0, 8, 4, 8, 0, 8, 4, 8)),
-                                 _mm_mulhi_epu16(Q, _mm_set_epi16(0, 16384, 4096, 16384, 0, 16384, 4096, 16384)));
-        store(ep.x, X);
-        __m128i codes = _mm_madd_epi16(Q, _mm_set_epi16(0, 1, 32, 2048, 0, 1, 32, 2048));
-        codes = _mm_add_epi32(codes, _mm_srli_epi64(codes, 32));
-        c0 = uint16_t(_mm_cvtsi128_si32(codes));
-        c1 = uint16_t(_mm_cvtsi128_si32(_mm_srli_si128(codes, 8)));
-#else
-        int e0[3], e1[3];
-        for (int k = 0; k < 3; ++k) {
-            int inset = (blk.hi[k] - blk.lo[k]) >> 4;
-            e0[k] = blk.hi[k] - inset, e1[k] = blk.lo[k] + inset;
-        }
-        for (int k = 0; k < 3; ++k)
-            if (flips >> k & 1) std::swap(e0[k], e1[k]);
-        const Tables& t = kTables;
-        c0 = pack565(t.quant5[e0[0]], t.quant6[e0[1]], t.quant5[e0[2]]);
-        c1 = pack565(t.quant5[e1[0]], t.quant6[e1[1]], t.quant5[e1[2]]);
-        ep = endpoints_of(c0, c1);
-#endif
-    }
+    box_endpoints(blk, c0, c1, ep);
     project_colour(blk, ep, ix);
     write_colour(out, c0, c1, pack2(ix));
 }
@@ -1092,8 +1094,8 @@ void descend_colour(const Block& blk, ColourFit& best, int rounds) {
 }
 
 // Balanced: principal axis -> extreme projections -> nearest codes -> projected indices
-// -> least-squares endpoints -> nearest codes -> projected indices. No error is needed on
-// that path. Where the endpoints come within two codes per channel, the single-colour
+// -> least-squares endpoints -> nearest codes (twice) -> projected indices. No error is
+// needed on that path. Where the endpoints come within two codes per channel, the single-colour
 // endpoints of the mean are the alternative, and exact fits decide.
 void encode_colour_balanced(const Block& blk, uint8_t out[8]) {
     float e0[3], e1[3];
@@ -1101,10 +1103,14 @@ void encode_colour_balanced(const Block& blk, uint8_t out[8]) {
     principal_endpoints(blk, sums, e0, e1);
     uint16_t c0 = quantise565(e0), c1 = quantise565(e1);
     if (!near_codes(c0, c1, 2)) {
+        // Two rounds: the second gains 0.14 dB on wide blocks (the CT engine) for 9% time.
         ColourFit axis;
-        axis.c0 = c0, axis.c1 = c1;
-        project_colour(blk, endpoints_of(c0, c1), axis.ix);
-        if (colour_least_squares(blk, axis, e0, e1)) c0 = quantise565(e0), c1 = quantise565(e1);
+        for (int round = 0; round < 2; ++round) {
+            axis.c0 = c0, axis.c1 = c1;
+            project_colour(blk, endpoints_of(c0, c1), axis.ix);
+            if (!colour_least_squares(blk, axis, e0, e1)) break;
+            c0 = quantise565(e0), c1 = quantise565(e1);
+        }
         if (!near_codes(c0, c1, 2)) {
             Indices ix;
             project_colour(blk, endpoints_of(c0, c1), ix);
@@ -1121,22 +1127,26 @@ void encode_colour_balanced(const Block& blk, uint8_t out[8]) {
     write_colour(out, best.c0, best.c1, pack2(best.ix));
 }
 
-// Best: principal axis, least squares while it improves (exact fits), the single-colour
-// alternative for narrow blocks, then the per-channel window search and the descent.
+// Best: the better of the principal-axis and inset-box endpoints, least squares while it
+// improves (exact fits), the single-colour alternative for narrow blocks, then the
+// per-channel window search and the descent.
 void encode_colour_best(const Block& blk, uint8_t out[8]) {
     float e0[3], e1[3];
     ColourSums sums = colour_sums(blk);
     principal_endpoints(blk, sums, e0, e1);
     ColourFit best;
     try_colour(blk, quantise565(e0), quantise565(e1), best);
+    uint16_t c0, c1;
+    Endpoints box;
+    box_endpoints(blk, c0, c1, box);  // the inset box starts better on a few blocks
+    try_colour(blk, c0, c1, best);
     refine_colour(blk, best, 2);
     if (near_codes(best.c0, best.c1, 2)) {
-        uint16_t c0, c1;
         single_colour_endpoints(sums, c0, c1);
         try_colour(blk, c0, c1, best);
     }
     search_colour_window(blk, best, 4);
-    descend_colour(blk, best, 1);  // further rounds: +0.03 dB for 10% more time
+    descend_colour(blk, best, 2);  // more rounds: +0.003 dB
     write_colour(out, best.c0, best.c1, pack2(best.ix));
 }
 

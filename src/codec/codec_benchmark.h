@@ -9,7 +9,7 @@
 namespace voltex {
 
 struct CodecMeasurement {
-    double seconds_median = 0;     // encode of the whole volume into a reused buffer, median
+    double seconds_median = 0;     // one encode of the whole volume, median over the runs
     double mvoxels_per_s = 0;      // voxels of the volume / seconds_median / 1e6
     double psnr_rgb = 0;           // over all voxels, 255 peak; +inf where exact
     double psnr_alpha = 0;
@@ -20,7 +20,9 @@ struct CodecMeasurement {
 };
 
 // Encodes `src` with `encoder` on a pool of `threads` threads: one warm-up, then `repeats`
-// timed runs (at least 5). The errors compare decode_texture of the result with `src`.
+// timed runs (at least 5; wall clock, median). Every run writes the output buffer that the
+// warm-up allocated and touched, for peers as for ours: the time is the encoder's, without
+// allocation and page faults. The errors compare decode_texture of the result with `src`.
 // Throws std::runtime_error for a peer that is not built in.
 CodecMeasurement measure_codec(const RgbaVolume& src, std::variant<Bc3Quality, PeerEncoder> encoder,
                                unsigned threads, int repeats);

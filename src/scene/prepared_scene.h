@@ -36,6 +36,9 @@ struct PreparedVolume {
     std::vector<PreparedBrick> bricks;  // the non-empty bricks: encoded, uploaded, drawn
     SliceBox box;                       // the whole volume: unit cube -> world
     StageTimes times;
+    std::string identity;               // what decides the texels: file, TF, rescale, resampling
+    std::string cache_dir;              // encoded-texture cache; empty: none
+    std::size_t cache_hits = 0;         // bricks loaded from the cache by the last encode
 };
 
 // Encoded bytes of the bricks left out because they are empty, and of the borders the
@@ -59,6 +62,7 @@ glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_
 struct PrepareOptions {
     uint32_t max_image_dim = 2048;  // largest 3D image extent of the device; bricks split to fit
     bool encode = true;             // false: classify and plan only (`voltex memory`)
+    std::string cache_dir;          // encoded-texture cache folder; empty: no cache
 };
 
 PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareOptions& options = {});

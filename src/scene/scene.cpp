@@ -42,6 +42,15 @@ struct Reader {
         if (!j.is_string()) throw fail(field, "must be a string");
         return j.get<std::string>();
     }
+    // A whole number in [min, max], checked before any conversion (a double outside an integer
+    // type's range converts with undefined behaviour).
+    uint64_t whole(const json& j, const std::string& field, double min, double max) const {
+        double v = number(j, field);
+        if (v < min || v > max || std::floor(v) != v)
+            throw fail(field, "must be a whole number from " + std::to_string(uint64_t(min)) + " to " +
+                                  std::to_string(uint64_t(max)));
+        return uint64_t(v);
+    }
     uint32_t positive_int(const json& j, const std::string& field, double max) const {
         double v = number(j, field);
         if (v < 1 || v > max || std::floor(v) != v)
@@ -64,11 +73,16 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
 }
 
 VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where, const std::string& base) {
-    r.only_keys(j, where, {"path", "tf", "encoding", "quality", "rescale", "raw", "translate",
+    r.only_keys(j, where, {"path", "series", "tf", "encoding", "quality", "rescale", "raw", "translate",
                            "rotate", "scale", "visible", "label", "bricks", "resample"});
     VolumeSpec v;
     if (!j.contains("path")) throw r.fail(where + ".path", "missing");
     v.path = resolve(base, r.string(j["path"], where + ".path"));
+    if (j.contains("series")) {
+        const json& s = j["series"];
+        v.series = s.is_number() ? std::to_string(r.positive_int(s, where + ".series", 1e6))
+                                 : r.string(s, where + ".series");
+    }
     if (j.contains("tf")) {
         v.tf = r.string(j["tf"], where + ".tf");
         auto presets = preset_names();
@@ -95,11 +109,18 @@ VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where
         const json& raw = j["raw"];
         r.only_keys(raw, where + ".raw", {"dims", "type", "endian", "spacing", "offset"});
         RawOptions o{};
-        if (!raw.contains("dims") || !raw.contains("type"))
+        // "spacing" alone is how a TIFF stack gets its voxel size.
+        const bool spacing_only = raw.size() == 1 && raw.contains("spacing");
+        if (!spacing_only && (!raw.contains("dims") || !raw.contains("type")))
             throw r.fail(where + ".raw", "needs \"dims\" and \"type\"");
-        glm::dvec3 d = r.vec3(raw["dims"], where + ".raw.dims");
-        o.dims = {int64_t(d.x), int64_t(d.y), int64_t(d.z)};
-        o.type = parse_voxel_type(r.string(raw["type"], where + ".raw.type"));
+        if (!spacing_only) {
+            const json& d = raw["dims"];
+            if (!d.is_number() && (!d.is_array() || d.size() != 3))
+                throw r.fail(where + ".raw.dims", "must be an array of 3 numbers");
+            for (int a = 0; a < 3; ++a)
+                o.dims[a] = int64_t(r.whole(d.is_number() ? d : d[a], where + ".raw.dims", 1, 4294967295.0));
+            o.type = parse_voxel_type(r.string(raw["type"], where + ".raw.type"));
+        }
         if (raw.contains("endian")) {
             std::string e = r.string(raw["endian"], where + ".raw.endian");
             if (e != "little" && e != "big") throw r.fail(where + ".raw.endian", "must be \"little\" or \"big\"");
@@ -109,7 +130,7 @@ VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where
             glm::dvec3 s = r.vec3(raw["spacing"], where + ".raw.spacing");
             o.spacing = {s.x, s.y, s.z};
         }
-        if (raw.contains("offset")) o.offset = uint64_t(r.number(raw["offset"], where + ".raw.offset"));
+        if (raw.contains("offset")) o.offset = r.whole(raw["offset"], where + ".raw.offset", 0, 9e15);
         v.raw = o;
     }
     if (j.contains("translate")) v.translate = r.vec3(j["translate"], where + ".translate");
@@ -138,8 +159,8 @@ VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where
     if (j.contains("bricks")) {
         const json& b = j["bricks"];
         r.only_keys(b, where + ".bricks", {"size", "division"});
-        auto axes = [&](const json& v, const std::string& f) {
-            glm::dvec3 d = r.vec3(v, f);
+        auto axes = [&](const json& value, const std::string& f) {
+            glm::dvec3 d = r.vec3(value, f);
             std::array<uint32_t, 3> out{};
             for (int a = 0; a < 3; ++a) {
                 if (d[a] < 0 || d[a] > 65536 || std::floor(d[a]) != d[a]) throw r.fail(f, "must be whole numbers");
@@ -171,7 +192,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     json j;
     try {
         j = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers too large for a double
         throw file_error(source, std::string("not valid JSON: ") + e.what());
     }
     Reader r{source};
@@ -220,7 +241,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
         if (rd.contains("budget")) {
             const json& b = rd["budget"];
             s.render.budget = b.is_string() ? parse_size(b.get<std::string>(), source + ": render.budget")
-                                            : uint64_t(r.number(b, "render.budget"));
+                                            : r.whole(b, "render.budget", 1, 1e18);
         }
         if (rd.contains("device")) s.render.device = r.string(rd["device"], "render.device");
     }

@@ -20,7 +20,8 @@ namespace voltex {
 
 struct VolumeSpec {
     std::string path;                  // absolute, or relative to the working directory
-    std::optional<RawOptions> raw;     // how to read a .raw / .raw.gz file
+    std::optional<RawOptions> raw;     // how to read a .raw / .raw.gz file (TIFF stacks: spacing)
+    std::string series;                // DICOM folder: SeriesInstanceUID or 1-based index
     std::string tf;                    // preset name or file; empty: default for the type
     Encoding encoding = Encoding::Bc3;
     Bc3Quality quality = Bc3Quality::Balanced;
@@ -42,6 +43,7 @@ struct RenderSpec {
     unsigned threads = 0;              // 0: hardware concurrency
     std::optional<uint64_t> budget;    // device-memory budget in bytes
     std::string device;                // Vulkan device index or name substring
+    std::string cache_dir;             // encoded-texture cache (--cache DIR); empty: none
 };
 
 struct Scene {

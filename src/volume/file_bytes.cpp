@@ -207,7 +207,12 @@ BytesPrefix read_file_prefix(const std::string& path, std::size_t max_bytes, Gun
     }
     for (;;) {
         const std::size_t have = out.bytes.size();
-        const std::size_t want = std::min(kFileChunk, max_bytes - have);
+        std::size_t want = std::min(kFileChunk, max_bytes - have);
+        if (!ec && file_size - start >= have) {
+            // No bigger than what the file holds (+1 to see its end): a 300-byte header is not
+            // read into a 1 MiB buffer.
+            want = static_cast<std::size_t>(std::min<uintmax_t>(want, file_size - start - have + 1));
+        }
         if (want == 0) {
             uint8_t probe = 0;
             out.more_follows = read_some(f.get(), &probe, 1, path) == 1;

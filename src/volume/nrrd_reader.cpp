@@ -44,6 +44,15 @@ struct NrrdHeader {
     throw file_error(path, "NRRD field '" + field + "': " + what);
 }
 
+// "'text'". Built by appending: GCC 12 at -O3 reports a false -Wrestrict for
+// "'" + std::string(...) (GCC bug 105329), which -Werror turns into a build failure.
+std::string quoted(std::string_view s) {
+    std::string q = "'";
+    q += s;
+    q += "'";
+    return q;
+}
+
 std::string_view trim(std::string_view s) {
     while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
     while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
@@ -136,8 +145,8 @@ std::array<std::optional<Vec3>, 3> directions_field(const std::string& path,
             if (close == std::string_view::npos) field_error(path, field, "missing ')'");
             const auto v = parse_vector(value.substr(i, close - i + 1));
             if (!v) {
-                field_error(path, field, "'" + std::string(value.substr(i, close - i + 1)) +
-                                             "' is not a vector of 3 finite numbers");
+                field_error(path, field, quoted(value.substr(i, close - i + 1)) +
+                                             " is not a vector of 3 finite numbers");
             }
             axes.push_back(v);
             i = close + 1;
@@ -167,7 +176,7 @@ void apply_field(NrrdHeader& h, const std::string& path, const std::string& fiel
         } else if (value == "gzip" || value == "gz") {
             h.gzip = true;
         } else {
-            field_error(path, field, "'" + std::string(value) + "' is not supported (raw, gzip)");
+            field_error(path, field, quoted(value) + " is not supported (raw, gzip)");
         }
     } else if (field == "endian") {
         if (value == "little") {
@@ -175,7 +184,7 @@ void apply_field(NrrdHeader& h, const std::string& path, const std::string& fiel
         } else if (value == "big") {
             h.big_endian = true;
         } else {
-            field_error(path, field, "'" + std::string(value) + "' is neither little nor big");
+            field_error(path, field, quoted(value) + " is neither little nor big");
         }
     } else if (field == "spacings") {
         const auto words = split_words(value);
