@@ -10,6 +10,7 @@ packages=(
   libpng-dev zlib1g-dev nlohmann-json3-dev libgdcm-dev libtiff-dev
   libgtest-dev libbenchmark-dev
   libstb-dev libsquish-dev
+  clang-14 llvm-14 libclang-rt-14-dev
   mricron-data
   xvfb xauth
 )

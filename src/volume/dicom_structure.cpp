@@ -200,6 +200,8 @@ private:
     // Elements in [pos, end); with `in_item`, an item delimiter ends them early.
     void dataset(std::size_t& pos, std::size_t end, Syntax s, bool in_item, int depth) {
         if (depth > kMaxDepth) fail(pos, "sequences nested deeper than 16 levels");
+        uint32_t previous_tag = 0;
+        bool first = true;
         while (pos < end) {
             const std::size_t start = pos;
             const Header h = header(pos, end, s);
@@ -211,6 +213,17 @@ private:
                 }
                 fail(start, "unexpected " + tag_text(h.group, h.element) + " outside a sequence");
             }
+            // PS3.5 7.1: ascending tags, each at most once, and no meta group after the meta.
+            // GDCM copes with disorder in ways of its own (found by fuzz_dicom: a file made of
+            // several files' pieces made it allocate 739 MiB), so disorder is refused.
+            const uint32_t tag = uint32_t(h.group) << 16 | h.element;
+            if ((!first && tag <= previous_tag) || h.group == 0x0002) {
+                fail(start, "element " + tag_text(h.group, h.element) +
+                                (h.group == 0x0002 ? " of the meta group inside the data set"
+                                                   : " out of order (tags must ascend)"));
+            }
+            first = false;
+            previous_tag = tag;
             pos += h.size;
             const bool pixel_data = depth == 0 && h.group == 0x7FE0 && h.element == 0x0010;
             if (h.length == kUndefined) {
