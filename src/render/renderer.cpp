@@ -8,6 +8,7 @@
 #include <glm/gtc/packing.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "gpu/render_pass.h"
 #include "shaders/slice_frag.h"
 #include "shaders/slice_vert.h"
 
@@ -94,38 +95,19 @@ struct Renderer::Impl {
     }
 
     void create_render_pass(VkFormat format) {
-        VkAttachmentDescription att{};
-        att.format = format;
-        att.samples = VK_SAMPLE_COUNT_1_BIT;
-        att.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-        att.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-        att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-        att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-        att.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-        att.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-        VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-        VkSubpassDescription sub{};
-        sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-        sub.colorAttachmentCount = 1;
-        sub.pColorAttachments = &ref;
+        ColorPassDesc d;
+        d.format = format;
+        d.load = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        d.initial = VK_IMAGE_LAYOUT_UNDEFINED;
+        d.final = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
         // Make the colour writes visible to the transfer (readback or blit) that follows.
-        VkSubpassDependency dep{};
-        dep.srcSubpass = 0;
-        dep.dstSubpass = VK_SUBPASS_EXTERNAL;
-        dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-        dep.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-        dep.dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-        dep.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-        VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-        ci.attachmentCount = 1;
-        ci.pAttachments = &att;
-        ci.subpassCount = 1;
-        ci.pSubpasses = &sub;
-        ci.dependencyCount = 1;
-        ci.pDependencies = &dep;
-        VkRenderPass rp = VK_NULL_HANDLE;
-        vk_check(vkCreateRenderPass(dev, &ci, nullptr, &rp), "vkCreateRenderPass");
-        render_pass = UniqueRenderPass(dev, rp);
+        d.dependency.srcSubpass = 0;
+        d.dependency.dstSubpass = VK_SUBPASS_EXTERNAL;
+        d.dependency.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+        d.dependency.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+        d.dependency.dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+        d.dependency.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+        render_pass = make_color_pass(dev, d);
     }
 
     void create_framebuffer(const TargetDesc& t) {

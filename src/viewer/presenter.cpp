@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "gpu/gpu_resources.h"
+#include "gpu/render_pass.h"
 
 namespace voltex {
 namespace {
@@ -17,38 +18,19 @@ UniqueSemaphore make_semaphore(VkDevice dev) {
 
 // Loads what the blit wrote, lets the UI draw over it, and leaves the image ready to present.
 UniqueRenderPass make_overlay_pass(VkDevice dev, VkFormat format) {
-    VkAttachmentDescription att{};
-    att.format = format;
-    att.samples = VK_SAMPLE_COUNT_1_BIT;
-    att.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
-    att.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    att.initialLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    att.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-    VkSubpassDescription sub{};
-    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    sub.colorAttachmentCount = 1;
-    sub.pColorAttachments = &ref;
+    ColorPassDesc d;
+    d.format = format;
+    d.load = VK_ATTACHMENT_LOAD_OP_LOAD;
+    d.initial = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    d.final = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
     // The blit's writes must land before the UI blends over them.
-    VkSubpassDependency dep{};
-    dep.srcSubpass = VK_SUBPASS_EXTERNAL;
-    dep.dstSubpass = 0;
-    dep.srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-    dep.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-    dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    ci.attachmentCount = 1;
-    ci.pAttachments = &att;
-    ci.subpassCount = 1;
-    ci.pSubpasses = &sub;
-    ci.dependencyCount = 1;
-    ci.pDependencies = &dep;
-    VkRenderPass rp = VK_NULL_HANDLE;
-    vk_check(vkCreateRenderPass(dev, &ci, nullptr, &rp), "vkCreateRenderPass");
-    return UniqueRenderPass(dev, rp);
+    d.dependency.srcSubpass = VK_SUBPASS_EXTERNAL;
+    d.dependency.dstSubpass = 0;
+    d.dependency.srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+    d.dependency.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    d.dependency.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+    d.dependency.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    return make_color_pass(dev, d);
 }
 
 Rgba8Image to_rgba(const uint8_t* src, VkExtent2D extent, VkFormat format) {
