@@ -17,6 +17,7 @@
 #include "slice_writers.h"
 #include "volume/file_bytes.h"
 #include "volume/nrrd_writer.h"
+#include "volume/phantoms.h"
 #include "volume/read_volume.h"
 #include "volume/resample.h"
 
@@ -70,6 +71,13 @@ std::vector<int32_t> slice_values(const Volume& v, uint32_t z, double offset = 0
     return out;
 }
 
+// A crop of the Shepp-Logan phantom scaled to `scale` and stored as `type`.
+Volume phantom_as(VoxelType type, float scale, std::array<uint32_t, 3> size) {
+    Volume v = crop(make_shepp_logan_3d(32), {8, 8, 14}, size);
+    for (float& x : v.values) x *= scale;
+    return convert_type(v, type);
+}
+
 void nrrd_seeds(const Volume& ct, const Volume& engine) {
     const fs::path tmp = out_root / "tmp";
     fs::create_directories(tmp);
@@ -87,11 +95,19 @@ void nrrd_seeds(const Volume& ct, const Volume& engine) {
     fs::remove_all(tmp);
 }
 
-// A real NIfTI header with the dims of a small crop, then the crop's bytes.
+// A real NIfTI header (or, without one, a minimal header of our own) with the dims of a small
+// crop, then the crop's bytes.
 void nifti_seeds(const std::string& real, const Volume& crop_u8, const std::string& name) {
-    BytesPrefix head = read_file_prefix(real, 352, Gunzip::Auto);
-    if (head.bytes.size() < 352) return;
-    std::vector<uint8_t> f = head.bytes;
+    std::vector<uint8_t> f(352, 0);
+    if (fs::exists(real)) {
+        f = read_file_prefix(real, 352, Gunzip::Auto).bytes;
+        if (f.size() < 352) return;
+    } else {
+        f[0] = 0x5C, f[1] = 0x01;                     // sizeof_hdr 348
+        put16(f, 40, 3);                              // dim[0]
+        f[110] = 0xB0, f[111] = 0x43;                 // vox_offset 352.0f
+        std::memcpy(f.data() + 344, "n+1", 4);
+    }
     put16(f, 42, int(crop_u8.dims[0]));
     put16(f, 44, int(crop_u8.dims[1]));
     put16(f, 46, int(crop_u8.dims[2]));
@@ -211,8 +227,11 @@ int main(int argc, char** argv) {
         o.type = VoxelType::I16;
         o.big_endian = true;
         o.spacing = {1, 1, 2};
-        const Volume ct = crop(read_volume(cthead, &o), {112, 96, 50}, {16, 16, 3});
-        const Volume eng = crop(read_volume(engine, nullptr), {120, 120, 64}, {16, 12, 3});
+        // Without the shared data (a checkout alone), a phantom in the same types stands in.
+        const Volume ct = fs::exists(cthead) ? crop(read_volume(cthead, &o), {112, 96, 50}, {16, 16, 3})
+                                             : phantom_as(VoxelType::I16, 3000, {16, 16, 3});
+        const Volume eng = fs::exists(engine) ? crop(read_volume(engine, nullptr), {120, 120, 64}, {16, 12, 3})
+                                              : phantom_as(VoxelType::U8, 255, {16, 12, 3});
         nrrd_seeds(ct, eng);
         nifti_seeds(engine, eng, "engine");
         if (fs::exists(mri)) nifti_seeds(mri, crop(read_volume(mri, nullptr), {140, 170, 150}, {12, 12, 3}), "ch2better");

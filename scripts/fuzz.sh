@@ -45,7 +45,7 @@ for t in "${targets[@]}"; do
       { cat "$build/fuzz/$t-regressions.log"; echo "fuzz: $t: a regression input fails again"; exit 1; }
   fi
   corpus="$build/fuzz/corpus/$t"
-  mkdir -p "$corpus"
+  mkdir -p "$corpus" "$seeds/$t"
   log="$build/fuzz/$t.log"
   echo "fuzz: $t: ${seconds} s"
   # -timeout: an input that takes 10 s is a hang. -malloc_limit_mb: no input of at most 64 KiB

@@ -201,6 +201,12 @@ TEST(TiffStack, UnsupportedAndBrokenFiles) {
     write_tiff(dir.file("u32.tif"), {wide});
     expect_error([&] { read_volume(dir.file("u32.tif"), ReadOptions{}); }, {"u32.tif", "BitsPerSample/SampleFormat", "32/1"});
 
+    TiffPage zstd;
+    zstd.width = zstd.height = 4;
+    zstd.values.assign(16, 3);
+    write_tiff(dir.file("zstd.tif"), {zstd}, {50000 /* ZSTD */, 0});
+    expect_error([&] { read_volume(dir.file("zstd.tif"), ReadOptions{}); }, {"zstd.tif", "Compression", "50000"});
+
     TiffPage ok;
     ok.width = 64;
     ok.height = 64;

@@ -112,6 +112,15 @@ VoxelType page_type(TIFF* tif, const std::string& source) {
         tag_error(source, "SamplesPerPixel", "is " + std::to_string(samples) +
                                                  "; voltex reads grayscale (1 sample) slices only");
     }
+    // The lossless codecs CT exports use. Others (old-style JPEG, ThunderScan, ...) are rare in
+    // grayscale slices and the least exercised code in libtiff: not worth their risk.
+    uint16_t compression = COMPRESSION_NONE;
+    TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &compression);
+    if (compression != COMPRESSION_NONE && compression != COMPRESSION_LZW && compression != COMPRESSION_ADOBE_DEFLATE &&
+        compression != COMPRESSION_DEFLATE && compression != COMPRESSION_PACKBITS) {
+        tag_error(source, "Compression", "is " + std::to_string(compression) +
+                                             "; voltex reads uncompressed, LZW, Deflate and PackBits slices");
+    }
     if (photometric != PHOTOMETRIC_MINISBLACK) {
         tag_error(source, "PhotometricInterpretation",
                   "is " + std::to_string(photometric) + "; voltex reads min-is-black (1) slices only");
