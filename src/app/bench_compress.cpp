@@ -115,7 +115,7 @@ int bench_compress(const CommandArgs& all) {
         const RgbaVolume& rgba = prepared.volumes[0].rgba;
         std::string name = std::filesystem::path(spec.path).filename().string();
         std::cout << name << ": " << rgba.dims[0] << "x" << rgba.dims[1] << "x" << rgba.dims[2] << ", TF "
-                  << prepared.volumes[0].tf.name << "\n";
+                  << std::filesystem::path(prepared.volumes[0].tf.name).filename().string() << "\n";
         for (Bc3Quality q : qualities) {
             double one_thread = 0;
             for (unsigned t : threads) {
