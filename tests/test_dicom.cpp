@@ -440,6 +440,9 @@ TEST(Dicom, HostileFilesAreClearErrors) {
     write_dicom_slice(dir.file("liar"), liar);
     expect_error([&] { read_dicom_slice(file_bytes(dir.file("liar")), "liar", true); },
                  {"liar", "PixelData (7FE0,0010) holds 128 bytes", "need 960000"});
+    // The header pass says so too, before a series reader sizes a volume from Rows x Columns.
+    expect_error([&] { read_dicom_slice(file_bytes(dir.file("liar")), "liar", false); },
+                 {"liar", "PixelData (7FE0,0010) holds 128 bytes"});
 
     // Only the preamble and magic: no transfer syntax.
     const std::vector<uint8_t> bare(good.begin(), good.begin() + 132);

@@ -257,13 +257,27 @@ void convert_pixels(const std::vector<char>& buffer, DicomSlice& s) {
     }
 }
 
+// Rows x Columns is only a claim: the pixel data must hold it (native), or could (compressed),
+// before anyone allocates for it. Checked on the header pass too, so a series reader can size
+// its volume from headers that passed.
+void check_pixel_data_size(const DicomStructure& structure, const DicomSlice& s) {
+    const uint64_t expected = uint64_t(s.rows) * s.columns * uint64_t(s.bits_allocated / 8);
+    if (structure.encapsulated) {
+        check_decoded_size(expected, structure.pixel_data_bytes, s.source);
+    } else if (structure.pixel_data_bytes < expected) {
+        throw file_error(s.source, "DICOM PixelData (7FE0,0010) holds " +
+                                       std::to_string(structure.pixel_data_bytes) +
+                                       " bytes, Rows x Columns x BitsAllocated need " +
+                                       std::to_string(expected));
+    }
+}
+
 // The stored pixels of `pixel_data`, host byte order. Native data is copied straight from the
 // element; compressed data goes to GDCM's codec through an Image built from the fields checked
 // above. GDCM's own ImageReader is not used: it interprets the whole dataset again (icons,
 // overlays, palettes, recognition codes) and asserts on much of what a hostile file can hold.
 std::vector<char> stored_pixels(const gdcm::DataElement& pixel_data, std::span<const uint8_t> bytes,
                                 const DicomStructure& structure, const DicomSlice& s) {
-    // Every size is checked before the buffer is allocated: Rows x Columns is only a claim.
     const uint64_t expected = uint64_t(s.rows) * s.columns * uint64_t(s.bits_allocated / 8);
     if (!structure.encapsulated) {
         const gdcm::ByteValue* value = pixel_data.GetByteValue();
@@ -282,7 +296,6 @@ std::vector<char> stored_pixels(const gdcm::DataElement& pixel_data, std::span<c
         return pixels;
     }
 
-    check_decoded_size(expected, structure.pixel_data_bytes, s.source);
     std::vector<uint8_t> codestream;
     for (const auto& [offset, length] : structure.fragments) {
         codestream.insert(codestream.end(), bytes.begin() + std::ptrdiff_t(offset),
@@ -334,6 +347,7 @@ DicomSlice read_dicom_slice(std::span<const uint8_t> bytes, const std::string& s
         const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
         check_vrs(ds, source);
         read_header_fields(reader.GetFile(), s);
+        check_pixel_data_size(structure, s);
         if (decode_pixels) {
             if (!ds.FindDataElement(pixel_tag)) throw file_error(source, "GDCM finds no PixelData (7FE0,0010)");
             convert_pixels(stored_pixels(ds.GetDataElement(pixel_tag), bytes, structure, s), s);

@@ -342,10 +342,18 @@ Volume read_tiff_stack(const std::string& path, const std::array<double, 3>& spa
     if (fs::is_directory(path, ec)) {
         const std::vector<std::string> files = tiff_files(path);
         if (files.empty()) throw file_error(path, "no TIFF files in this folder");
+        // Slices of one size on disk (the usual uncompressed stack) let the volume be sized
+        // once from the first; otherwise it grows as slices arrive, so that one real slice and
+        // many tiny impostors cannot make it reserve gigabytes.
+        std::error_code size_ec;
+        const uintmax_t first_size = fs::file_size(files.front(), size_ec);
+        const bool same_size = !size_ec && std::all_of(files.begin(), files.end(), [&](const std::string& f) {
+            std::error_code e;
+            return fs::file_size(f, e) == first_size && !e;
+        });
         for (const std::string& f : files) {
             read_file_into(f, v, fs::path(files.front()).filename().string());
-            if (f == files.front()) {
-                // Size the volume once from the first file, assuming one page per file.
+            if (f == files.front() && same_size) {
                 check_dims({v.dims[0], v.dims[1], int64_t(files.size()) * v.dims[2]}, path);
                 v.values.reserve(std::size_t(v.dims[0]) * v.dims[1] * v.dims[2] * files.size());
             }
