@@ -58,7 +58,7 @@ void load_scalars(ViewerVolume& v) {
         v.not_editable = "a pre-classified KTX2 texture: its TF and encoding are baked in";
         return;
     }
-    Volume vol = read_volume(v.spec.path, v.spec.raw ? &*v.spec.raw : nullptr);
+    Volume vol = read_volume(v.spec.path, ReadOptions{v.spec.raw, v.spec.series, {}});
     if (v.spec.resample) vol = resample_trilinear(vol, *v.spec.resample);
     rescale(vol, v.spec.rescale_slope, v.spec.rescale_intercept);
     if (vol.dims != v.dims) {
