@@ -27,22 +27,10 @@ using namespace voltex;
 using voltex::test::DicomSliceSpec;
 using voltex::test::write_dicom_slice;
 
+using voltex::test::TempDir;
+
 namespace {
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        std::random_device rd;
-        path = fs::temp_directory_path() / ("voltex-dicom-" + std::to_string(rd()) + std::to_string(rd()));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string file(const std::string& name) const { return (path / name).string(); }
-    std::string str() const { return path.string(); }
-};
 
 // The whole CThead (0..3272, stored as big-endian int16), read once.
 const Volume& cthead() {

@@ -3,6 +3,8 @@
 #pragma once
 #include <filesystem>
 #include <memory>
+#include <random>
+#include <system_error>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -34,6 +36,25 @@ inline void expect_no_validation_messages(const VulkanContext& ctx) {
     EXPECT_TRUE(msgs.empty()) << msgs.size() << " validation message(s), first: "
                               << (msgs.empty() ? "" : msgs.front());
 }
+
+// A fresh folder under the system temp directory, removed with everything in it at scope end.
+struct TempDir {
+    std::filesystem::path path;
+    TempDir() {
+        std::random_device rd;
+        path = std::filesystem::temp_directory_path() /
+               ("voltex-test-" + std::to_string(rd()) + std::to_string(rd()));
+        std::filesystem::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path, ec);
+    }
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    std::string file(const std::string& name) const { return (path / name).string(); }
+    std::string str() const { return path.string(); }
+};
 
 #define VOLTEX_REQUIRE_FILE(path)                                            \
     do {                                                                     \

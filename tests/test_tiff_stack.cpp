@@ -23,22 +23,10 @@ using voltex::test::TiffOptions;
 using voltex::test::TiffPage;
 using voltex::test::write_tiff;
 
+using voltex::test::TempDir;
+
 namespace {
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        std::random_device rd;
-        path = fs::temp_directory_path() / ("voltex-tiff-" + std::to_string(rd()) + std::to_string(rd()));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string file(const std::string& name) const { return (path / name).string(); }
-    std::string str() const { return path.string(); }
-};
 
 // 48x40x12 of the engine block (u8, 0..255), read once.
 const Volume& engine_crop() {
