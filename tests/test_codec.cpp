@@ -17,9 +17,12 @@
 #include "codec/peer_encoders.h"
 #include "codec/texture_encoding.h"
 #include "util/error.h"
+#include "test_support.h"
 
 namespace voltex {
 namespace {
+
+using test::output_dir;
 
 using Block = std::array<uint8_t, 64>;
 constexpr Bc3Quality kQualities[] = {Bc3Quality::Fast, Bc3Quality::Balanced, Bc3Quality::Best};
@@ -75,15 +78,7 @@ Block smooth_random(std::mt19937& rng) {
     return b;
 }
 
-std::string temp_path(const std::string& name) {
-#ifdef VOLTEX_TEST_OUTPUT_DIR
-    std::filesystem::path dir = std::filesystem::path(VOLTEX_TEST_OUTPUT_DIR) / "codec";
-#else
-    std::filesystem::path dir = std::filesystem::temp_directory_path() / "voltex_codec_test";
-#endif
-    std::filesystem::create_directories(dir);
-    return (dir / name).string();
-}
+std::string temp_path(const std::string& name) { return output_dir() + "/" + name; }
 
 // A classified-looking volume: smooth blobs, transparent below a threshold, premultiplied.
 RgbaVolume phantom(uint32_t w, uint32_t h, uint32_t d, uint32_t seed = 1) {

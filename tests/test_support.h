@@ -18,9 +18,16 @@ inline std::string shared_data(const std::string& name) {
     return source_dir() + "/../shared/data/" + name;
 }
 inline std::string mri_brain() { return "/usr/share/mricron/templates/ch2better.nii.gz"; }
+// build/test-output/<Suite.Test>: a folder per test, because ctest runs tests as parallel
+// processes and two tests writing one file name (a TF, a scene) raced each other.
 inline std::string output_dir() {
-    std::filesystem::create_directories(VOLTEX_TEST_OUTPUT_DIR);
-    return VOLTEX_TEST_OUTPUT_DIR;
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "shared";
+    for (char& c : test)
+        if (c == '/') c = '_';  // parameterised tests are named Suite/Name.Case/0
+    std::string dir = std::string(VOLTEX_TEST_OUTPUT_DIR) + "/" + test;
+    std::filesystem::create_directories(dir);
+    return dir;
 }
 
 // A context with the validation layer on (VOLTEX_VALIDATION is set by ctest too).
