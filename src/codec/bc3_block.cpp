@@ -6,13 +6,13 @@
 //             covariances, nearest 565 codes, indices by projection; boxes narrower than
 //             two 565 steps take the single-colour endpoints of their centre.
 //             alpha: min/max, one fit, in the mode with the finer steps.
-//   balanced  colour: principal axis (power iteration on the covariance) -> extreme
-//             projections -> nearest codes -> projected indices -> least-squares
-//             endpoints -> nearest codes (two rounds) -> projected indices; where they
-//             end up within two codes per channel, exact fits decide between them and
-//             the single-colour endpoints of the mean. alpha: min/max in both modes
+//   balanced  colour: the inset box of fast -> projected indices -> least-squares
+//             endpoints -> nearest codes -> projected indices; where they end up
+//             within two codes per channel, exact fits decide between them and the
+//             single-colour endpoints of the mean. alpha: min/max in both modes
 //             (exact fits), least squares on the better one.
-//   best      colour: the better of principal-axis and inset-box endpoints, least squares
+//   best      colour: the better of principal-axis (power iteration on the covariance)
+//             and inset-box endpoints, least squares
 //             with exact fits while it improves, the single-colour alternative, then for
 //             fixed indices the optimal codes in a +-1 window per channel (the error is
 //             separable then) with re-fits, then a +-1 descent on the six codes with exact
@@ -894,10 +894,13 @@ inline int diagonal_flips(const Block& blk) {
         rg += r * g, rb += r * b, gb += g * b;
     }
 #endif
+    // Branch-free: which channel has the largest extent is data, not a pattern a branch
+    // predictor learns.
     int er = blk.hi[0] - blk.lo[0], eg = blk.hi[1] - blk.lo[1], eb = blk.hi[2] - blk.lo[2];
-    if (eg >= er && eg >= eb) return (rg < 0 ? 1 : 0) | (gb < 0 ? 4 : 0);
-    if (er >= eb) return (rg < 0 ? 2 : 0) | (rb < 0 ? 4 : 0);
-    return (rb < 0 ? 1 : 0) | (gb < 0 ? 2 : 0);
+    int nrg = int(unsigned(rg) >> 31), nrb = int(unsigned(rb) >> 31), ngb = int(unsigned(gb) >> 31);
+    int g_ref = -int((eg >= er) & (eg >= eb)), r_ref = ~g_ref & -int(er >= eb);
+    int b_ref = ~(g_ref | r_ref);
+    return (g_ref & (nrg | ngb << 2)) | (r_ref & (nrg << 1 | nrb << 2)) | (b_ref & (nrb | ngb << 1));
 }
 
 // The inset box with its diagonal: codes and their expansion.
@@ -1093,24 +1096,23 @@ void descend_colour(const Block& blk, ColourFit& best, int rounds) {
     }
 }
 
-// Balanced: principal axis -> extreme projections -> nearest codes -> projected indices
-// -> least-squares endpoints -> nearest codes (twice) -> projected indices. No error is
-// needed on that path. Where the endpoints come within two codes per channel, the single-colour
-// endpoints of the mean are the alternative, and exact fits decide.
+// Balanced: inset box (as fast) -> projected indices -> least-squares endpoints -> nearest
+// codes -> projected indices. No error is needed on that path. Where the endpoints come
+// within two codes per channel, the single-colour endpoints of the mean are the
+// alternative, and exact fits decide.
+// Measured on the MRI brain, CT engine and CT head (bench compress, 1 thread): starting
+// from the box instead of the principal axis gained 0.01-0.13 dB and 17% time; a second
+// least-squares round gained 0.04 dB on the brain for 20% more time, so there is one.
 void encode_colour_balanced(const Block& blk, uint8_t out[8]) {
-    float e0[3], e1[3];
-    ColourSums sums = colour_sums(blk);
-    principal_endpoints(blk, sums, e0, e1);
-    uint16_t c0 = quantise565(e0), c1 = quantise565(e1);
+    uint16_t c0, c1;
+    Endpoints ep;
+    box_endpoints(blk, c0, c1, ep);
     if (!near_codes(c0, c1, 2)) {
-        // Two rounds: the second gains 0.14 dB on wide blocks (the CT engine) for 9% time.
         ColourFit axis;
-        for (int round = 0; round < 2; ++round) {
-            axis.c0 = c0, axis.c1 = c1;
-            project_colour(blk, endpoints_of(c0, c1), axis.ix);
-            if (!colour_least_squares(blk, axis, e0, e1)) break;
-            c0 = quantise565(e0), c1 = quantise565(e1);
-        }
+        axis.c0 = c0, axis.c1 = c1;
+        project_colour(blk, ep, axis.ix);
+        float e0[3], e1[3];
+        if (colour_least_squares(blk, axis, e0, e1)) c0 = quantise565(e0), c1 = quantise565(e1);
         if (!near_codes(c0, c1, 2)) {
             Indices ix;
             project_colour(blk, endpoints_of(c0, c1), ix);
@@ -1122,7 +1124,7 @@ void encode_colour_balanced(const Block& blk, uint8_t out[8]) {
     // channel; the 1/3 interpolants of the single-colour tables reach between them.
     ColourFit best;
     try_colour(blk, c0, c1, best);
-    single_colour_endpoints(sums, c0, c1);
+    single_colour_endpoints(colour_sums(blk), c0, c1);
     try_colour(blk, c0, c1, best);
     write_colour(out, best.c0, best.c1, pack2(best.ix));
 }
@@ -1197,9 +1199,10 @@ inline int constant_halves(const uint8_t* rgba) {
 #endif
 }
 
-template <Bc3Quality Q>
+// CheckZero = false where the caller has already found the block not all zero.
+template <Bc3Quality Q, bool CheckZero = true>
 Bc3BlockKind encode_block(const uint8_t rgba[64], uint8_t out[16]) {
-    if (all_zero(rgba)) {
+    if (CheckZero && all_zero(rgba)) {
         std::memset(out, 0, 16);  // a0 = a1 = 0 and c0 = c1 = 0: every texel decodes to 0
         return Bc3BlockKind::Transparent;
     }
@@ -1245,6 +1248,8 @@ void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint
                     continue;
                 }
                 store(texels, v0), store(texels + 16, v1), store(texels + 32, v2), store(texels + 48, v3);
+                constant += encode_block<Q, false>(texels, out) == Bc3BlockKind::Constant;
+                continue;
 #else
                 for (int y = 0; y < 4; ++y) std::memcpy(texels + 16 * y, rows[y] + 16 * bx, 16);
 #endif
