@@ -1226,7 +1226,10 @@ Bc3BlockKind encode_block(const uint8_t rgba[64], uint8_t out[16]) {
 // four 16-byte loads OR-ed together, and sixteen zero bytes out.
 template <Bc3Quality Q>
 void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint8_t* out,
-                 uint64_t& transparent, uint64_t& constant) {
+                 uint64_t& transparent_out, uint64_t& constant_out) {
+    // Counters in registers: through the references, every uint8_t store to `out` (which
+    // may alias them) would put a load and a store of each counter in every iteration.
+    uint64_t transparent = 0, constant = 0;
     const uint32_t w = src.dims[0], h = src.dims[1];
     const uint32_t bw = (w + 3) / 4, bh = (h + 3) / 4, full = w / 4;
     alignas(16) uint8_t texels[64];
@@ -1237,6 +1240,23 @@ void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint
         for (uint32_t bx = 0; bx < bw; ++bx, out += 16) {
             if (bx < full) {
 #if VOLTEX_BC3_SSE2
+                // Four transparent blocks in a row (the common case) at once: 64 bytes of
+                // each of the four rows, one test, 64 zero bytes out.
+                while (bx + 4 <= full) {
+                    __m128i any = _mm_setzero_si128();
+                    for (int y = 0; y < 4; ++y) {
+                        const __m128i* p = reinterpret_cast<const __m128i*>(rows[y] + 16 * bx);
+                        any = _mm_or_si128(any, _mm_or_si128(_mm_or_si128(_mm_loadu_si128(p), _mm_loadu_si128(p + 1)),
+                                                             _mm_or_si128(_mm_loadu_si128(p + 2), _mm_loadu_si128(p + 3))));
+                    }
+                    if (_mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) != 0xFFFF) break;
+                    for (int i = 0; i < 4; ++i) _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * i), any);
+                    transparent += 4, bx += 4, out += 64;
+                }
+                if (bx >= full) {  // the run reached the last full block: on to the edge or the end
+                    --bx, out -= 16;
+                    continue;
+                }
                 __m128i v0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[0] + 16 * bx));
                 __m128i v1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[1] + 16 * bx));
                 __m128i v2 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[2] + 16 * bx));
@@ -1261,6 +1281,7 @@ void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint
             constant += kind == Bc3BlockKind::Constant;
         }
     }
+    transparent_out += transparent, constant_out += constant;
 }
 
 }  // namespace
