@@ -190,13 +190,6 @@ struct Indices {
 inline __m128i load(const void* p) { return _mm_load_si128(static_cast<const __m128i*>(p)); }
 inline void store(void* p, __m128i v) { _mm_store_si128(static_cast<__m128i*>(p), v); }
 
-template <int Shift>
-inline __m128i channel_words(__m128i v0, __m128i v1) {
-    const __m128i m = _mm_set1_epi32(0xFF);
-    return _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(v0, Shift), m),
-                           _mm_and_si128(_mm_srli_epi32(v1, Shift), m));
-}
-
 // Sums of the four 32-bit lanes of a, b, c, d, as the lanes of one vector.
 inline __m128i hsum4(__m128i a, __m128i b, __m128i c, __m128i d) {
     __m128i ab = _mm_add_epi32(_mm_unpacklo_epi32(a, b), _mm_unpackhi_epi32(a, b));
@@ -222,10 +215,19 @@ inline void load_block(const uint8_t* rgba, Block& blk) {
     const __m128i* s = reinterpret_cast<const __m128i*>(rgba);
     __m128i v0 = _mm_loadu_si128(s), v1 = _mm_loadu_si128(s + 1);
     __m128i v2 = _mm_loadu_si128(s + 2), v3 = _mm_loadu_si128(s + 3);
-    store(blk.r, channel_words<0>(v0, v1)), store(blk.r + 8, channel_words<0>(v2, v3));
-    store(blk.g, channel_words<8>(v0, v1)), store(blk.g + 8, channel_words<8>(v2, v3));
-    store(blk.b, channel_words<16>(v0, v1)), store(blk.b + 8, channel_words<16>(v2, v3));
-    store(blk.a, _mm_packus_epi16(channel_words<24>(v0, v1), channel_words<24>(v2, v3)));
+    // Transpose by three rounds of byte interleaving: texels 0-7 and 8-15 of each channel
+    // end up side by side (i: r0-7 g0-7, j: b0-7 a0-7, k and l the same for 8-15).
+    __m128i a = _mm_unpacklo_epi8(v0, v1), b = _mm_unpackhi_epi8(v0, v1);
+    __m128i c = _mm_unpacklo_epi8(v2, v3), d = _mm_unpackhi_epi8(v2, v3);
+    __m128i e = _mm_unpacklo_epi8(a, b), f = _mm_unpackhi_epi8(a, b);
+    __m128i g = _mm_unpacklo_epi8(c, d), h = _mm_unpackhi_epi8(c, d);
+    __m128i i = _mm_unpacklo_epi8(e, f), j = _mm_unpackhi_epi8(e, f);
+    __m128i k = _mm_unpacklo_epi8(g, h), l = _mm_unpackhi_epi8(g, h);
+    const __m128i zero = _mm_setzero_si128();
+    store(blk.r, _mm_unpacklo_epi8(i, zero)), store(blk.r + 8, _mm_unpacklo_epi8(k, zero));
+    store(blk.g, _mm_unpackhi_epi8(i, zero)), store(blk.g + 8, _mm_unpackhi_epi8(k, zero));
+    store(blk.b, _mm_unpacklo_epi8(j, zero)), store(blk.b + 8, _mm_unpacklo_epi8(l, zero));
+    store(blk.a, _mm_unpackhi_epi64(j, l));
     // Channel minima and maxima: lanes first, then across the four texels of a vector.
     __m128i lo = _mm_min_epu8(_mm_min_epu8(v0, v1), _mm_min_epu8(v2, v3));
     __m128i hi = _mm_max_epu8(_mm_max_epu8(v0, v1), _mm_max_epu8(v2, v3));
@@ -642,6 +644,35 @@ uint32_t fit_alpha(const uint8_t a[16], int lo, int hi, Indices& ix) {
 #endif
 }
 
+// Fast 8-value indices for the range [lo, hi] (lo < hi, lo the minimum alpha): each
+// texel's position 7(a - lo)/d rounded, as (14(a - lo) + d) / 2d by a 16-bit multiply with
+// the reciprocal rounded up. That is off the exact nearest entry (fit_alpha) only within
+// 6% of a step of a tie between two entries, for a third of the instructions.
+void project_alpha8(const uint8_t a[16], int lo, int hi, Indices& ix) {
+    const int d = hi - lo;
+    const uint32_t recip = 65536u / uint32_t(2 * d) + 1;  // t * recip < 2^27 for t < 3826
+#if VOLTEX_BC3_SSE2
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i k14 = _mm_set1_epi16(14), vd = _mm_set1_epi16(int16_t(d));
+    const __m128i vr = _mm_set1_epi16(int16_t(uint16_t(recip)));
+    __m128i x = _mm_subs_epu8(load(a), _mm_set1_epi8(char(lo)));
+    __m128i x0 = _mm_unpacklo_epi8(x, zero), x1 = _mm_unpackhi_epi8(x, zero);
+    x0 = _mm_mulhi_epu16(_mm_add_epi16(_mm_mullo_epi16(x0, k14), vd), vr);
+    x1 = _mm_mulhi_epu16(_mm_add_epi16(_mm_mullo_epi16(x1, k14), vd), vr);
+    __m128i rank = _mm_packus_epi16(x0, x1);
+    // Rank -> entry as in fit_alpha: 8 - r, with ranks 0 and 7 on the endpoints 1 and 0.
+    __m128i k = _mm_and_si128(_mm_sub_epi8(_mm_set1_epi8(8), rank), _mm_set1_epi8(7));
+    k = _mm_xor_si128(k, _mm_and_si128(_mm_cmpgt_epi8(_mm_set1_epi8(2), k), _mm_set1_epi8(1)));
+    store(ix.k, k);
+#else
+    for (int i = 0; i < 16; ++i) {
+        uint32_t t = uint32_t(14 * (a[i] - lo) + d);
+        int k = (8 - int((t * recip) >> 16)) & 7;
+        ix.k[i] = uint8_t(k < 2 ? k ^ 1 : k);
+    }
+#endif
+}
+
 // Sums for least-squares alpha endpoints: over the texels on endpoint or interpolated
 // entries (not the explicit 0 and 255 of 6-value mode), their count n, sum x, and with w
 // the weight of a0 in steps (7ths or 5ths): sum w, sum w^2, sum w*x.
@@ -812,7 +843,7 @@ void encode_alpha(const Block& blk, uint8_t out[8]) {
             fit_alpha<true, false>(blk.a, lo6, hi6, ix);
             write_alpha(out, lo6, hi6, pack3(ix));
         } else {
-            fit_alpha<false, false>(blk.a, lo, hi, ix);
+            project_alpha8(blk.a, lo, hi, ix);
             write_alpha(out, hi, lo, pack3(ix));
         }
         return;
@@ -867,8 +898,18 @@ inline void single_colour_endpoints(const ColourSums& m, uint16_t& c0, uint16_t&
 // Which channels to flip so that the box diagonal follows the colours: the channel of the
 // largest extent is the reference, and another channel flips where its covariance with it
 // (about the centre of the box) is negative. Bit c set: flip channel c.
+//
+// kFlips[reference][signs], reference 0 = green, 1 = red, 2 = blue; signs bit 0: rg < 0,
+// bit 1: rb < 0, bit 2: gb < 0. A table, because the reference channel is data a branch
+// predictor cannot learn.
+constexpr uint8_t kFlips[3][8] = {
+    {0, 1, 0, 1, 4, 5, 4, 5},  // green: r flips with rg, b with gb
+    {0, 2, 4, 6, 0, 2, 4, 6},  // red: g flips with rg, b with rb
+    {0, 0, 1, 1, 2, 2, 3, 3},  // blue: r flips with rb, g with gb
+};
+
 inline int diagonal_flips(const Block& blk) {
-    int rg, rb, gb;
+    int signs;
 #if VOLTEX_BC3_SSE2
     const __m128i cr = _mm_set1_epi16(int16_t((blk.lo[0] + blk.hi[0] + 1) >> 1));
     const __m128i cg = _mm_set1_epi16(int16_t((blk.lo[1] + blk.hi[1] + 1) >> 1));
@@ -882,26 +923,37 @@ inline int diagonal_flips(const Block& blk) {
         vrb = _mm_add_epi32(vrb, _mm_madd_epi16(r, b));
         vgb = _mm_add_epi32(vgb, _mm_madd_epi16(g, b));
     }
-    alignas(16) int sums[4];
-    store(sums, hsum4(vrg, vrb, vgb, _mm_setzero_si128()));
-    rg = sums[0], rb = sums[1], gb = sums[2];
+    __m128i sums = hsum4(vrg, vrb, vgb, _mm_setzero_si128());
+    signs = _mm_movemask_ps(_mm_castsi128_ps(sums)) & 7;
 #else
     int cr = (blk.lo[0] + blk.hi[0] + 1) >> 1, cg = (blk.lo[1] + blk.hi[1] + 1) >> 1;
     int cb = (blk.lo[2] + blk.hi[2] + 1) >> 1;
-    rg = rb = gb = 0;
+    int rg = 0, rb = 0, gb = 0;
     for (int i = 0; i < 16; ++i) {
         int r = blk.r[i] - cr, g = blk.g[i] - cg, b = blk.b[i] - cb;
         rg += r * g, rb += r * b, gb += g * b;
     }
+    signs = (rg < 0 ? 1 : 0) | (rb < 0 ? 2 : 0) | (gb < 0 ? 4 : 0);
 #endif
-    // Branch-free: which channel has the largest extent is data, not a pattern a branch
-    // predictor learns.
     int er = blk.hi[0] - blk.lo[0], eg = blk.hi[1] - blk.lo[1], eb = blk.hi[2] - blk.lo[2];
-    int nrg = int(unsigned(rg) >> 31), nrb = int(unsigned(rb) >> 31), ngb = int(unsigned(gb) >> 31);
-    int g_ref = -int((eg >= er) & (eg >= eb)), r_ref = ~g_ref & -int(er >= eb);
-    int b_ref = ~(g_ref | r_ref);
-    return (g_ref & (nrg | ngb << 2)) | (r_ref & (nrg << 1 | nrb << 2)) | (b_ref & (nrb | ngb << 1));
+    int g_ref = (eg >= er) & (eg >= eb), r_ref = er >= eb;
+    return kFlips[(g_ref ^ 1) * (2 - r_ref)][signs];
 }
+
+#if VOLTEX_BC3_SSE2
+// The lanes of an endpoint pair (r0 g0 b0 0 r1 g1 b1 0) that a flip mask swaps.
+struct FlipMasks {
+    alignas(16) int16_t m[8][8];
+};
+constexpr FlipMasks make_flip_masks() {
+    FlipMasks f{};
+    for (int flips = 0; flips < 8; ++flips)
+        for (int c = 0; c < 3; ++c)
+            f.m[flips][c] = f.m[flips][c + 4] = int16_t(flips >> c & 1 ? -1 : 0);
+    return f;
+}
+constexpr FlipMasks kFlipMasks = make_flip_masks();
+#endif
 
 // The inset box with its diagonal: codes and their expansion.
 void box_endpoints(const Block& blk, uint16_t& c0, uint16_t& c1, Endpoints& ep) {
@@ -915,8 +967,7 @@ void box_endpoints(const Block& blk, uint16_t& c0, uint16_t& c1, Endpoints& ep) 
     __m128i L = _mm_unpacklo_epi64(lh, lh), H = _mm_unpackhi_epi64(lh, lh);
     __m128i I = _mm_srli_epi16(_mm_sub_epi16(H, L), 4);
     __m128i E = _mm_unpacklo_epi64(_mm_sub_epi16(H, I), _mm_add_epi16(L, I));
-    const short fr = short(-(flips & 1)), fg = short(-((flips >> 1) & 1)), fb = short(-(flips >> 2));
-    __m128i m = _mm_set_epi16(0, fb, fg, fr, 0, fb, fg, fr);
+    __m128i m = load(kFlipMasks.m[flips]);
     E = _mm_or_si128(_mm_and_si128(m, _mm_shuffle_epi32(E, _MM_SHUFFLE(1, 0, 3, 2))),
                      _mm_andnot_si128(m, E));
     __m128i Q = _mm_srli_epi16(_mm_add_epi16(_mm_mullo_epi16(E, _mm_set_epi16(0, 31, 63, 31, 0, 31, 63, 31)),
@@ -1177,28 +1228,6 @@ inline bool all_zero(const uint8_t* p) {
     return ((w[0] | w[1]) | (w[2] | w[3]) | ((w[4] | w[5]) | (w[6] | w[7]))) == 0;
 }
 
-// Bit 0: the 16 colours are equal; bit 1: the 16 alphas are equal.
-inline int constant_halves(const uint8_t* rgba) {
-#if VOLTEX_BC3_SSE2
-    const __m128i* s = reinterpret_cast<const __m128i*>(rgba);
-    __m128i v0 = _mm_loadu_si128(s);
-    __m128i first = _mm_shuffle_epi32(v0, 0);
-    __m128i eq = _mm_and_si128(_mm_and_si128(_mm_cmpeq_epi8(v0, first),
-                                             _mm_cmpeq_epi8(_mm_loadu_si128(s + 1), first)),
-                               _mm_and_si128(_mm_cmpeq_epi8(_mm_loadu_si128(s + 2), first),
-                                             _mm_cmpeq_epi8(_mm_loadu_si128(s + 3), first)));
-    int m = _mm_movemask_epi8(eq);  // bit 4i + c: channel c of texel i of every vector
-    return ((m & 0x7777) == 0x7777 ? 1 : 0) | ((m & 0x8888) == 0x8888 ? 2 : 0);
-#else
-    int rgb = 0, a = 0;
-    for (int i = 1; i < 16; ++i) {
-        rgb |= (rgba[4 * i] ^ rgba[0]) | (rgba[4 * i + 1] ^ rgba[1]) | (rgba[4 * i + 2] ^ rgba[2]);
-        a |= rgba[4 * i + 3] ^ rgba[3];
-    }
-    return (rgb == 0 ? 1 : 0) | (a == 0 ? 2 : 0);
-#endif
-}
-
 // CheckZero = false where the caller has already found the block not all zero.
 template <Bc3Quality Q, bool CheckZero = true>
 Bc3BlockKind encode_block(const uint8_t rgba[64], uint8_t out[16]) {
@@ -1206,19 +1235,16 @@ Bc3BlockKind encode_block(const uint8_t rgba[64], uint8_t out[16]) {
         std::memset(out, 0, 16);  // a0 = a1 = 0 and c0 = c1 = 0: every texel decodes to 0
         return Bc3BlockKind::Transparent;
     }
-    int halves = constant_halves(rgba);
-    if (halves == 3) {
-        write_alpha(out, rgba[3], rgba[3], 0);  // a0 = a1: 6-value mode, entry 0 exact
-        encode_colour_single(rgba[0], rgba[1], rgba[2], out + 8);
-        return Bc3BlockKind::Constant;
-    }
     Block blk;
     load_block(rgba, blk);
-    if (halves & 2) write_alpha(out, rgba[3], rgba[3], 0);
+    // A half is constant where its minima equal its maxima.
+    const bool flat_colour = blk.lo[0] == blk.hi[0] && blk.lo[1] == blk.hi[1] && blk.lo[2] == blk.hi[2];
+    const bool flat_alpha = blk.lo[3] == blk.hi[3];
+    if (flat_alpha) write_alpha(out, rgba[3], rgba[3], 0);  // a0 = a1: 6-value mode, entry 0 exact
     else encode_alpha<Q>(blk, out);
-    if (halves & 1) encode_colour_single(rgba[0], rgba[1], rgba[2], out + 8);
+    if (flat_colour) encode_colour_single(rgba[0], rgba[1], rgba[2], out + 8);
     else encode_colour<Q>(blk, out + 8);
-    return Bc3BlockKind::General;
+    return flat_colour && flat_alpha ? Bc3BlockKind::Constant : Bc3BlockKind::General;
 }
 
 // Block rows [begin, end) of the volume (row r = block row r % bh of slice r / bh).
@@ -1237,42 +1263,34 @@ void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint
         uint32_t z = uint32_t(r / bh), by = uint32_t(r % bh);
         const uint8_t* rows[4];
         for (uint32_t y = 0; y < 4; ++y) rows[y] = src.texel(0, std::min(4 * by + y, h - 1), z);
-        for (uint32_t bx = 0; bx < bw; ++bx, out += 16) {
-            if (bx < full) {
+        uint32_t bx = 0;
 #if VOLTEX_BC3_SSE2
-                // Four transparent blocks in a row (the common case) at once: 64 bytes of
-                // each of the four rows, one test, 64 zero bytes out.
-                while (bx + 4 <= full) {
-                    __m128i any = _mm_setzero_si128();
-                    for (int y = 0; y < 4; ++y) {
-                        const __m128i* p = reinterpret_cast<const __m128i*>(rows[y] + 16 * bx);
-                        any = _mm_or_si128(any, _mm_or_si128(_mm_or_si128(_mm_loadu_si128(p), _mm_loadu_si128(p + 1)),
-                                                             _mm_or_si128(_mm_loadu_si128(p + 2), _mm_loadu_si128(p + 3))));
-                    }
-                    if (_mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) != 0xFFFF) break;
-                    for (int i = 0; i < 4; ++i) _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * i), any);
-                    transparent += 4, bx += 4, out += 64;
-                }
-                if (bx >= full) {  // the run reached the last full block: on to the edge or the end
-                    --bx, out -= 16;
-                    continue;
-                }
-                __m128i v0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[0] + 16 * bx));
-                __m128i v1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[1] + 16 * bx));
-                __m128i v2 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[2] + 16 * bx));
-                __m128i v3 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[3] + 16 * bx));
-                __m128i any = _mm_or_si128(_mm_or_si128(v0, v1), _mm_or_si128(v2, v3));
-                if (_mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) == 0xFFFF) {
-                    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_setzero_si128());
+        // Full blocks four at a time: a zero test for each, and groups of four transparent
+        // blocks (the common case) out in one go.
+        for (; bx + 4 <= full; bx += 4, out += 64) {
+            __m128i v[4][4];
+            int zero = 0;  // bit b: block bx + b is all zero
+            for (int b = 0; b < 4; ++b) {
+                for (int y = 0; y < 4; ++y)
+                    v[b][y] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[y] + 16 * (bx + b)));
+                __m128i any = _mm_or_si128(_mm_or_si128(v[b][0], v[b][1]), _mm_or_si128(v[b][2], v[b][3]));
+                zero |= (_mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) == 0xFFFF) << b;
+            }
+            for (int b = 0; b < 4; ++b) {
+                if (zero >> b & 1) {
+                    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * b), _mm_setzero_si128());
                     ++transparent;
                     continue;
                 }
-                store(texels, v0), store(texels + 16, v1), store(texels + 32, v2), store(texels + 48, v3);
-                constant += encode_block<Q, false>(texels, out) == Bc3BlockKind::Constant;
-                continue;
-#else
-                for (int y = 0; y < 4; ++y) std::memcpy(texels + 16 * y, rows[y] + 16 * bx, 16);
+                for (int y = 0; y < 4; ++y) store(texels + 16 * y, v[b][y]);
+                constant += encode_block<Q, false>(texels, out + 16 * b) == Bc3BlockKind::Constant;
+            }
+        }
 #endif
+        // The rest of the row, and the partial block at its end (edge replication).
+        for (; bx < bw; ++bx, out += 16) {
+            if (bx < full) {
+                for (int y = 0; y < 4; ++y) std::memcpy(texels + 16 * y, rows[y] + 16 * bx, 16);
             } else {
                 gather_bc3_block(src, bx, by, z, texels);
             }
