@@ -67,7 +67,7 @@ TEST(Bc3Gpu, DeviceDecodesWhatWeDecode) {
 }
 
 // The default scene in BC3 against the same scene in RGBA8. Bound: PSNR >= 27 dB and a mean
-// signed difference no darker than -8/255 per channel (measured 28.6 dB, -6.0/255 on red with
+// signed difference no darker than -8/255 per channel (measured 29.0 dB, -5.7/255 on red with
 // the balanced encoder). The error is mostly a bias, not noise: the skin is classified with
 // alpha 2/255 to 3/255, so its premultiplied colours are 0..3/255, where RGB565 endpoints
 // (red and blue steps of 8.2/255, interpolants at 2.7 and 5.5) round most of them down, and

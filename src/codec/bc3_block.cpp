@@ -5,18 +5,20 @@
 //   fast      colour: bounding box inset by 1/16, diagonal from the signs of the channel
 //             covariances, nearest 565 codes, indices by projection; boxes narrower than
 //             two 565 steps take the single-colour endpoints of their centre.
-//             alpha: min/max, one fit, in the mode with the finer steps.
+//             alpha: min/max in the mode with the finer steps; 8-value indices by
+//             projection, 6-value ones by exact fit.
 //   balanced  colour: the inset box of fast -> projected indices -> least-squares
 //             endpoints -> nearest codes -> projected indices; where they end up
 //             within two codes per channel, exact fits decide between them and the
 //             single-colour endpoints of the mean. alpha: min/max in both modes
-//             (exact fits), least squares on the better one.
+//             (exact fits), the better one.
 //   best      colour: the better of principal-axis (power iteration on the covariance)
 //             and inset-box endpoints, least squares
 //             with exact fits while it improves, the single-colour alternative, then for
 //             fixed indices the optimal codes in a +-1 window per channel (the error is
 //             separable then) with re-fits, then a +-1 descent on the six codes with exact
-//             re-fits. alpha: balanced, then a +-1 descent on the endpoints.
+//             re-fits. alpha: balanced, then least squares while it improves and a
+//             +-1 descent on the endpoints.
 // Blocks that are all zero, constant, or constant in one half take exact fast paths.
 //
 // The round counts were measured on classified MRI brain and CT engine volumes: more power
@@ -177,11 +179,6 @@ struct Endpoints {
     alignas(16) int16_t x[8];
 };
 
-inline Endpoints endpoints_of(uint16_t c0, uint16_t c1) {
-    Rgb a = unpack565(c0), b = unpack565(c1);
-    return {{int16_t(a.r), int16_t(a.g), int16_t(a.b), 0, int16_t(b.r), int16_t(b.g), int16_t(b.b), 0}};
-}
-
 struct Indices {
     alignas(16) uint8_t k[16];  // palette entry of each texel
 };
@@ -210,11 +207,35 @@ inline int byte_sum(__m128i v) {
 }
 #endif
 
-inline void load_block(const uint8_t* rgba, Block& blk) {
 #if VOLTEX_BC3_SSE2
-    const __m128i* s = reinterpret_cast<const __m128i*>(rgba);
-    __m128i v0 = _mm_loadu_si128(s), v1 = _mm_loadu_si128(s + 1);
-    __m128i v2 = _mm_loadu_si128(s + 2), v3 = _mm_loadu_si128(s + 3);
+// Codes c0, c1 expanded to 8 bits in the lanes of an Endpoints: each lane multiplies its
+// channel's bits to the top and back down (r = c >> 11, g = (c << 5) >> 10,
+// b = (c << 11) >> 11, all mod 2^16), then replicates them as unpack565 does.
+inline __m128i expand_codes(uint16_t c0, uint16_t c1) {
+    __m128i c = _mm_cvtsi32_si128(int(c0 | uint32_t(c1) << 16));
+    c = _mm_unpacklo_epi64(_mm_shufflelo_epi16(c, _MM_SHUFFLE(2, 0, 0, 0)),
+                           _mm_shufflelo_epi16(c, _MM_SHUFFLE(2, 1, 1, 1)));  // c0 c0 c0 0 c1 c1 c1 0
+    __m128i q = _mm_mulhi_epu16(_mm_mullo_epi16(c, _mm_set_epi16(0, 2048, 32, 1, 0, 2048, 32, 1)),
+                                _mm_set_epi16(0, 32, 64, 32, 0, 32, 64, 32));
+    return _mm_or_si128(_mm_mullo_epi16(q, _mm_set_epi16(0, 8, 4, 8, 0, 8, 4, 8)),
+                        _mm_mulhi_epu16(q, _mm_set_epi16(0, 16384, 4096, 16384, 0, 16384, 4096, 16384)));
+}
+#endif
+
+inline Endpoints endpoints_of(uint16_t c0, uint16_t c1) {
+#if VOLTEX_BC3_SSE2
+    Endpoints e;
+    store(e.x, expand_codes(c0, c1));
+    return e;
+#else
+    Rgb a = unpack565(c0), b = unpack565(c1);
+    return {{int16_t(a.r), int16_t(a.g), int16_t(a.b), 0, int16_t(b.r), int16_t(b.g), int16_t(b.b), 0}};
+#endif
+}
+
+#if VOLTEX_BC3_SSE2
+// The block from its four rows (texels 0-3, 4-7, 8-11, 12-15) in registers.
+inline void load_block(__m128i v0, __m128i v1, __m128i v2, __m128i v3, Block& blk) {
     // Transpose by three rounds of byte interleaving: texels 0-7 and 8-15 of each channel
     // end up side by side (i: r0-7 g0-7, j: b0-7 a0-7, k and l the same for 8-15).
     __m128i a = _mm_unpacklo_epi8(v0, v1), b = _mm_unpackhi_epi8(v0, v1);
@@ -236,6 +257,13 @@ inline void load_block(const uint8_t* rgba, Block& blk) {
     lo = _mm_min_epu8(lo, _mm_shuffle_epi32(lo, _MM_SHUFFLE(2, 3, 0, 1)));
     hi = _mm_max_epu8(hi, _mm_shuffle_epi32(hi, _MM_SHUFFLE(2, 3, 0, 1)));
     _mm_storel_epi64(reinterpret_cast<__m128i*>(blk.lo), _mm_unpacklo_epi32(lo, hi));
+}
+#endif
+
+inline void load_block(const uint8_t* rgba, Block& blk) {
+#if VOLTEX_BC3_SSE2
+    const __m128i* s = reinterpret_cast<const __m128i*>(rgba);
+    load_block(_mm_loadu_si128(s), _mm_loadu_si128(s + 1), _mm_loadu_si128(s + 2), _mm_loadu_si128(s + 3), blk);
 #else
     for (int c = 0; c < 4; ++c) blk.lo[c] = 255, blk.hi[c] = 0;
     for (int i = 0; i < 16; ++i) {
@@ -292,10 +320,25 @@ inline uint64_t pack3(const Indices& ix) {
 // fit_colour in 16-bit lanes, eight texels a register: squares by mullo (exact up to 255^2
 // as unsigned), sums and the x4 for the key saturating. Exact whenever every texel's
 // nearest distance is below 16384; returns false (and nothing else) where one is not.
-bool fit_colour16(const Block& blk, const ColourPalette& p, Indices& ix, uint32_t& err) {
-    const __m128i PR = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.r));
-    const __m128i PG = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.g));
-    const __m128i PB = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.b));
+// The palette of codes c0, c1 as colour_palette computes it, channel by channel in the low
+// four lanes of r, g, b: entries c0, c1, (2c0 + c1)/3, (c0 + 2c1)/3 (a third as a multiply
+// by 21846 >> 16, exact below 16384).
+struct PaletteLanes {
+    __m128i r, g, b;
+};
+
+inline PaletteLanes palette_lanes(uint16_t c0, uint16_t c1) {
+    const __m128i X = expand_codes(c0, c1), Xs = _mm_shuffle_epi32(X, _MM_SHUFFLE(1, 0, 3, 2));
+    const __m128i T = _mm_mulhi_epu16(_mm_add_epi16(_mm_add_epi16(X, X), _mm_add_epi16(Xs, _mm_set1_epi16(1))),
+                                      _mm_set1_epi16(21846));  // thirds: (2e0 + e1)/3 | (2e1 + e0)/3
+    const __m128i U = _mm_unpacklo_epi16(X, Xs);  // r0 r1 g0 g1 b0 b1 0 0
+    const __m128i V = _mm_unpacklo_epi16(T, _mm_shuffle_epi32(T, _MM_SHUFFLE(1, 0, 3, 2)));
+    const __m128i W = _mm_unpacklo_epi32(U, V);   // r0 r1 r2 r3 g0 g1 g2 g3
+    return {W, _mm_shuffle_epi32(W, _MM_SHUFFLE(3, 2, 3, 2)), _mm_unpackhi_epi32(U, V)};
+}
+
+bool fit_colour16(const Block& blk, const PaletteLanes& p, Indices& ix, uint32_t& err) {
+    const __m128i PR = p.r, PG = p.g, PB = p.b;
     const __m128i flip = _mm_set1_epi16(short(0x8000));  // unsigned order for min_epi16
     __m128i best[2];
     auto entry = [&]<int K>() {
@@ -337,15 +380,14 @@ bool fit_colour16(const Block& blk, const ColourPalette& p, Indices& ix, uint32_
 // first tries 16-bit lanes (fit_colour16); the 32-bit one keys each distance as 4*d + k,
 // so that one float min per entry keeps distance and index together (keys stay below
 // 2^24, so the floats are exact). Ties go to the lower entry in every version.
-uint32_t fit_colour(const Block& blk, const ColourPalette& p, Indices& ix) {
+uint32_t fit_colour(const Block& blk, uint16_t c0, uint16_t c1, Indices& ix) {
 #if VOLTEX_BC3_SSE2
+    const PaletteLanes p = palette_lanes(c0, c1);
     uint32_t err16;
     if (fit_colour16(blk, p, ix, err16)) return err16;
     const __m128i zero = _mm_setzero_si128();
     // Palette channels as 4 lanes each, broadcast per entry by shuffles (no scalar moves).
-    const __m128i PR = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.r));
-    const __m128i PG = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.g));
-    const __m128i PB = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p.b));
+    const __m128i PR = p.r, PG = p.g, PB = p.b;
     __m128 best[4];
     auto entry = [&]<int K>() {
         constexpr int s = K * 0x55;
@@ -381,6 +423,7 @@ uint32_t fit_colour(const Block& blk, const ColourPalette& p, Indices& ix) {
     store(ix.k, _mm_packus_epi16(i01, i23));
     return uint32_t(hsum(e));
 #else
+    const ColourPalette p = colour_palette(c0, c1);
     uint32_t err = 0;
     for (int i = 0; i < 16; ++i) {
         uint32_t best = ~0u;
@@ -854,8 +897,12 @@ void encode_alpha(const Block& blk, uint8_t out[8]) {
     // Least squares (and the descent) on the better mode only: the other rarely catches up
     // (descending both gained 0.06 dB on the MRI test volume for a quarter more time).
     AlphaFit& best = best6.err < best8.err ? best6 : best8;
-    refine_alpha(blk.a, best, Q == Bc3Quality::Best ? 3 : 1);
-    if constexpr (Q == Bc3Quality::Best) descend_alpha(blk.a, best);
+    // Balanced stops here: a least-squares round gained 0.02 dB RGBA (0.7 dB alpha) on the
+    // MRI brain for 30% of the balanced encode time.
+    if constexpr (Q == Bc3Quality::Best) {
+        refine_alpha(blk.a, best, 3);
+        descend_alpha(blk.a, best);
+    }
     write_alpha(out, best.a0, best.a1, pack3(best.ix));
 }
 
@@ -870,7 +917,7 @@ struct ColourFit {
 
 inline void try_colour(const Block& blk, uint16_t c0, uint16_t c1, ColourFit& best) {
     Indices ix;
-    uint32_t err = fit_colour(blk, colour_palette(c0, c1), ix);
+    uint32_t err = fit_colour(blk, c0, c1, ix);
     if (err < best.err) best.c0 = c0, best.c1 = c1, best.err = err, best.ix = ix;
 }
 
@@ -882,9 +929,10 @@ inline uint16_t with_code(uint16_t c, int ch, int v) {
 
 // Do the codes of c0 and c1 differ by at most `d` in every channel?
 inline bool near_codes(uint16_t c0, uint16_t c1, int d) {
-    for (int ch = 0; ch < 3; ++ch)
-        if (std::abs(code_of(c0, ch) - code_of(c1, ch)) > d) return false;
-    return true;
+    const int dr = (c0 >> 11) - (c1 >> 11), dg = ((c0 >> 5) & 63) - ((c1 >> 5) & 63);
+    const int db = (c0 & 31) - (c1 & 31);
+    const unsigned span = unsigned(2 * d);  // |x| <= d  <=>  x + d in [0, 2d], one compare
+    return (unsigned(dr + d) <= span) & (unsigned(dg + d) <= span) & (unsigned(db + d) <= span);
 }
 
 // The single-colour endpoints of the mean colour.
@@ -911,9 +959,12 @@ constexpr uint8_t kFlips[3][8] = {
 inline int diagonal_flips(const Block& blk) {
     int signs;
 #if VOLTEX_BC3_SSE2
-    const __m128i cr = _mm_set1_epi16(int16_t((blk.lo[0] + blk.hi[0] + 1) >> 1));
-    const __m128i cg = _mm_set1_epi16(int16_t((blk.lo[1] + blk.hi[1] + 1) >> 1));
-    const __m128i cb = _mm_set1_epi16(int16_t((blk.lo[2] + blk.hi[2] + 1) >> 1));
+    // Box centre (lo + hi + 1) >> 1 per channel, which is what avg_epu8 computes.
+    const __m128i lh = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(blk.lo));
+    const __m128i centre = _mm_unpacklo_epi8(_mm_avg_epu8(lh, _mm_srli_si128(lh, 4)), _mm_setzero_si128());
+    const __m128i cr = _mm_shuffle_epi32(_mm_shufflelo_epi16(centre, 0x00), 0);
+    const __m128i cg = _mm_shuffle_epi32(_mm_shufflelo_epi16(centre, 0x55), 0);
+    const __m128i cb = _mm_shuffle_epi32(_mm_shufflelo_epi16(centre, 0xAA), 0);
     __m128i vrg = _mm_setzero_si128(), vrb = vrg, vgb = vrg;
     for (int h = 0; h < 2; ++h) {
         __m128i r = _mm_sub_epi16(load(blk.r + 8 * h), cr);
@@ -1229,22 +1280,27 @@ inline bool all_zero(const uint8_t* p) {
 }
 
 // CheckZero = false where the caller has already found the block not all zero.
-template <Bc3Quality Q, bool CheckZero = true>
+// A block that is not all zero; a half is constant where its minima equal its maxima.
+template <Bc3Quality Q>
+Bc3BlockKind encode_loaded_block(const Block& blk, uint8_t out[16]) {
+    const bool flat_colour = blk.lo[0] == blk.hi[0] && blk.lo[1] == blk.hi[1] && blk.lo[2] == blk.hi[2];
+    const bool flat_alpha = blk.lo[3] == blk.hi[3];
+    if (flat_alpha) write_alpha(out, blk.lo[3], blk.lo[3], 0);  // a0 = a1: 6-value mode, entry 0 exact
+    else encode_alpha<Q>(blk, out);
+    if (flat_colour) encode_colour_single(blk.lo[0], blk.lo[1], blk.lo[2], out + 8);
+    else encode_colour<Q>(blk, out + 8);
+    return flat_colour && flat_alpha ? Bc3BlockKind::Constant : Bc3BlockKind::General;
+}
+
+template <Bc3Quality Q>
 Bc3BlockKind encode_block(const uint8_t rgba[64], uint8_t out[16]) {
-    if (CheckZero && all_zero(rgba)) {
+    if (all_zero(rgba)) {
         std::memset(out, 0, 16);  // a0 = a1 = 0 and c0 = c1 = 0: every texel decodes to 0
         return Bc3BlockKind::Transparent;
     }
     Block blk;
     load_block(rgba, blk);
-    // A half is constant where its minima equal its maxima.
-    const bool flat_colour = blk.lo[0] == blk.hi[0] && blk.lo[1] == blk.hi[1] && blk.lo[2] == blk.hi[2];
-    const bool flat_alpha = blk.lo[3] == blk.hi[3];
-    if (flat_alpha) write_alpha(out, rgba[3], rgba[3], 0);  // a0 = a1: 6-value mode, entry 0 exact
-    else encode_alpha<Q>(blk, out);
-    if (flat_colour) encode_colour_single(rgba[0], rgba[1], rgba[2], out + 8);
-    else encode_colour<Q>(blk, out + 8);
-    return flat_colour && flat_alpha ? Bc3BlockKind::Constant : Bc3BlockKind::General;
+    return encode_loaded_block<Q>(blk, out);
 }
 
 // Block rows [begin, end) of the volume (row r = block row r % bh of slice r / bh).
@@ -1282,8 +1338,9 @@ void encode_rows(const RgbaVolume& src, std::size_t begin, std::size_t end, uint
                     ++transparent;
                     continue;
                 }
-                for (int y = 0; y < 4; ++y) store(texels + 16 * y, v[b][y]);
-                constant += encode_block<Q, false>(texels, out + 16 * b) == Bc3BlockKind::Constant;
+                Block blk;
+                load_block(v[b][0], v[b][1], v[b][2], v[b][3], blk);
+                constant += encode_loaded_block<Q>(blk, out + 16 * b) == Bc3BlockKind::Constant;
             }
         }
 #endif
