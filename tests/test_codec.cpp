@@ -323,6 +323,20 @@ TEST(Bc3Encode, AntiCorrelatedChannelsFindTheirDiagonal) {
     for (Bc3Quality q : kQualities) EXPECT_LE(max_abs_error(b, round_trip(b, q)), 40) << quality_name(q);
 }
 
+// Fast keeps the main diagonal for boxes up to 32 levels wide. The worst case for that, red
+// and blue crossing over the full 32 levels, is off by half the width plus the 565 rounding
+// (bound 22, measured 21); the other levels still find the diagonal.
+TEST(Bc3Encode, NarrowAntiCorrelatedBoxesStayWithinTwoThirdsOfTheirWidth) {
+    Block b;
+    for (int i = 0; i < 16; ++i) {
+        uint8_t* p = &b[4 * i];
+        p[0] = uint8_t(100 + 2 * i), p[1] = 80, p[2] = uint8_t(132 - 2 * i), p[3] = 200;
+    }
+    EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Fast)), 22);
+    EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Balanced)), 6);
+    EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Best)), 6);
+}
+
 struct SetError {
     double psnr;
     int max_error;

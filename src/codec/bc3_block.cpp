@@ -3,8 +3,9 @@
 // Colour and alpha halves are independent, so each is fitted on its own against plain
 // squared error. Three quality levels:
 //   fast      colour: bounding box inset by 1/16, diagonal from the signs of the channel
-//             covariances, nearest 565 codes, indices by projection; boxes narrower than
-//             two 565 steps take the single-colour endpoints of their centre.
+//             covariances (boxes over 32 levels wide), nearest 565 codes, indices by
+//             projection; boxes narrower than two 565 steps take the single-colour
+//             endpoints of their centre.
 //             alpha: min/max in the mode with the finer steps; 8-value indices by
 //             projection, 6-value ones by exact fit.
 //   balanced  colour: the inset box of fast -> projected indices -> least-squares
@@ -1007,8 +1008,9 @@ constexpr FlipMasks kFlipMasks = make_flip_masks();
 #endif
 
 // The inset box with its diagonal: codes and their expansion.
-void box_endpoints(const Block& blk, uint16_t& c0, uint16_t& c1, Endpoints& ep) {
-    const int flips = diagonal_flips(blk);
+// find_diagonal = false takes the main diagonal (min, min, min) - (max, max, max).
+void box_endpoints(const Block& blk, uint16_t& c0, uint16_t& c1, Endpoints& ep, bool find_diagonal = true) {
+    const int flips = find_diagonal ? diagonal_flips(blk) : 0;
 #if VOLTEX_BC3_SSE2
     // Box, inset, diagonal, nearest codes and their expansion in one register:
     // q5 = (31x + 131) >> 8 and q6 = (63x + 129) >> 8 are the nearest codes after
@@ -1061,9 +1063,14 @@ void encode_colour_fast(const Block& blk, uint8_t out[8]) {
         write_colour(out, c0, c1, 0xAAAAAAAAu);
         return;
     }
+    // Boxes up to 32 levels wide keep the main diagonal: premultiplied colours rise and fall
+    // with alpha together, so a flip almost never pays there (no change in PSNR on the
+    // classified MRI brain and CT engine; 10% of the fast time). A wrong diagonal in a box
+    // that narrow costs about half its width plus the 565 rounding (21 levels at worst, in
+    // tests/test_codec.cpp).
     Indices ix;
     Endpoints ep;
-    box_endpoints(blk, c0, c1, ep);
+    box_endpoints(blk, c0, c1, ep, extent > 32);
     project_colour(blk, ep, ix);
     write_colour(out, c0, c1, pack2(ix));
 }
