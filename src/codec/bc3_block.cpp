@@ -1390,9 +1390,11 @@ bool encode_bc3_volume(const RgbaVolume& src, Bc3Quality q, WorkerPool& pool, ui
                                     " bytes, dims need " + std::to_string(4 * src.voxel_count()));
     const uint32_t bw = (src.dims[0] + 3) / 4, bh = (src.dims[1] + 3) / 4;
     std::atomic<uint64_t> transparent{0}, constant{0};
-    // Chunks of about 1024 blocks: enough to amortise scheduling, small enough for prompt
-    // cancellation and progress. Each chunk writes its own rows of `out`.
-    std::size_t chunk = std::max<std::size_t>(1, 1024 / std::max<uint32_t>(1, bw));
+    // Chunks of about 4096 blocks, each writing its own rows of `out`. Measured on the MRI
+    // brain, 2 threads against 1: fast scaled 1.80-1.87x with 1024-block chunks and
+    // 1.92-1.95x with 4096 (16384 gained nothing more). A chunk still takes only a few
+    // milliseconds at best quality, so cancellation and progress stay prompt.
+    std::size_t chunk = std::max<std::size_t>(1, 4096 / std::max<uint32_t>(1, bw));
     bool ok = pool.parallel_for(
         std::size_t(bh) * src.dims[2], chunk,
         [&](std::size_t begin, std::size_t end) {
