@@ -27,6 +27,7 @@ using namespace voltex;
 using voltex::test::DicomSliceSpec;
 using voltex::test::write_dicom_slice;
 
+using voltex::test::expect_error;
 using voltex::test::TempDir;
 
 namespace {
@@ -108,16 +109,6 @@ void expect_same_voxels(const Volume& got, const Volume& want, double scale = 1,
     EXPECT_EQ(bad, 0u);
 }
 
-void expect_error(const std::function<void()>& f, const std::vector<std::string>& parts) {
-    try {
-        f();
-        ADD_FAILURE() << "no error; expected one mentioning " << parts.front();
-    } catch (const Error& e) {
-        const std::string msg = e.what();
-        for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
-        EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
-    }
-}
 
 ReadOptions quiet(std::vector<std::string>* warnings = nullptr, const std::string& series = "") {
     ReadOptions o;

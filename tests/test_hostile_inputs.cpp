@@ -28,6 +28,7 @@
 namespace fs = std::filesystem;
 using namespace voltex;
 
+using voltex::test::expect_error;
 using voltex::test::TempDir;
 
 namespace {
@@ -47,16 +48,6 @@ void write_text(const std::string& path, const std::string& text) {
     write_all(path, std::vector<uint8_t>(text.begin(), text.end()));
 }
 
-void expect_error(const std::function<void()>& f, const std::vector<std::string>& parts) {
-    try {
-        f();
-        ADD_FAILURE() << "no error; expected one mentioning " << parts.front();
-    } catch (const Error& e) {
-        const std::string msg = e.what();
-        for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
-        EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
-    }
-}
 
 void put16(std::vector<uint8_t>& b, std::size_t at, int v) {
     b[at] = uint8_t(v & 0xFF);

@@ -2,14 +2,17 @@
 // that fails the test on any validation message, and image helpers.
 #pragma once
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <random>
 #include <system_error>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "gpu/vulkan_context.h"
+#include "util/error.h"
 
 namespace voltex::test {
 
@@ -62,6 +65,21 @@ struct TempDir {
     std::string file(const std::string& name) const { return (path / name).string(); }
     std::string str() const { return path.string(); }
 };
+
+// `f` throws a voltex Error (not another exception) whose message is one line and contains
+// every one of `parts`.
+inline void expect_error(const std::function<void()>& f, const std::vector<std::string>& parts) {
+    try {
+        f();
+        ADD_FAILURE() << "no voltex::Error thrown; expected one mentioning '" << parts.front() << "'";
+    } catch (const Error& e) {
+        const std::string msg = e.what();
+        for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "expected voltex::Error, got another exception: " << e.what();
+    }
+}
 
 #define VOLTEX_REQUIRE_FILE(path)                                            \
     do {                                                                     \

@@ -23,6 +23,7 @@ using voltex::test::TiffOptions;
 using voltex::test::TiffPage;
 using voltex::test::write_tiff;
 
+using voltex::test::expect_error;
 using voltex::test::TempDir;
 
 namespace {
@@ -62,16 +63,6 @@ void expect_same(const Volume& got, const Volume& want, double scale = 1, double
     EXPECT_EQ(bad, 0u);
 }
 
-void expect_error(const std::function<void()>& f, const std::vector<std::string>& parts) {
-    try {
-        f();
-        ADD_FAILURE() << "no error; expected one mentioning " << parts.front();
-    } catch (const Error& e) {
-        const std::string msg = e.what();
-        for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
-        EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
-    }
-}
 
 ReadOptions with_spacing(std::array<double, 3> spacing) {
     ReadOptions o;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "test_support.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "volume/file_bytes.h"
@@ -32,6 +33,7 @@
 
 namespace fs = std::filesystem;
 using namespace voltex;
+using voltex::test::expect_error;
 
 namespace {
 
@@ -88,23 +90,6 @@ std::vector<uint8_t> gzip(const std::vector<uint8_t>& data) {
 std::vector<uint8_t> concat(std::vector<uint8_t> a, const std::vector<uint8_t>& b) {
     a.insert(a.end(), b.begin(), b.end());
     return a;
-}
-
-// Runs `f`, which must throw voltex::Error whose message contains every one of `parts`.
-void expect_error(const std::function<void()>& f, std::initializer_list<std::string> parts) {
-    try {
-        f();
-        ADD_FAILURE() << "no voltex::Error thrown; expected one mentioning '" << *parts.begin()
-                      << "'";
-    } catch (const Error& e) {
-        const std::string what = e.what();
-        for (const std::string& p : parts) {
-            EXPECT_NE(what.find(p), std::string::npos) << "'" << p << "' not in: " << what;
-        }
-        EXPECT_EQ(what.find('\n'), std::string::npos) << "not one line: " << what;
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected voltex::Error, got another exception: " << e.what();
-    }
 }
 
 // Appends little- or big-endian numbers.
