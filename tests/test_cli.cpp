@@ -15,21 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-    int status;
-    std::string out;  // stdout and stderr together
-};
-
-CliRun run_cli(const std::string& args) {
-    std::string cmd = std::string(VOLTEX_CLI) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return {-1, ""};
-    std::string out;
-    std::array<char, 4096> buf;
-    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-    int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+CommandRun run_cli(const std::string& args) { return run_command(std::string(VOLTEX_CLI) + " " + args); }
 
 std::string temp_file(const std::string& name, const std::string& content) {
     std::string path = output_dir() + "/" + name;
@@ -38,7 +24,7 @@ std::string temp_file(const std::string& name, const std::string& content) {
 }
 
 // A user-facing error: non-zero exit, exactly one line, prefixed "voltex:", naming `what`.
-void expect_one_line_error(const CliRun& r, const std::string& what) {
+void expect_one_line_error(const CommandRun& r, const std::string& what) {
     EXPECT_NE(r.status, 0) << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
     EXPECT_EQ(r.out.rfind("voltex: ", 0), 0u) << r.out;
@@ -77,7 +63,7 @@ TEST(Cli, BadOptionsGiveOneLineErrors) {
 TEST(Cli, SceneOverBudgetIsRefusedWithTheBytes) {
     std::string out = output_dir() + "/over_budget.png";
     fs::remove(out);
-    CliRun r = run_cli("render --encoding rgba8 --budget 4MiB -o " + out);
+    CommandRun r = run_cli("render --encoding rgba8 --budget 4MiB -o " + out);
     expect_one_line_error(r, "budget");
     EXPECT_NE(r.out.find("bytes"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(out));
@@ -87,7 +73,7 @@ TEST(Cli, FailedRunLeavesThePreviousOutputIntact) {
     std::string out = output_dir() + "/keep.png";
     std::string previous = "previous content";
     temp_file("keep.png", previous);
-    CliRun r = run_cli("render --volume " + output_dir() + "/missing.nrrd -o " + out);
+    CommandRun r = run_cli("render --volume " + output_dir() + "/missing.nrrd -o " + out);
     EXPECT_NE(r.status, 0);
     std::ifstream in(out, std::ios::binary);
     std::string now((std::istreambuf_iterator<char>(in)), {});
@@ -97,7 +83,7 @@ TEST(Cli, FailedRunLeavesThePreviousOutputIntact) {
 TEST(Cli, RenderWritesPngAndStats) {
     std::string out = output_dir() + "/cli_render.png", stats = output_dir() + "/cli_stats.json";
     fs::remove(out);
-    CliRun r = run_cli("render --width 64 --height 48 --validation --quiet -o " + out + " --stats " + stats);
+    CommandRun r = run_cli("render --width 64 --height 48 --validation --quiet -o " + out + " --stats " + stats);
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_TRUE(r.out.empty()) << r.out;  // --quiet, and validation found nothing
     ASSERT_TRUE(fs::exists(out));
@@ -109,7 +95,7 @@ TEST(Cli, RenderWritesPngAndStats) {
 }
 
 TEST(Cli, MemoryReportsBc3AsAQuarter) {
-    CliRun r = run_cli("memory --json --encoding rgba8,bc3");
+    CommandRun r = run_cli("memory --json --encoding rgba8,bc3");
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_NE(r.out.find("\"ratio_to_rgba8\": 0.25"), std::string::npos) << r.out;
 }

@@ -1,6 +1,8 @@
 // Shared helpers for voltex tests: where the data is, a Vulkan context with validation on
 // that fails the test on any validation message, and image helpers.
 #pragma once
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include "gpu/vulkan_context.h"
 #include "util/error.h"
@@ -65,6 +68,23 @@ struct TempDir {
     std::string file(const std::string& name) const { return (path / name).string(); }
     std::string str() const { return path.string(); }
 };
+
+// A shell command's exit status (-1 if it did not exit normally) and its stdout and stderr
+// together.
+struct CommandRun {
+    int status;
+    std::string out;
+};
+
+inline CommandRun run_command(const std::string& command) {
+    FILE* p = popen((command + " 2>&1").c_str(), "r");
+    if (!p) return {-1, ""};
+    std::string out;
+    std::array<char, 4096> buf;
+    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+    int st = pclose(p);
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
 
 // `f` throws a voltex Error (not another exception) whose message is one line and contains
 // every one of `parts`.

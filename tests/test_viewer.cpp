@@ -34,21 +34,6 @@ namespace {
 
 // --- helpers for the end-to-end runs ------------------------------------------------------
 
-struct ViewerRun {
-    int status;
-    std::string out;  // stdout and stderr together
-};
-
-ViewerRun run_shell(const std::string& command) {
-    FILE* p = popen((command + " 2>&1").c_str(), "r");
-    if (!p) return {-1, ""};
-    std::string out;
-    std::array<char, 4096> buf;
-    while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-    int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
 // How to reach a display: a private Xvfb per run (xvfb-run -a picks a free server number),
 // or the session's own display. Empty optional: no display at all.
 std::optional<std::string> display_prefix() {
@@ -67,10 +52,10 @@ std::string out_path(const std::string& name) { return output_dir() + "/viewer_"
 
 // `voltex view` with validation on and the script given; fails the test unless the exit is
 // clean: status 0 and not one validation message (teardown included).
-ViewerRun view(const std::string& name, const std::string& args, const std::string& script) {
+CommandRun view(const std::string& name, const std::string& args, const std::string& script) {
     const std::string script_path = out_path(name + ".script");
     std::ofstream(script_path) << script;
-    ViewerRun r = run_shell("VOLTEX_VALIDATION=1 " + *display_prefix() + VOLTEX_CLI + " view " + args + " --script " +
+    CommandRun r = run_command("VOLTEX_VALIDATION=1 " + *display_prefix() + VOLTEX_CLI + " view " + args + " --script " +
                       script_path);
     EXPECT_EQ(r.status, 0) << r.out;
     EXPECT_EQ(r.out.find("Vulkan validation"), std::string::npos) << r.out;
@@ -79,7 +64,7 @@ ViewerRun view(const std::string& name, const std::string& args, const std::stri
 
 Rgba8Image render(const std::string& name, const std::string& args) {
     const std::string png = out_path(name + "_render.png");
-    ViewerRun r = run_shell("VOLTEX_VALIDATION=1 " + std::string(VOLTEX_CLI) + " render " + args + " -o " + png);
+    CommandRun r = run_command("VOLTEX_VALIDATION=1 " + std::string(VOLTEX_CLI) + " render " + args + " -o " + png);
     EXPECT_EQ(r.status, 0) << r.out;
     return read_png_rgba8(png);
 }
@@ -312,7 +297,7 @@ TEST(ViewerScene, TextureBytesPerEncodingComeFromTheLedger) {
 // each screenshot compared with `voltex render` of the same camera and settings.
 TEST(ViewerXvfb, ScreenshotsMatchVoltexRender) {
     VOLTEX_REQUIRE_DISPLAY();
-    ViewerRun r = view("match", kSmall,
+    CommandRun r = view("match", kSmall,
                  "camera 40 25 1.2\nui off\nscreenshot " + out_path("match_a.png") +
                      "\n"
                      "drag left 128 128 170 100 4\nprint-state\nwait 0.5\nprint-state\nprint-camera\nscreenshot " +
@@ -377,7 +362,7 @@ TEST(ViewerXvfb, ScriptedTfEditsMatchRenderWithTheSameTf) {
 // --frames: still no validation message, exit status 0, and the frame time is reported.
 TEST(ViewerXvfb, ExitsCleanlyWithTheUiUnderValidation) {
     VOLTEX_REQUIRE_DISPLAY();
-    ViewerRun r = view("ui", kSmall + " --frames 3",
+    CommandRun r = view("ui", kSmall + " --frames 3",
                  "help on\nkey t\nkey e\nwait-encode\nscreenshot " + out_path("ui.png") + "\nhelp off\nkey q\n");
     EXPECT_NE(r.out.find("median"), std::string::npos) << r.out;
     Rgba8Image ui = read_png_rgba8(out_path("ui.png"));
@@ -385,7 +370,7 @@ TEST(ViewerXvfb, ExitsCleanlyWithTheUiUnderValidation) {
     // A bad script is refused before the window opens, with one line naming it.
     const std::string bad = out_path("bad.script");
     std::ofstream(bad) << "camera 1 2\nfly away\n";
-    ViewerRun b = run_shell(*display_prefix() + VOLTEX_CLI + " view " + kSmall + " --script " + bad);
+    CommandRun b = run_command(*display_prefix() + VOLTEX_CLI + " view " + kSmall + " --script " + bad);
     EXPECT_NE(b.status, 0);
     EXPECT_NE(b.out.find("bad.script:2: unknown command 'fly'"), std::string::npos) << b.out;
 }
