@@ -44,4 +44,7 @@ void transition_image(VkCommandBuffer cb, VkImage image, VkImageLayout from, VkI
                       VkPipelineStageFlags src_stage, VkAccessFlags src_access,
                       VkPipelineStageFlags dst_stage, VkAccessFlags dst_access);
 
+// Records a barrier that makes transfer writes to `buffer` (a readback) visible to the host.
+void transfer_to_host_barrier(VkCommandBuffer cb, VkBuffer buffer);
+
 }  // namespace voltex
