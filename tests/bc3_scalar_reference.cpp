@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "codec/bc3_block.h"
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 
 void bc3_scalar_reference_encode(const uint8_t* rgba, uint32_t w, uint32_t h, uint32_t d, int quality,
                                  uint8_t* out, uint64_t* transparent, uint64_t* constant) {

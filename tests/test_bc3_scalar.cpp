@@ -11,7 +11,7 @@
 #include "classify/classify.h"
 #include "classify/transfer_function.h"
 #include "codec/bc3_block.h"
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 #include "test_support.h"
 #include "volume/read_volume.h"
 #include "volume/resample.h"

@@ -2,7 +2,7 @@
 
 #include "classify/classify.h"
 #include "classify/transfer_function.h"
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 #include "util/error.h"
 
 using namespace voltex;

@@ -3,7 +3,7 @@
 // the texture correct (Wittenbrink et al. 1998).
 #pragma once
 #include "classify/transfer_function.h"
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 #include "volume/rgba_volume.h"
 #include "volume/volume.h"
 

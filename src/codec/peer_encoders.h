@@ -4,7 +4,7 @@
 // encode_with_peer throws.
 #pragma once
 #include "codec/texture_encoding.h"
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 #include "volume/rgba_volume.h"
 
 namespace voltex {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 #include "volume/rgba_volume.h"
 
 namespace voltex {

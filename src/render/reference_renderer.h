@@ -7,7 +7,7 @@
 #pragma once
 #include <vector>
 
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 #include "render/camera.h"
 #include "render/slice_geometry.h"
 #include "volume/rgba_volume.h"

@@ -6,7 +6,7 @@
 
 #include "classify/transfer_function.h"
 #include "codec/texture_encoding.h"
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 #include "render/slice_geometry.h"
 #include "scene/bricking.h"
 #include "scene/scene.h"

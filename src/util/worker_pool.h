@@ -1,8 +1,8 @@
 // WorkerPool: a fixed set of threads that run index ranges of one job at a time.
 //
-// Used by classification and by the BC3 encoder. Work is split into chunks that each write a
-// disjoint part of the caller's output buffer, so results are byte-identical for every thread
-// count. A CancelToken lets the viewer abandon an encode when the transfer function changes
+// Used by classification, the texture encoders and the reference renderer. Work is split into
+// chunks that each write a disjoint part of the caller's output buffer, so results are
+// byte-identical for every thread count. A CancelToken lets the viewer abandon an encode when the transfer function changes
 // again; the job then stops at the next chunk boundary and parallel_for reports it.
 #pragma once
 #include <atomic>

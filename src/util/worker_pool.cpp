@@ -1,4 +1,4 @@
-#include "codec/worker_pool.h"
+#include "util/worker_pool.h"
 
 #include <algorithm>
 #include <chrono>
