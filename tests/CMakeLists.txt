@@ -3,11 +3,11 @@ file(GLOB VOLTEX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 list(FILTER VOLTEX_TEST_SOURCES EXCLUDE REGEX ".*/bc3_scalar_reference\\.cpp$")
 add_executable(voltex_tests ${VOLTEX_TEST_SOURCES})
 # The scalar BC3 kernels as a reference for the SSE2 ones: the encoder built again with
-# VOLTEX_BC3_SCALAR, its namespace renamed (tests/bc3_scalar_reference.cpp).
+# VOLTEX_BC_SCALAR, its namespace renamed (tests/bc3_scalar_reference.cpp).
 add_library(voltex_bc3_scalar STATIC ${CMAKE_CURRENT_SOURCE_DIR}/bc3_scalar_reference.cpp
-            ${CMAKE_SOURCE_DIR}/src/codec/bc3_block.cpp ${CMAKE_SOURCE_DIR}/src/util/worker_pool.cpp)
+            ${CMAKE_SOURCE_DIR}/src/codec/bc3_encode.cpp ${CMAKE_SOURCE_DIR}/src/util/worker_pool.cpp)
 target_include_directories(voltex_bc3_scalar PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_compile_definitions(voltex_bc3_scalar PRIVATE VOLTEX_BC3_SCALAR voltex=voltex_scalar)
+target_compile_definitions(voltex_bc3_scalar PRIVATE VOLTEX_BC_SCALAR voltex=voltex_scalar)
 target_compile_options(voltex_bc3_scalar PRIVATE ${VOLTEX_WARNINGS})
 target_link_libraries(voltex_bc3_scalar PRIVATE Threads::Threads)
 target_compile_options(voltex_tests PRIVATE ${VOLTEX_WARNINGS})

@@ -1,6 +1,6 @@
 // The portable (scalar) BC3 kernels as a reference for the SSE2 ones. tests/CMakeLists.txt
-// compiles this file with src/codec/bc3_block.cpp and worker_pool.cpp a second time, with
-// VOLTEX_BC3_SCALAR and the namespace voltex renamed voltex_scalar, so both versions live in
+// compiles this file with src/codec/bc3_encode.cpp and worker_pool.cpp a second time, with
+// VOLTEX_BC_SCALAR and the namespace voltex renamed voltex_scalar, so both versions live in
 // the test binary. This entry point takes plain types so that callers need no renamed ones.
 #include <cstring>
 

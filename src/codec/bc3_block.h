@@ -1,22 +1,16 @@
-// BC3 (DXT5) block codec: 4x4 RGBA8 texels <-> 16 bytes.
-//
-// Layout (Khronos Data Format Specification, "S3TC compressed texture image formats"):
-//   bytes 0-1   alpha endpoints a0, a1
-//   bytes 2-7   16 x 3-bit alpha indices, little-endian, texel 0 in the lowest bits
-//               a0 >  a1: 8 values a0, a1, (6a0+a1)/7, ..., (a0+6a1)/7
-//               a0 <= a1: 6 values a0, a1, (4a0+a1)/5, ..., (a0+4a1)/5, then 0 and 255
-//   bytes 8-11  colour endpoints c0, c1 as little-endian RGB565 (red in the top bits)
-//   bytes 12-15 16 x 2-bit colour indices: c0, c1, (2c0+c1)/3, (c0+2c1)/3 - BC3 always uses
-//               the 4-colour interpretation, whatever the order of c0 and c1.
-// Texels are in raster order inside the block (x fastest), RGBA8 each.
+// BC3 (DXT5) block codec: 4x4 RGBA8 texels <-> 16 bytes, an alpha half (bytes 0-7) and a
+// colour half (bytes 8-15) as bc_format.h lays them out. Texels are in raster order inside
+// the block (x fastest), RGBA8 each.
 //
 // The specification defines the interpolated values as exact rationals. The decoder here
-// returns them rounded to the nearest 8-bit value, the closest an 8-bit result can be;
-// hardware may differ from it by one step. The encoder measures error with this decoder.
+// returns them rounded to the nearest 8-bit value by default, the closest an 8-bit result
+// can be, or truncated as some decoders do (bc::Rounding). The encoder measures error with
+// the nearest rounding.
 #pragma once
 #include <cstdint>
 #include <optional>
 
+#include "codec/bc_format.h"
 #include "codec/texture_encoding.h"
 #include "volume/rgba_volume.h"
 
@@ -35,7 +29,7 @@ void encode_bc3_block(const uint8_t rgba[64], uint8_t out[16], Bc3Quality q);
 Bc3BlockKind encode_bc3_block_kind(const uint8_t rgba[64], uint8_t out[16], Bc3Quality q);
 
 // Decodes one BC3 block into 16 RGBA8 texels (raster order).
-void decode_bc3_block(const uint8_t in[16], uint8_t rgba[64]);
+void decode_bc3_block(const uint8_t in[16], uint8_t rgba[64], bc::Rounding rounding = bc::Rounding::Nearest);
 
 // Gathers the 4x4 texels of block (bx, by) of slice z, replicating the last column and row
 // where the block passes the edge of the volume (the padding of the BC3 layout).

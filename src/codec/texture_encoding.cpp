@@ -54,12 +54,6 @@ void check_volume(const RgbaVolume& v) {
                                     " bytes, dims need " + std::to_string(4 * v.voxel_count()));
 }
 
-// Block rows per chunk: about 1024 blocks, enough to amortise scheduling, small enough
-// for cancellation and progress to be prompt.
-std::size_t rows_per_chunk(std::size_t blocks_per_row) {
-    return std::max<std::size_t>(1, 1024 / std::max<std::size_t>(1, blocks_per_row));
-}
-
 }  // namespace
 
 std::optional<EncodedTexture> encode_texture(const RgbaVolume& src, Encoding e, Bc3Quality q,
@@ -77,7 +71,7 @@ std::optional<EncodedTexture> encode_texture(const RgbaVolume& src, Encoding e, 
     if (e == Encoding::Rgba8) {
         std::size_t row = std::size_t(4) * w, rows = std::size_t(h) * d;
         bool ok = pool.parallel_for(
-            rows, rows_per_chunk(w / 4 + 1),
+            rows, block_rows_per_chunk(w / 4 + 1),
             [&](std::size_t begin, std::size_t end) {
                 std::memcpy(t.bytes.data() + begin * row, src.rgba.data() + begin * row,
                             (end - begin) * row);
@@ -115,7 +109,7 @@ RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool) {
     // capture bindings in the lambda below.
     const uint32_t w = t.dims[0], h = t.dims[1], d = t.dims[2];
     const uint32_t bw = (w + 3) / 4, bh = (h + 3) / 4;
-    pool.parallel_for(std::size_t(bh) * d, rows_per_chunk(bw), [&](std::size_t begin,
+    pool.parallel_for(std::size_t(bh) * d, block_rows_per_chunk(bw), [&](std::size_t begin,
                                                                    std::size_t end) {
         uint8_t texels[64];
         for (std::size_t r = begin; r < end; ++r) {

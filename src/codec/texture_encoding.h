@@ -31,6 +31,18 @@ struct EncodedTexture {
     std::vector<uint8_t> bytes;
 };
 
+// Blocks per chunk of the parallel encode and decode loops, each chunk writing its own rows
+// of the output. Measured on the MRI brain, 2 threads against 1: the fast BC3 encode scaled
+// 1.80-1.87x with 1024-block chunks and 1.92-1.95x with 4096 (16384 gained nothing more).
+// A chunk still takes only a few milliseconds at best quality, so cancellation and
+// progress stay prompt.
+constexpr std::size_t kBlocksPerChunk = 4096;
+
+// Rows of `blocks_per_row` blocks in one chunk (at least one).
+inline std::size_t block_rows_per_chunk(std::size_t blocks_per_row) {
+    return blocks_per_row >= kBlocksPerChunk ? 1 : kBlocksPerChunk / (blocks_per_row ? blocks_per_row : 1);
+}
+
 // Bytes of a texture of that encoding and size (BC3: ceil(x/4)*ceil(y/4)*z*16).
 std::size_t encoded_size(Encoding e, const std::array<uint32_t, 3>& dims);
 

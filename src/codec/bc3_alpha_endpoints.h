@@ -1,0 +1,124 @@
+// Alpha endpoints of a BC3 block, which are also the whole of a BC4 block: the search for
+// a0, a1 and the indices at each quality level, against plain squared error.
+//   fast      min/max in the mode with the finer steps; 8-value indices by projection,
+//             6-value ones by exact fit.
+//   balanced  min/max in both modes (exact fits), the better one.
+//   best      balanced, then least squares while it improves and a +-1 descent on the
+//             endpoints.
+// The round counts were measured on classified MRI brain and CT engine volumes: more
+// least-squares or descent rounds changed PSNR by less than 0.05 dB.
+#pragma once
+#include <algorithm>
+
+#include "codec/bc_alpha_kernels.h"
+#include "codec/texture_encoding.h"
+
+namespace voltex::bc {
+
+struct AlphaFit {
+    int a0 = 0, a1 = 0;
+    uint32_t err = ~0u;
+    Indices ix{};
+};
+
+// Tries the range [lo, hi] in 8-value (six = false) or 6-value mode and keeps it in `best`
+// if better. Both modes are symmetric in their endpoints, so only the range matters; the
+// order in which a0 and a1 are stored selects the mode.
+inline void try_alpha(const uint8_t a[16], int lo, int hi, bool six, AlphaFit& best) {
+    lo = std::clamp(lo, 0, 255), hi = std::clamp(hi, 0, 255);
+    if (lo > hi) std::swap(lo, hi);
+    if (!six && lo == hi) {  // 8-value mode needs a0 > a1
+        if (hi < 255) ++hi;
+        else --lo;
+    }
+    int a0 = six ? lo : hi, a1 = six ? hi : lo;
+    Indices ix;
+    uint32_t err = six ? simd::fit_alpha<true>(a, lo, hi, ix) : simd::fit_alpha<false>(a, lo, hi, ix);
+    if (err < best.err) best.a0 = a0, best.a1 = a1, best.err = err, best.ix = ix;
+}
+
+
+// Least-squares endpoints of the mode of `fit` for its indices: minimises
+// sum (x - (w*a0 + (1-w)*a1))^2 over the texels on endpoint or interpolated entries.
+inline bool alpha_least_squares(const uint8_t a[16], const AlphaFit& fit, int& lo, int& hi) {
+    bool six = fit.a0 <= fit.a1;
+    int s = six ? 5 : 7;
+    AlphaMoments m = simd::alpha_moments(a, fit.ix, six);
+    // Normal equations with weights w and s - w, in steps.
+    int aa = m.ww, ab = s * m.w - m.ww, bb = s * s * m.n - 2 * s * m.w + m.ww;
+    int xa = m.wx, xb = s * m.x - m.wx;
+    int det = aa * bb - ab * ab;
+    if (det == 0) return false;
+    float f = float(s) / float(det);
+    float e0 = float(bb * xa - ab * xb) * f, e1 = float(aa * xb - ab * xa) * f;
+    int q0 = int(std::clamp(e0, 0.0f, 255.0f) + 0.5f), q1 = int(std::clamp(e1, 0.0f, 255.0f) + 0.5f);
+    lo = std::min(q0, q1), hi = std::max(q0, q1);
+    return true;
+}
+
+// Least-squares rounds within the mode of `best` while they improve.
+inline void refine_alpha(const uint8_t a[16], AlphaFit& best, int rounds) {
+    for (int r = 0; r < rounds && best.err > 0; ++r) {
+        int lo, hi;
+        if (!alpha_least_squares(a, best, lo, hi)) return;
+        uint32_t before = best.err;
+        try_alpha(a, lo, hi, best.a0 <= best.a1, best);
+        if (best.err >= before) return;
+    }
+}
+
+// +-1 descent on the range of `best` within its mode, with exact re-fits: each endpoint
+// alone, then widening and narrowing. (Shifting both did not pay for its fits.)
+inline void descend_alpha(const uint8_t a[16], AlphaFit& best) {
+    static constexpr int moves[6][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, 1}, {1, -1}};
+    bool six = best.a0 <= best.a1;
+    for (int step = 0; step < 16 && best.err > 0; ++step) {
+        int lo = std::min(best.a0, best.a1), hi = std::max(best.a0, best.a1);
+        uint32_t before = best.err;
+        for (const auto& m : moves) {
+            int l = lo + m[0], h = hi + m[1];
+            if (l < 0 || h > 255 || l > h || (!six && l == h)) continue;
+            try_alpha(a, l, h, six, best);
+        }
+        if (best.err >= before) return;
+    }
+}
+
+template <Bc3Quality Q>
+inline void encode_alpha(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
+    // 6-value mode can only pay where exact 0 or 255 meet other values.
+    const bool extremes = lo == 0 || hi == 255;
+    int lo6 = 0, hi6 = 0;
+    if (extremes) {
+        simd::inner_alpha_range(a, lo6, hi6);
+        if (lo6 > hi6) lo6 = hi6 = 0;  // only 0 and 255: both are exact entries
+    }
+    if constexpr (Q == Bc3Quality::Fast) {
+        // One fit, no error: the mode whose steps are finer, 6-value steps being range/5
+        // of the inner texels against range/7 of all.
+        Indices ix;
+        if (extremes && 7 * (hi6 - lo6) < 5 * (hi - lo)) {
+            simd::fit_alpha<true, false>(a, lo6, hi6, ix);
+            write_alpha(out, lo6, hi6, simd::pack3(ix));
+        } else {
+            simd::project_alpha8(a, lo, hi, ix);
+            write_alpha(out, hi, lo, simd::pack3(ix));
+        }
+        return;
+    }
+    AlphaFit best8, best6;
+    try_alpha(a, lo, hi, false, best8);
+    if (extremes) try_alpha(a, lo6, hi6, true, best6);
+    // Least squares (and the descent) on the better mode only: the other rarely catches up
+    // (descending both gained 0.06 dB on the MRI test volume for a quarter more time).
+    AlphaFit& best = best6.err < best8.err ? best6 : best8;
+    // Balanced stops here: a least-squares round gained 0.02 dB RGBA (0.7 dB alpha) on the
+    // MRI brain for 30% of the balanced encode time.
+    if constexpr (Q == Bc3Quality::Best) {
+        refine_alpha(a, best, 3);
+        descend_alpha(a, best);
+    }
+    write_alpha(out, best.a0, best.a1, simd::pack3(best.ix));
+}
+
+}  // namespace voltex::bc
