@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config ninja-build python3
+  build-essential cmake pkg-config ninja-build python3 python3-matplotlib
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libglm-dev libglfw3-dev libimgui-dev
   libpng-dev zlib1g-dev nlohmann-json3-dev libgdcm-dev libtiff-dev
