@@ -2,7 +2,6 @@
 // qualities against stb_dxt and libsquish (--peers), over thread counts.
 #include <cmath>
 #include <filesystem>
-#include <map>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -14,10 +13,10 @@
 #include "app/scene_options.h"
 #include "classify/classify.h"
 #include "codec/codec_benchmark.h"
-#include "plot/chart.h"
 #include "scene/prepared_scene.h"
 #include "util/assets.h"
 #include "util/atomic_file.h"
+#include "util/plot_script.h"
 
 namespace voltex {
 namespace {
@@ -150,43 +149,13 @@ int bench_compress(const CommandArgs& all) {
                  << r.m.fast_path_share << "\n";
     }
     std::cout << "\n" << table.str();
-    if (csv) {
-        std::string text = "# " + machine_description() + "\n" + csv_text.str();
-        write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
-    }
+    const std::string text = "# " + machine_description() + "\n" + csv_text.str();
+    if (csv) write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
     if (plot) {
-        // Time against threads per quality (one line per volume and quality).
-        Chart time;
-        time.title = "BC3 encode time against threads";
-        time.x_label = "threads";
-        time.y_label = "seconds (median)";
-        time.log_y = true;
-        Chart quality;
-        quality.title = "Quality against speed (non-constant blocks)";
-        quality.x_label = "Mvoxels/s (1 thread)";
-        quality.y_label = "RGBA PSNR, dB";
-        quality.log_x = true;
-        std::map<std::string, Series> by_line, by_encoder;
-        for (const Row& r : rows) {
-            bool ours = parse_quality(r.encoder).has_value();
-            if (ours) {
-                Series& s = by_line[r.volume + " " + r.encoder];
-                s.label = r.volume + " " + r.encoder;
-                s.x.push_back(r.threads);
-                s.y.push_back(r.m.seconds_median);
-            }
-            if (r.threads == 1) {
-                Series& s = by_encoder[r.encoder];
-                s.label = r.encoder + (ours ? " (voltex)" : "");
-                s.lines = false;
-                s.x.push_back(r.m.mvoxels_per_s);
-                s.y.push_back(r.m.psnr_rgba_nonconst);
-            }
-        }
-        for (auto& [k, s] : by_line) time.series.push_back(s);
-        for (auto& [k, s] : by_encoder) quality.series.push_back(s);
-        render_line_chart(time, *plot, 1000, 650);
-        render_line_chart(quality, with_suffix(*plot, "psnr"), 1000, 650);
+        PlotCsv data(csv, *plot, text);
+        const std::vector<std::string> machine = {"--machine", machine_description()};
+        run_plot_script("compress-time", data.path(), *plot, machine);
+        run_plot_script("compress-psnr", data.path(), with_suffix(*plot, "psnr"), machine);
         std::cout << "plots: " << *plot << ", " << with_suffix(*plot, "psnr") << "\n";
     }
     return 0;

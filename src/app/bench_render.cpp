@@ -13,11 +13,11 @@
 #include "app/cli_args.h"
 #include "app/commands.h"
 #include "app/scene_options.h"
-#include "plot/chart.h"
 #include "scene/gpu_scene.h"
 #include "scene/memory_report.h"
 #include "util/assets.h"
 #include "util/atomic_file.h"
+#include "util/plot_script.h"
 #include "util/png_io.h"
 
 namespace voltex {
@@ -117,25 +117,12 @@ int bench_render(const CommandArgs& argv) {
     std::snprintf(line, sizeof line, "  rgba8: median %.1f ms\n  bc3:   median %.1f ms\n  bc3 / rgba8 = %.3f\n", rgba,
                   bc3, bc3 / rgba);
     std::cout << line;
-    if (csv) {
-        std::string text = "# " + machine_description() + "; device " + ctx.device_name() + "\n" + csv_text.str();
-        write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
-    }
+    const std::string machine = machine_description() + "; device " + ctx.device_name();
+    const std::string text = "# " + machine + "\n" + csv_text.str();
+    if (csv) write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
     if (plot) {
-        Chart c;
-        c.title = "Frame time per orbit frame (" + ctx.device_name() + ")";
-        c.x_label = "frame";
-        c.y_label = "ms";
-        for (auto& side : sides) {
-            Series s;
-            s.label = encoding_name(side.e);
-            for (std::size_t i = 0; i < side.ms.size(); ++i) {
-                s.x.push_back(double(i + 1));
-                s.y.push_back(side.ms[i]);
-            }
-            c.series.push_back(s);
-        }
-        render_line_chart(c, *plot);
+        PlotCsv data(csv, *plot, text);
+        run_plot_script("render", data.path(), *plot, {"--machine", machine});
     }
     return 0;
 }

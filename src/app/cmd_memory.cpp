@@ -2,13 +2,16 @@
 //               [--json] [--csv F] [--plot F.png] [--images]
 // Device memory of the scene per image, per volume and in total for each encoding, from
 // VkMemoryRequirements, without encoding or rendering anything.
+#include <filesystem>
 #include <iostream>
 
+#include "app/bench_support.h"
 #include "app/cli_args.h"
 #include "app/commands.h"
 #include "app/scene_options.h"
 #include "scene/memory_report.h"
 #include "util/atomic_file.h"
+#include "util/plot_script.h"
 
 namespace voltex {
 
@@ -39,11 +42,19 @@ int cmd_memory(const CommandArgs& all_args) {
     PreparedScene prepared = prepare_scene(scene, pool, {ctx.max_image_dim_3d(), false});
     MemoryReport report = memory_report(ctx, prepared, encodings);
     std::cout << (as_json ? memory_report_json(report) : memory_report_text(report, per_image));
-    if (csv) {
-        std::string text = memory_report_csv(report);
-        write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
+    const std::string text = memory_report_csv(report);
+    if (csv) write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
+    if (plot) {
+        // The CSV has neither the budget nor the volumes' names: the script gets them here.
+        std::vector<std::string> extra = {"--machine", machine_description() + "; device " + report.device};
+        if (report.budget) extra.insert(extra.end(), {"--budget", std::to_string(*report.budget)});
+        for (const auto& e : report.encodings)
+            if (!e.renderable) extra.insert(extra.end(), {"--baseline", e.name});
+        for (const auto& v : report.volumes)
+            extra.push_back("--volume-name=" + std::filesystem::path(v.path).filename().string());
+        PlotCsv data(csv, *plot, text);
+        run_plot_script("memory", data.path(), *plot, extra);
     }
-    if (plot) memory_report_plot(report, *plot);
     return 0;
 }
 

@@ -11,6 +11,7 @@
 #include "app/scene_options.h"
 #include "app/tradeoff_sweep.h"
 #include "util/atomic_file.h"
+#include "util/plot_script.h"
 
 namespace voltex {
 namespace {
@@ -85,12 +86,13 @@ int cmd_tradeoff(const CommandArgs& argv) {
               << so.frames << " timed frames per point (median); reference step " << so.reference_step
               << " voxel; error over RGB of the 8-bit image against the reference\n\n"
               << tradeoff_table(points);
-    if (csv) {
-        std::string text = "# " + machine_description() + "; device " + ctx.device_name() + "\n" + tradeoff_csv(points);
-        write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
-    }
+    const std::string machine = machine_description() + "; device " + ctx.device_name();
+    const std::string text = "# " + machine + "\n" + tradeoff_csv(points);
+    if (csv) write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
     if (plot) {
-        tradeoff_plots(points, *plot, with_suffix(*plot, "memory"));
+        PlotCsv data(csv, *plot, text);
+        run_plot_script("tradeoff-time", data.path(), *plot, {"--machine", machine});
+        run_plot_script("tradeoff-memory", data.path(), with_suffix(*plot, "memory"), {"--machine", machine});
         std::cout << "plots: " << *plot << ", " << with_suffix(*plot, "memory") << "\n";
     }
     return 0;

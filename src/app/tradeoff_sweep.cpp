@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "app/bench_support.h"
-#include "plot/chart.h"
 #include "render/reference_renderer.h"
 #include "scene/gpu_scene.h"
 #include "util/png_io.h"
@@ -161,37 +160,6 @@ std::string tradeoff_csv(const std::vector<TradeoffPoint>& points) {
           << p.error.rmse << "," << p.error.psnr << "," << p.error.max_abs << "," << p.error.ssim << ","
           << p.pareto_time << "," << p.pareto_memory << "\n";
     return o.str();
-}
-
-void tradeoff_plots(const std::vector<TradeoffPoint>& points, const std::string& time_png,
-                    const std::string& memory_png) {
-    for (int which = 0; which < 2; ++which) {
-        Chart c;
-        c.title = which == 0 ? "Image error against frame time" : "Image error against device memory";
-        c.x_label = which == 0 ? "frame time, ms (median of 5)" : "device memory, MiB (textures + target)";
-        c.y_label = "PSNR vs CPU reference, dB";
-        c.log_x = true;
-        std::map<std::string, Series> series;
-        std::vector<std::pair<double, double>> front;
-        std::string first_dataset = points.empty() ? "" : points.front().dataset;
-        for (const auto& p : points) {
-            double x = which == 0 ? p.frame_ms : double(p.device_bytes) / double(1 << 20);
-            std::string key = p.dataset + " " + encoding_name(p.config.encoding);
-            Series& s = series[key];
-            s.label = key;
-            s.lines = false;
-            s.x.push_back(x);
-            s.y.push_back(p.error.psnr);
-            std::string pl = label(p.config);
-            s.point_labels.push_back(pl.substr(pl.find(' ') + 1));
-            if (p.dataset == first_dataset && (which == 0 ? p.pareto_time : p.pareto_memory)) front.push_back({x, p.error.psnr});
-        }
-        std::sort(front.begin(), front.end());
-        c.highlight_polyline = front;
-        c.highlight_label = "Pareto front (" + first_dataset + ")";
-        for (auto& [k, s] : series) c.series.push_back(s);
-        render_line_chart(c, which == 0 ? time_png : memory_png, 1100, 700);
-    }
 }
 
 }  // namespace voltex

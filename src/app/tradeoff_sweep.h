@@ -53,8 +53,5 @@ void mark_pareto(std::vector<TradeoffPoint>& points);
 
 std::string tradeoff_table(const std::vector<TradeoffPoint>& points);
 std::string tradeoff_csv(const std::vector<TradeoffPoint>& points);
-// Two PNGs: PSNR against frame time, and PSNR against device memory, fronts marked.
-void tradeoff_plots(const std::vector<TradeoffPoint>& points, const std::string& time_png,
-                    const std::string& memory_png);
 
 }  // namespace voltex

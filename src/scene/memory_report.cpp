@@ -7,7 +7,6 @@
 
 #include "gpu/gpu_resources.h"
 #include "gpu/texture_upload.h"
-#include "plot/chart.h"
 
 namespace voltex {
 namespace {
@@ -155,28 +154,6 @@ std::string memory_report_csv(const MemoryReport& r) {
         o << e.name << ",all,total,," << e.total << "\n";
     }
     return o.str();
-}
-
-void memory_report_plot(const MemoryReport& r, const std::string& png_path) {
-    BarChart c;
-    c.title = "Device memory per encoding (" + r.device + ")";
-    c.y_label = "MiB";
-    for (std::size_t v = 0; v < r.volumes.size(); ++v) c.bar_labels.push_back("volume " + std::to_string(v));
-    c.bar_labels.push_back("render target");
-    c.bar_labels.push_back("total");
-    for (const auto& e : r.encodings) {
-        c.groups.push_back(e.name + (e.renderable ? "" : " (baseline)"));
-        std::vector<double> vals;
-        for (uint64_t b : e.per_volume) vals.push_back(double(b) / double(1 << 20));
-        vals.push_back(double(e.target) / double(1 << 20));
-        vals.push_back(double(e.total) / double(1 << 20));
-        c.values.push_back(vals);
-    }
-    if (r.budget) {
-        c.reference_line = double(*r.budget) / double(1 << 20);
-        c.reference_label = "budget " + format_bytes(*r.budget);
-    }
-    render_bar_chart(c, png_path);
 }
 
 }  // namespace voltex

@@ -50,6 +50,5 @@ MemoryReport memory_report(VulkanContext& ctx, const PreparedScene& scene,
 std::string memory_report_text(const MemoryReport& r, bool per_image);
 std::string memory_report_json(const MemoryReport& r);
 std::string memory_report_csv(const MemoryReport& r);
-void memory_report_plot(const MemoryReport& r, const std::string& png_path);
 
 }  // namespace voltex
