@@ -1,21 +1,17 @@
-// PNG I/O, image metrics, the bitmap font and the chart renderer. These need no GPU.
+// PNG I/O and image metrics. These need no GPU.
 #include <gtest/gtest.h>
 #include <png.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <random>
-#include <set>
 #include <string>
 #include <vector>
 
-#include "plot/axis_ticks.h"
-#include "plot/bitmap_font.h"
-#include "plot/canvas.h"
-#include "plot/chart.h"
 #include "util/error.h"
 #include "util/image_compare.h"
 #include "util/png_io.h"
@@ -30,7 +26,7 @@ struct TempDir {
     fs::path path;
     TempDir() {
         std::random_device rd;
-        path = fs::temp_directory_path() / ("voltex-plot-test-" + std::to_string(rd()));
+        path = fs::temp_directory_path() / ("voltex-png-test-" + std::to_string(rd()));
         fs::create_directories(path);
     }
     ~TempDir() {
@@ -252,209 +248,6 @@ TEST(ImageCompare, DiffImageAmplifiesAndClamps) {
     Rgba8Image b{1, 2, {103, 100, 90, 255, 50, 160, 70, 255}};
     Rgba8Image d = diff_image(a, b, 4);
     EXPECT_EQ(d.rgba, (std::vector<uint8_t>{12, 0, 40, 255, 0, 255, 0, 255}));
-}
-
-// ---- font, ticks, canvas -----------------------------------------------------------------
-
-TEST(BitmapFont, EveryPrintableCharacterHasItsOwnGlyph) {
-    std::set<std::vector<bool>> seen;
-    for (int c = 33; c <= 126; ++c) {
-        std::vector<bool> bits;
-        for (int row = 0; row < kGlyphRows; ++row) {
-            for (int col = 0; col < kGlyphWidth; ++col) {
-                bits.push_back(glyph_pixel(char(c), col, row));
-            }
-        }
-        EXPECT_NE(std::count(bits.begin(), bits.end(), true), 0) << "blank glyph for " << char(c);
-        EXPECT_TRUE(seen.insert(bits).second) << "glyph for " << char(c) << " duplicates another";
-    }
-    for (int row = 0; row < kGlyphRows; ++row) {
-        for (int col = 0; col < kGlyphWidth; ++col) EXPECT_FALSE(glyph_pixel(' ', col, row));
-    }
-    EXPECT_TRUE(glyph_pixel('g', 1, 8));     // descender row
-    EXPECT_TRUE(glyph_pixel('\x01', 0, 0));  // unknown bytes show as a box
-    EXPECT_EQ(text_width("ab", 1), 11);
-    EXPECT_EQ(text_width("ab\nabc", 2), 34);
-    EXPECT_EQ(text_height("a\nb", 1), kLineHeight + kGlyphRows);
-}
-
-TEST(AxisTicks, LinearTicksUseOneTwoFiveSteps) {
-    Axis a = make_axis(0, 100, {});
-    std::vector<std::string> labels;
-    for (const Tick& t : a.ticks) labels.push_back(t.label);
-    EXPECT_EQ(labels, (std::vector<std::string>{"0", "20", "40", "60", "80", "100"}));
-    EXPECT_LT(a.lo, 0.0);
-    EXPECT_GT(a.hi, 100.0);
-
-    Axis bars = make_axis(3, 47, {false, 0.05, true, 6});
-    EXPECT_EQ(bars.lo, 0.0);  // bars need their base on the frame
-    EXPECT_EQ(bars.ticks.front().label, "0");
-
-    EXPECT_EQ(nice_step(0.9, 3), 0.2);
-    EXPECT_EQ(nice_step(70, 2), 50);
-    EXPECT_EQ(format_tick(0.25, 0.05), "0.25");
-    EXPECT_EQ(format_tick(2e6, 5e5), "2e6");
-    EXPECT_EQ(format_tick(2.5e6, 5e5), "2.5e6");
-    EXPECT_EQ(format_tick(-3, 1), "-3");
-    EXPECT_EQ(format_value(12.0), "12");
-    EXPECT_EQ(format_value(3.14159), "3.14");
-}
-
-TEST(AxisTicks, LogTicksOnDecades) {
-    Axis a = make_axis(1, 1000, {true, 0.05, false, 6});
-    std::vector<std::string> labels;
-    for (const Tick& t : a.ticks) {
-        if (!t.label.empty()) labels.push_back(t.label);
-    }
-    EXPECT_EQ(labels, (std::vector<std::string>{"1", "10", "100", "1000"}));
-    EXPECT_GT(a.ticks.size(), labels.size());  // minor ticks 2..9 in between
-    EXPECT_NEAR(a.fraction(std::sqrt(a.lo * a.hi)), 0.5, 1e-12);
-
-    Axis narrow = make_axis(3, 40, {true, 0.05, false, 6});
-    labels.clear();
-    for (const Tick& t : narrow.ticks) labels.push_back(t.label);
-    EXPECT_EQ(labels, (std::vector<std::string>{"5", "10", "20"}));
-}
-
-TEST(Canvas, TextStaysInsideItsBox) {
-    Canvas c(60, 40);
-    c.text(5, 6, "Hg", {0, 0, 0, 255}, 2);
-    int w = text_width("Hg", 2), h = text_height("Hg", 2);
-    int dark_inside = 0, dark_outside = 0;
-    for (int y = 0; y < c.height(); ++y) {
-        for (int x = 0; x < c.width(); ++x) {
-            bool dark = c.pixel(x, y).r == 0;
-            bool inside = x >= 5 && x < 5 + w && y >= 6 && y < 6 + h;
-            (inside ? dark_inside : dark_outside) += dark;
-        }
-    }
-    EXPECT_GT(dark_inside, 20);
-    EXPECT_EQ(dark_outside, 0);
-}
-
-TEST(Canvas, DrawingIsClipped) {
-    Canvas c(20, 20);
-    c.clip = {5, 5, 10, 10};
-    c.fill_rect(0, 0, 20, 20, {255, 0, 0, 255});
-    c.line(0, 10.5, 20, 10.5, {0, 0, 255, 255}, 3);
-    EXPECT_EQ(c.pixel(4, 4), (Color{255, 255, 255, 255}));
-    EXPECT_EQ(c.pixel(5, 5), (Color{255, 0, 0, 255}));
-    EXPECT_EQ(c.pixel(10, 10), (Color{0, 0, 255, 255}));
-    EXPECT_EQ(c.pixel(2, 10), (Color{255, 255, 255, 255}));
-}
-
-// ---- charts ------------------------------------------------------------------------------
-
-bool is_dark(Color p) { return p.r < 80 && p.g < 80 && p.b < 80; }
-
-int dark_pixels_in_rows(const Canvas& c, int y0, int y1) {
-    int n = 0;
-    for (int y = y0; y < y1; ++y) {
-        for (int x = 0; x < c.width(); ++x) n += is_dark(c.pixel(x, y));
-    }
-    return n;
-}
-
-Canvas read_canvas(const std::string& path) {
-    Canvas c(1, 1);
-    c.image = read_png_rgba8(path);
-    c.clip = {0, 0, c.width(), c.height()};
-    return c;
-}
-
-Chart flat_line_chart(const std::string& title) {
-    // A horizontal line at y = 5 spans the plot's full width through its vertical middle.
-    Chart chart;
-    chart.title = title;
-    chart.x_label = "x axis";
-    chart.y_label = "y axis";
-    chart.series.push_back({"flat", {0, 5, 10}, {5, 5, 5}, true, true, {"a", "b", "c"}});
-    return chart;
-}
-
-TEST(Chart, LineChartPng) {
-    TempDir dir;
-    render_line_chart(flat_line_chart("Title text"), dir.file("line.png"), 640, 480);
-    Canvas c = read_canvas(dir.file("line.png"));
-    ASSERT_EQ(c.width(), 640);
-    ASSERT_EQ(c.height(), 480);
-    EXPECT_EQ(c.pixel(0, 0), (Color{255, 255, 255, 255}));
-    EXPECT_EQ(c.pixel(639, 479), (Color{255, 255, 255, 255}));
-
-    int series_pixels = 0;
-    for (int y = c.height() / 3; y < 2 * c.height() / 3; ++y) {
-        series_pixels += c.pixel(c.width() / 2, y) == palette_color(0);
-    }
-    EXPECT_GE(series_pixels, 1) << "the line should cross the middle of the plot";
-    EXPECT_GT(dark_pixels_in_rows(c, 0, 40), 50) << "title text expected at the top";
-
-    // Control: without a title the same band is blank, so the check above means something.
-    Canvas untitled = draw_line_chart(flat_line_chart(""), 640, 480);
-    EXPECT_EQ(dark_pixels_in_rows(untitled, 0, 12), 0);
-}
-
-TEST(Chart, LineChartSkipsUnplottablePoints) {
-    Chart chart = flat_line_chart("log axes");
-    chart.log_x = chart.log_y = true;
-    chart.series.push_back(
-        {"with gaps", {-1, 0, 1, 10, NAN, 100}, {1, 2, 3, 0, 5, 60}, true, true, {}});
-    chart.highlight_polyline = {{1, 3}, {100, 60}};
-    chart.highlight_label = "front";
-    Canvas c = draw_line_chart(chart, 500, 300);
-    int orange = 0;
-    for (std::size_t i = 0; i < c.image.rgba.size(); i += 4) {
-        const uint8_t* p = &c.image.rgba[i];
-        orange += Color{p[0], p[1], p[2], p[3]} == palette_color(1);
-    }
-    EXPECT_GT(orange, 20);
-    EXPECT_THROW(draw_line_chart(chart, 100, 100), Error);
-    chart.series[0].y.pop_back();
-    EXPECT_THROW(draw_line_chart(chart, 500, 300), Error);
-}
-
-// The rows holding a dashed horizontal line: many dark pixels below the title.
-int rows_with_long_dark_runs(const Canvas& c) {
-    int rows = 0;
-    for (int y = 50; y < c.height(); ++y) rows += dark_pixels_in_rows(c, y, y + 1) > c.width() / 3;
-    return rows;
-}
-
-TEST(Chart, BarChartPng) {
-    BarChart chart;
-    chart.title = "Memory";
-    chart.y_label = "MiB";
-    chart.groups = {"scene one", "scene two"};
-    chart.bar_labels = {"RGBA8", "BC3"};
-    chart.values = {{10, 5}, {20, 5}};
-    chart.reference_line = 15;
-    chart.reference_label = "budget";
-    TempDir dir;
-    render_bar_chart(chart, dir.file("bars.png"), 600, 400);
-    Canvas c = read_canvas(dir.file("bars.png"));
-    ASSERT_EQ(c.width(), 600);
-    ASSERT_EQ(c.height(), 400);
-    EXPECT_EQ(c.pixel(0, 0), (Color{255, 255, 255, 255}));
-    EXPECT_GT(dark_pixels_in_rows(c, 0, 40), 30);
-
-    // Bar area follows the values: first bars total 30, second 10 (legend swatches are equal).
-    int first = 0, second = 0;
-    for (int y = 0; y < c.height(); ++y) {
-        for (int x = 0; x < c.width(); ++x) {
-            first += c.pixel(x, y) == palette_color(0);
-            second += c.pixel(x, y) == palette_color(1);
-        }
-    }
-    EXPECT_GT(second, 0);
-    EXPECT_GT(first, 2 * second);
-    EXPECT_LT(first, 4 * second);
-
-    EXPECT_GE(rows_with_long_dark_runs(c), 1) << "dashed budget line expected";
-    chart.reference_line.reset();
-    EXPECT_EQ(rows_with_long_dark_runs(draw_bar_chart(chart, 600, 400)), 0);
-
-    chart.log_y = true;
-    chart.values[1].push_back(0);  // not drawable on a log axis; must not break the chart
-    EXPECT_NO_THROW(draw_bar_chart(chart, 600, 400));
 }
 
 }  // namespace
