@@ -104,6 +104,16 @@ add_executable(voltex src/app/main.cpp)
 target_compile_options(voltex PRIVATE ${VOLTEX_WARNINGS})
 target_link_libraries(voltex PRIVATE voltex_core)
 
+# Micro-benchmarks of the BC3 block kernels (Google Benchmark, libbenchmark-dev): built when
+# the library is there, run by hand (build/voltex_microbench), never by ctest. Not in the
+# sanitizer build, whose timings would mean nothing.
+find_package(benchmark QUIET)
+if(benchmark_FOUND AND NOT VOLTEX_SANITIZE)
+  add_executable(voltex_microbench microbench/bc3_block_bench.cpp)
+  target_compile_options(voltex_microbench PRIVATE ${VOLTEX_WARNINGS})
+  target_link_libraries(voltex_microbench PRIVATE voltex_core benchmark::benchmark)
+endif()
+
 if(VOLTEX_TESTS)
   enable_testing()
   add_subdirectory(tests)
