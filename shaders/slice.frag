@@ -1,31 +1,118 @@
 #version 450
-// One sample of the classified volume per slice, opacity-corrected for the distance the
-// viewing ray travels between two slices (DESIGN.md section 4), output premultiplied for
-// fixed-function "over" blending (src ONE, dst ONE_MINUS_SRC_ALPHA).
+// One slab of the volume per slice, for fixed-function "over" blending (src ONE, dst
+// ONE_MINUS_SRC_ALPHA) of premultiplied colour, or one scalar for the projection blend
+// modes. Which path runs is fixed per pipeline by specialization constants.
+//
+// Opacity is per unit distance Δ0 (docs/architecture.md, "Transfer functions"); a slab is
+// the distance between two slices along the viewing ray, step / cos(theta) for an oblique
+// perspective ray, so alpha = 1 - (1 - a)^(step / Δ0 / cos(theta)).
+
+// 0: premultiplied RGBA (rgba8); 1: straight RGBA (bc3); 2: scalar in R (r8, r16, bc4);
+// 3: gradient in RGB, scalar in A (bc3-gradient).
+layout(constant_id = 0) const int SOURCE = 0;
+// Scalar sources: pre-integrated slabs from the 2-D table instead of the 1-D TF table.
+layout(constant_id = 1) const bool PREINTEGRATED = false;
+// 0: none; 1: the stored gradient (SOURCE 3); 2: central differences of the scalar.
+layout(constant_id = 2) const int SHADING = 0;
+// 0: composite; 1: maximum (MIP); 2: maximum of 1 - s (MinIP); 3: sum and count (average).
+layout(constant_id = 3) const int BLEND = 0;
 
 layout(set = 0, binding = 0) uniform sampler3D volume;
+layout(set = 0, binding = 1) uniform sampler1D tf_table;
+layout(set = 0, binding = 2) uniform sampler2D preint_table;
+layout(set = 0, binding = 3) uniform VolumeUniforms {
+    mat4 normal_matrix;  // columns 0-2: index-space gradient -> world
+    vec4 shading;        // ambient, diffuse, specular, shininess
+    vec4 tables;         // 1-D table size, 2-D table size, step / Δ0 of the 2-D table, fade per gradient length
+} vol;
 
 layout(push_constant) uniform Push {
     mat4 view_proj;
     vec4 eye_exponent;
     vec4 forward_ortho;
+    vec4 texel;
 } pc;
 
 layout(location = 0) in vec3 in_tex;
 layout(location = 1) in vec3 in_world;
+layout(location = 2) in vec3 in_half_slab;
 layout(location = 0) out vec4 out_color;
 
+// bc3-gradient's stored zero (classify/scalar_fields.h): RGB565 holds these bytes exactly.
+const vec3 kGradientZero = vec3(132.0, 130.0, 132.0) / 255.0;
+
+float scalar_at(vec3 t) { return SOURCE == 3 ? texture(volume, t).a : texture(volume, t).r; }
+
+// Table coordinate of a value in [0, 1]: entry centres at (i + 0.5) / n.
+float table_coord(float v, float n) { return (v * (n - 1.0) + 0.5) / n; }
+
+// Blinn-Phong with a headlight (the light is at the eye, so the half vector is the view
+// direction), faded in by the gradient's length so noise in homogeneous regions stays
+// unshaded. `g`: the gradient in index space (stored or texture units: vol.tables.w scales
+// its length to the fade).
+vec3 shade(vec3 rgb, float alpha, vec3 g, vec3 to_eye) {
+    float fade = min(length(g) * vol.tables.w, 1.0);
+    vec3 flat_rgb = rgb * (vol.shading.x + vol.shading.y);
+    if (fade < 1e-4) return flat_rgb;
+    vec3 n = normalize(mat3(vol.normal_matrix) * g);
+    float d = abs(dot(n, to_eye));  // two-sided: a gradient points into the denser side
+    vec3 lit = rgb * (vol.shading.x + vol.shading.y * d) + vol.shading.z * pow(d, vol.shading.w) * alpha;
+    return mix(flat_rgb, lit, fade);
+}
+
+vec3 computed_gradient(vec3 t) {
+    vec3 e = pc.texel.xyz;
+    vec3 g = 0.5 * vec3(scalar_at(t + vec3(e.x, 0, 0)) - scalar_at(t - vec3(e.x, 0, 0)),
+                        scalar_at(t + vec3(0, e.y, 0)) - scalar_at(t - vec3(0, e.y, 0)),
+                        scalar_at(t + vec3(0, 0, e.z)) - scalar_at(t - vec3(0, 0, e.z)));
+    return g;
+}
+
 void main() {
-    vec4 s = texture(volume, in_tex);
-    if (s.a <= 0.0) discard;
-    // BC3 quantises colour and alpha apart, so decoded rgb can exceed alpha.
-    s.rgb = min(s.rgb, vec3(s.a));
-    // Planes are step apart along the view axis; an oblique perspective ray crosses a
-    // longer stretch between them: step / cos(theta).
-    float cos_theta = pc.forward_ortho.w > 0.5
-        ? 1.0
-        : max(dot(normalize(in_world - pc.eye_exponent.xyz), pc.forward_ortho.xyz), 1e-3);
+    if (BLEND != 0) {
+        vec4 s = texture(volume, in_tex);
+        float v = SOURCE == 3 ? s.a : s.r;
+        out_color = vec4(BLEND == 2 ? 1.0 - v : v, 1.0, 0.0, 0.0);
+        return;
+    }
+    bool ortho = pc.forward_ortho.w > 0.5;
+    vec3 to_eye = ortho ? -pc.forward_ortho.xyz : normalize(pc.eye_exponent.xyz - in_world);
+    float cos_theta = ortho ? 1.0 : max(dot(-to_eye, pc.forward_ortho.xyz), 1e-3);
     float exponent = pc.eye_exponent.w / cos_theta;
-    float a = 1.0 - pow(max(1.0 - s.a, 0.0), exponent);
-    out_color = vec4(s.rgb * (a / s.a), a);
+
+    if (SOURCE == 0 || SOURCE == 1) {
+        vec4 s = texture(volume, in_tex);
+        if (s.a <= 0.0) discard;
+        float a = 1.0 - pow(max(1.0 - s.a, 0.0), exponent);
+        // Premultiplied: filtering bytes keeps rgb <= a; the clamp guards the rounding.
+        // Straight: the colour is premultiplied after filtering.
+        out_color = SOURCE == 0 ? vec4(min(s.rgb, vec3(s.a)) * (a / s.a), a) : vec4(s.rgb * a, a);
+        return;
+    }
+    vec4 c;
+    vec3 stored_gradient = vec3(0.0);  // SHADING 1: the gradient of the samples taken
+    if (PREINTEGRATED) {
+        // The slab this slice stands for: from half a slice nearer to half a slice further.
+        vec4 f = texture(volume, in_tex - in_half_slab), b = texture(volume, in_tex + in_half_slab);
+        float front = SOURCE == 3 ? f.a : f.r, back = SOURCE == 3 ? b.a : b.r;
+        float n = vol.tables.y;
+        vec4 slab = texture(preint_table, vec2(table_coord(front, n), table_coord(back, n)));
+        if (slab.a <= 0.0) discard;
+        // The table holds slabs of its own step; a longer path (oblique ray, or a table of
+        // another spacing) scales the optical depth.
+        float a = 1.0 - pow(max(1.0 - slab.a, 0.0), exponent / vol.tables.z);
+        c = vec4(slab.rgb * (a / slab.a), a);
+        stored_gradient = (0.5 * (f.rgb + b.rgb) - kGradientZero) * (255.0 / 127.0);  // the mean of the two
+    } else {
+        vec4 s = texture(volume, in_tex);
+        float v = SOURCE == 3 ? s.a : s.r;
+        vec4 t = texture(tf_table, table_coord(v, vol.tables.x));
+        if (t.a <= 0.0) discard;
+        float a = 1.0 - pow(max(1.0 - t.a, 0.0), exponent);
+        c = vec4(t.rgb * a, a);
+        stored_gradient = (s.rgb - kGradientZero) * (255.0 / 127.0);
+    }
+    if (SHADING == 1) c.rgb = shade(c.rgb, c.a, stored_gradient, to_eye);
+    if (SHADING == 2) c.rgb = shade(c.rgb, c.a, computed_gradient(in_tex), to_eye);
+    out_color = c;
 }

@@ -1,20 +1,26 @@
 #version 450
-// View-aligned proxy slice: world-space vertices with their 3D texture coordinates.
+// View-aligned proxy slice: world-space vertices with their 3D texture coordinates, and the
+// texture offset of half a slab along the viewing ray (pre-integration's front and back
+// samples; an affine function of the position on the plane, so it interpolates exactly).
 
 layout(location = 0) in vec3 in_pos;
 layout(location = 1) in vec3 in_tex;
+layout(location = 2) in vec3 in_half_slab;
 
 layout(push_constant) uniform Push {
     mat4 view_proj;
     vec4 eye_exponent;    // xyz: eye (world); w: slice step / Δ0 along the view axis
     vec4 forward_ortho;   // xyz: view direction; w: 1 for orthographic projection
+    vec4 texel;           // xyz: one texel of the brick's image in texture coordinates
 } pc;
 
 layout(location = 0) out vec3 out_tex;
 layout(location = 1) out vec3 out_world;
+layout(location = 2) out vec3 out_half_slab;
 
 void main() {
     out_tex = in_tex;
     out_world = in_pos;
+    out_half_slab = in_half_slab;
     gl_Position = pc.view_proj * vec4(in_pos, 1.0);
 }

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -77,10 +78,11 @@ TEST(Bc3Gpu, Bc3RenderOfDefaultSceneIsCloseToRgba8) {
     Scene scene = default_scene();
     scene.render.width = scene.render.height = 256;
     WorkerPool pool;
+    for (auto& v : scene.volumes) v.encoding = Encoding::Bc3;
     Scene rgba_scene = scene;
     for (auto& v : rgba_scene.volumes) v.encoding = Encoding::Rgba8;
-    auto bc3 = render_headless(*ctx, prepare_scene(scene, pool));
-    auto rgba = render_headless(*ctx, prepare_scene(rgba_scene, pool));
+    auto bc3 = render_headless(*ctx, prepare_scene(scene, pool), pool);
+    auto rgba = render_headless(*ctx, prepare_scene(rgba_scene, pool), pool);
     ImageDiff d = compare_images(bc3.picture, rgba.picture);
     std::cout << "default scene, BC3 vs RGBA8: PSNR " << d.psnr << " dB, SSIM " << d.ssim << ", max " << d.max_abs
               << "\n";
@@ -97,25 +99,34 @@ TEST(Bc3Gpu, Bc3RenderOfDefaultSceneIsCloseToRgba8) {
     expect_no_validation_messages(*ctx);
 }
 
-// A KTX2 file from `voltex compress` renders exactly as the volume it came from.
+// A KTX2 file as `voltex compress` writes it renders exactly as the volume it came from:
+// pre-classified (bc3) and scalar (bc4, the scene's TF applied to it over the stored window).
 TEST(Bc3Gpu, Ktx2VolumeInASceneRendersLikeItsSource) {
     auto ctx = make_context();
     WorkerPool pool;
-    Scene scene = default_scene();
-    scene.render.width = scene.render.height = 128;
-    PreparedScene from_file = prepare_scene(scene, pool);
-    const PreparedVolume& v = from_file.volumes[0];
-    std::string ktx = output_dir() + "/head.ktx2";
-    char spacing[64];
-    std::snprintf(spacing, sizeof spacing, "%g,%g,%g", v.spacing[0], v.spacing[1], v.spacing[2]);
-    write_ktx2(v.bricks[0].texture, ktx, {{"voltex.spacing", spacing}, {"voltex.quality", "balanced"}});
-    Scene k = scene;
-    k.volumes[0].path = ktx;
-    PreparedScene from_ktx = prepare_scene(k, pool);
-    ASSERT_EQ(from_ktx.volumes[0].bricks.size(), 1u);
-    EXPECT_EQ(from_ktx.volumes[0].bricks[0].texture.bytes, v.bricks[0].texture.bytes);
-    auto a = render_headless(*ctx, from_file), b = render_headless(*ctx, from_ktx);
-    EXPECT_EQ(compare_images(a.picture, b.picture).max_abs, 0.0);
+    for (Encoding e : {Encoding::Bc3, Encoding::Bc4}) {
+        Scene scene = default_scene();
+        scene.render.width = scene.render.height = 128;
+        scene.volumes[0].encoding = e;
+        PreparedScene from_file = prepare_scene(scene, pool);
+        const PreparedVolume& v = from_file.volumes[0];
+        std::string ktx = output_dir() + "/head-" + encoding_name(e) + ".ktx2";
+        char spacing[64], window[64], range[64];
+        std::snprintf(spacing, sizeof spacing, "%g,%g,%g", v.spacing[0], v.spacing[1], v.spacing[2]);
+        std::snprintf(window, sizeof window, "%.17g,%.17g", v.textures.window.lo, v.textures.window.hi);
+        std::snprintf(range, sizeof range, "%.17g,%.17g", double(v.range.min), double(v.range.max));
+        std::map<std::string, std::string> kv = {{"voltex.spacing", spacing}, {"voltex.quality", "balanced"}};
+        if (is_scalar(e)) kv["voltex.window"] = window, kv["voltex.range"] = range;
+        write_ktx2(v.textures.bricks[0].texture, ktx, kv);
+        Scene k = scene;
+        k.volumes[0].path = ktx;
+        PreparedScene from_ktx = prepare_scene(k, pool);
+        ASSERT_EQ(from_ktx.volumes[0].textures.bricks.size(), 1u) << encoding_name(e);
+        EXPECT_EQ(from_ktx.volumes[0].textures.encoding, e);
+        EXPECT_EQ(from_ktx.volumes[0].textures.bricks[0].texture.bytes, v.textures.bricks[0].texture.bytes);
+        auto a = render_headless(*ctx, from_file, pool), b = render_headless(*ctx, from_ktx, pool);
+        EXPECT_EQ(compare_images(a.picture, b.picture).max_abs, 0.0) << encoding_name(e);
+    }
     expect_no_validation_messages(*ctx);
 }
 
@@ -128,14 +139,14 @@ TEST(TextureCache, HitsAndRebuildsCorruptEntries) {
     PrepareOptions po;
     po.cache_dir = dir;
     PreparedScene first = prepare_scene(scene, pool, po);
-    EXPECT_EQ(first.volumes[0].cache_hits, 0u);
+    EXPECT_EQ(first.volumes[0].textures.cache_hits, 0u);
     PreparedScene second = prepare_scene(scene, pool, po);
-    EXPECT_EQ(second.volumes[0].cache_hits, 1u);
-    EXPECT_EQ(second.volumes[0].bricks[0].texture.bytes, first.volumes[0].bricks[0].texture.bytes);
+    EXPECT_EQ(second.volumes[0].textures.cache_hits, 1u);
+    EXPECT_EQ(second.volumes[0].textures.bricks[0].texture.bytes, first.volumes[0].textures.bricks[0].texture.bytes);
     // Another quality is another entry.
     Scene fast = scene;
     fast.volumes[0].quality = Bc3Quality::Fast;
-    EXPECT_EQ(prepare_scene(fast, pool, po).volumes[0].cache_hits, 0u);
+    EXPECT_EQ(prepare_scene(fast, pool, po).volumes[0].textures.cache_hits, 0u);
     // Flip bytes inside the payload of every entry: each must be detected and rebuilt.
     for (auto& e : fs::directory_iterator(dir)) {
         std::fstream f(e.path(), std::ios::in | std::ios::out | std::ios::binary);
@@ -143,7 +154,7 @@ TEST(TextureCache, HitsAndRebuildsCorruptEntries) {
         f.write("corrupt!", 8);
     }
     PreparedScene third = prepare_scene(scene, pool, po);
-    EXPECT_EQ(third.volumes[0].cache_hits, 0u);
-    EXPECT_EQ(third.volumes[0].bricks[0].texture.bytes, first.volumes[0].bricks[0].texture.bytes);
-    EXPECT_EQ(prepare_scene(scene, pool, po).volumes[0].cache_hits, 1u);  // rebuilt entry is good
+    EXPECT_EQ(third.volumes[0].textures.cache_hits, 0u);
+    EXPECT_EQ(third.volumes[0].textures.bricks[0].texture.bytes, first.volumes[0].textures.bricks[0].texture.bytes);
+    EXPECT_EQ(prepare_scene(scene, pool, po).volumes[0].textures.cache_hits, 1u);  // rebuilt entry is good
 }

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu/texture_upload.h"
-#include "render/reference_renderer.h"
+#include "scene/scene_reference.h"
 #include "scene/gpu_scene.h"
 #include "scene/prepared_scene.h"
 #include "test_support.h"
@@ -25,7 +25,7 @@ PreparedScene one_volume_scene(Volume vol, VolumeSpec spec, RenderSpec r, Camera
     s.scene.render = r;
     s.scene.camera = cam;
     s.scene.volumes = {spec};
-    s.volumes.push_back(prepare_volume(spec, std::move(vol), pool, {max_dim, true}));
+    s.volumes.push_back(prepare_volume(spec, std::move(vol), r, pool, {max_dim, true}));
     update_bounds(s);
     return s;
 }
@@ -83,8 +83,8 @@ TEST(Bricks, BrickedRenderEqualsUnbricked) {
     PreparedScene whole = one_volume_scene(make_spherical_shells(60, 3), spec, r, cam, pool);
     spec.bricking.division = {2, 3, 2};
     PreparedScene bricked = one_volume_scene(make_spherical_shells(60, 3), spec, r, cam, pool);
-    ASSERT_EQ(bricked.volumes[0].plan.size(), 12u);
-    auto a = render_headless(*ctx, whole), b = render_headless(*ctx, bricked);
+    ASSERT_EQ(bricked.volumes[0].textures.plan.size(), 12u);
+    auto a = render_headless(*ctx, whole, pool), b = render_headless(*ctx, bricked, pool);
     ImageDiff d = compare_images(a.picture, b.picture);
     EXPECT_LE(d.max_abs, 2.0);
     EXPECT_GT(b.frame.draw_calls, a.frame.draw_calls);
@@ -104,18 +104,20 @@ TEST(Bricks, EmptyBricksAreSkippedWithoutChangingPixels) {
     CameraParams cam;
     PreparedScene s = one_volume_scene(make_spherical_shells(64, 2), spec, r, cam, pool);
     const auto& v = s.volumes[0];
-    ASSERT_GT(v.plan.size(), v.bricks.size()) << "the corners of a sphere's box are empty";
-    auto skipped = render_headless(*ctx, s);
+    ASSERT_GT(v.textures.plan.size(), v.textures.bricks.size()) << "the corners of a sphere's box are empty";
+    auto skipped = render_headless(*ctx, s, pool);
     // The same bricks, every one drawn: mark none empty and encode all.
     PreparedScene all = s;
-    for (auto& p : all.volumes[0].plan) p.empty = false;
-    reencode(all.volumes[0], Encoding::Rgba8, Bc3Quality::Balanced, pool);
-    auto full = render_headless(*ctx, all);
+    PrepareOptions every;
+    every.skip_empty = false;
+    all.volumes[0].textures = *make_textures(all.volumes[0], {Encoding::Rgba8, Bc3Quality::Balanced,
+                                                              all.volumes[0].textures.tf}, every, pool);
+    auto full = render_headless(*ctx, all, pool);
     ImageDiff d = compare_images(skipped.picture, full.picture);
     EXPECT_EQ(d.max_abs, 0.0);
     EXPECT_LT(skipped.texture_bytes, full.texture_bytes);
     EXPECT_GT(skipped_brick_bytes(v), 0u);
-    std::cout << "skipped " << v.plan.size() - v.bricks.size() << " of " << v.plan.size()
+    std::cout << "skipped " << v.textures.plan.size() - v.textures.bricks.size() << " of " << v.textures.plan.size()
               << " bricks, " << skipped_brick_bytes(v) << " bytes saved\n";
     expect_no_validation_messages(*ctx);
 }
@@ -139,13 +141,11 @@ TEST(Bricks, TwoOverlappingVolumesMatchReference) {
     s.scene.camera.azimuth_deg = 20;
     s.scene.camera.elevation_deg = 30;
     s.scene.volumes = {a, b};
-    s.volumes.push_back(prepare_volume(a, make_spherical_shells(40, 2), pool));
-    s.volumes.push_back(prepare_volume(b, make_shepp_logan_3d(40), pool));
+    s.volumes.push_back(prepare_volume(a, make_spherical_shells(40, 2), s.scene.render, pool));
+    s.volumes.push_back(prepare_volume(b, make_shepp_logan_3d(40), s.scene.render, pool));
     update_bounds(s);
-    auto res = render_headless(*ctx, s);
-    std::vector<ReferenceBox> boxes;
-    for (const auto& v : s.volumes) boxes.push_back({&v.rgba, v.box});
-    ReferenceImage ref = render_reference(boxes, res.camera, 0.02 * s.delta0, s.delta0, glm::dvec3(0.0), pool);
+    auto res = render_headless(*ctx, s, pool);
+    ReferenceImage ref = render_scene_reference(s, res.camera, 0.02, pool);
     std::vector<float> rf(ref.rgb.begin(), ref.rgb.end());
     ImageDiff d = compare_images(rgb_from_rgba8(res.picture), rf, 96, 96);
     std::cout << "two volumes vs reference: PSNR " << d.psnr << " dB, max " << d.max_abs << "\n";
@@ -161,6 +161,7 @@ TEST(Ledger, TotalsEqualMemoryRequirements) {
     WorkerPool pool;
     VolumeSpec spec;
     spec.tf = shells_tf();
+    spec.encoding = Encoding::Bc3;  // volume textures only: a scalar encoding adds TF tables
     spec.bricking.division = {2, 2, 1};
     RenderSpec r;
     r.width = r.height = 32;
@@ -168,7 +169,7 @@ TEST(Ledger, TotalsEqualMemoryRequirements) {
     uint64_t before = ctx->ledger().total();
     GpuScene g = upload_scene(*ctx, s);
     uint64_t sum = 0;
-    for (const auto& img : g.images) {
+    for (const auto& img : g.volumes.at(0).images) {
         VkMemoryRequirements req;
         vkGetImageMemoryRequirements(ctx->device(), img.image, &req);
         sum += req.size;
@@ -203,7 +204,7 @@ TEST(Budget, SceneOverBudgetIsRefusedBeforeAllocating) {
     PreparedScene s = one_volume_scene(make_spherical_shells(64, 2), spec, r, {}, pool);
     uint64_t before = ctx->ledger().peak();
     try {
-        render_headless(*ctx, s);
+        render_headless(*ctx, s, pool);
         FAIL() << "accepted a scene over budget";
     } catch (const Error& e) {
         std::string m = e.what();
@@ -236,12 +237,11 @@ TEST(Bricks, VolumeOverTheDeviceLimitIsBrickedAndRendered) {
     cam.orthographic = true;
     cam.zoom = 1;
     PreparedScene s = one_volume_scene(v, spec, r, cam, pool, limit);
-    ASSERT_GE(s.volumes[0].plan.size(), 2u);
-    for (const auto& b : s.volumes[0].plan) EXPECT_LE(b.image_dims[0], limit);
-    auto res = render_headless(*ctx, s);
+    ASSERT_GE(s.volumes[0].textures.plan.size(), 2u);
+    for (const auto& b : s.volumes[0].textures.plan) EXPECT_LE(b.image_dims[0], limit);
+    auto res = render_headless(*ctx, s, pool);
     // Compare with the CPU reference: the middle row.
-    std::vector<ReferenceBox> boxes{{&s.volumes[0].rgba, s.volumes[0].box}};
-    ReferenceImage ref = render_reference(boxes, res.camera, 0.05 * s.delta0, s.delta0, glm::dvec3(0.0), pool);
+    ReferenceImage ref = render_scene_reference(s, res.camera, 0.05, pool);
     std::vector<float> rf(ref.rgb.begin(), ref.rgb.end());
     ImageDiff d = compare_images(rgb_from_rgba8(res.picture), rf, r.width, r.height);
     EXPECT_GT(d.psnr, 36.0) << "max " << d.max_abs;

@@ -90,7 +90,11 @@ TEST(Cli, RenderWritesPngAndStats) {
     std::ifstream s(stats);
     std::string text((std::istreambuf_iterator<char>(s)), {});
     EXPECT_NE(text.find("\"spacing_voxels\": 0.5"), std::string::npos);
-    EXPECT_NE(text.find("\"framebuffer\": \"rgba16f\""), std::string::npos);
+    // The default scene asks for no target precision: the probe picks RGBA32F on lavapipe,
+    // which rounds half-float blends toward zero (render/blend_probe.h).
+    EXPECT_NE(text.find("\"framebuffer_asked\": \"auto\""), std::string::npos) << text;
+    EXPECT_NE(text.find("\"framebuffer\": \"rgba"), std::string::npos) << text;
+    EXPECT_NE(text.find("\"framebuffer_choice\": \"auto: "), std::string::npos) << text;
     EXPECT_NE(text.find("\"validation_messages\": 0"), std::string::npos);
 }
 

@@ -12,7 +12,7 @@
 #include "classify/classify.h"
 #include "scene/gpu_scene.h"
 #include "scene/prepared_scene.h"
-#include "render/reference_renderer.h"
+#include "scene/scene_reference.h"
 #include "test_support.h"
 #include "util/image_compare.h"
 #include "util/png_io.h"
@@ -34,7 +34,7 @@ PreparedScene scene_of(std::vector<std::pair<VolumeSpec, Volume>> vols, const Ca
     s.scene.source = "test scene";
     for (auto& [spec, vol] : vols) {
         s.scene.volumes.push_back(spec);
-        s.volumes.push_back(prepare_volume(spec, std::move(vol), pool));
+        s.volumes.push_back(prepare_volume(spec, std::move(vol), render, pool));
     }
     update_bounds(s);
     return s;
@@ -47,11 +47,7 @@ std::string write_tf(const std::string& name, const std::string& json) {
 }
 
 ReferenceImage reference_of(const PreparedScene& s, double step_voxels, WorkerPool& pool) {
-    std::vector<ReferenceBox> boxes;
-    for (const auto& v : s.volumes) boxes.push_back({&v.rgba, v.box});
-    Camera cam = scene_camera(s);
-    const auto& bg = s.scene.render.background;
-    return render_reference(boxes, cam, step_voxels * s.delta0, s.delta0, glm::dvec3(bg), pool);
+    return render_scene_reference(s, scene_camera(s), step_voxels, pool);
 }
 
 std::vector<float> to_float(const ReferenceImage& r) { return {r.rgb.begin(), r.rgb.end()}; }
@@ -91,7 +87,7 @@ TEST(Render, OpacityCorrectionMatchesAnalyticAtEverySpacing) {
             r.spacing = spacing;
             r.framebuffer = fb;
             PreparedScene s = scene_of({{spec, make_constant_cube({n, n, n}, 1.0f)}}, cam, r, pool);
-            HeadlessResult res = render_headless(*ctx, s);
+            HeadlessResult res = render_headless(*ctx, s, pool);
             EXPECT_EQ(res.frame.planes, uint32_t(std::lround(n / spacing)));
             const uint8_t* centre = &res.picture.rgba[4 * (16 * 33 + 16)];
             for (int c = 0; c < 3; ++c)
@@ -119,7 +115,7 @@ TEST(Render, PhantomMatchesReference) {
     r.spacing = 0.25;
     r.background = {0.1f, 0.1f, 0.1f};
     PreparedScene s = scene_of({{spec, make_shepp_logan_3d(48)}}, cam, r, pool);
-    HeadlessResult res = render_headless(*ctx, s);
+    HeadlessResult res = render_headless(*ctx, s, pool);
     ReferenceImage ref = reference_of(s, 0.02, pool);
     ImageDiff d = compare_images(rgb_from_rgba8(res.picture), to_float(ref), r.width, r.height);
     save_pair("phantom", res.picture, ref);
@@ -149,7 +145,7 @@ TEST(Render, RealVolumeCropMatchesReference) {
     r.width = r.height = 96;
     r.spacing = 0.5;
     PreparedScene s = scene_of({{spec, std::move(c)}}, cam, r, pool);
-    HeadlessResult res = render_headless(*ctx, s);
+    HeadlessResult res = render_headless(*ctx, s, pool);
     ReferenceImage ref = reference_of(s, 0.05, pool);
     ImageDiff d = compare_images(rgb_from_rgba8(res.picture), to_float(ref), r.width, r.height);
     save_pair("engine_crop", res.picture, ref);
@@ -166,7 +162,7 @@ TEST(Render, DefaultSceneMatchesGolden) {
     Scene scene = default_scene();
     WorkerPool pool(scene.render.threads);
     PreparedScene s = prepare_scene(scene, pool);
-    HeadlessResult res = render_headless(*ctx, s);
+    HeadlessResult res = render_headless(*ctx, s, pool);
     const std::string golden = source_dir() + "/tests/golden/default_scene.png";
     if (const char* u = std::getenv("VOLTEX_UPDATE_GOLDEN"); u && std::string(u) == "1") {
         write_png_rgba8(golden, res.picture);

@@ -78,7 +78,10 @@ PreparedScene scene_of(Volume vol, const VolumeSpec& spec, const CameraParams& c
     s.scene.render = r;
     s.scene.source = "stability test scene";
     s.scene.volumes = {spec};
-    s.volumes.push_back(prepare_volume(spec, std::move(vol), pool, {max_image_dim, true}));
+    // These cases were written for the pre-classified path: BC3 unless a test says otherwise.
+    VolumeSpec v = spec;
+    if (!v.encoding) v.encoding = Encoding::Bc3;
+    s.volumes.push_back(prepare_volume(v, std::move(vol), r, pool, {max_image_dim, true}));
     update_bounds(s);
     return s;
 }
@@ -122,8 +125,9 @@ GpuFrame render_gpu(VulkanContext& ctx, const PreparedScene& s, const GpuOptions
     f.height = r.height;
     f.camera = scene_camera(s);
     GpuScene gpu = upload_scene(ctx, s);
-    Renderer renderer(ctx, {r.width, r.height, r.framebuffer, r.background});
-    renderer.set_boxes(gpu.boxes);
+    Renderer renderer(ctx, {r.width, r.height, target_format(ctx, s).format, r.background});
+    renderer.set_modes(render_modes(r));
+    renderer.set_scene(draw_volumes(s, gpu), draw_boxes(s, gpu));
     const double step = r.spacing * s.delta0;
     const double delta0 = o.exponent ? step / *o.exponent : s.delta0;
     const glm::dvec3 anchor = s.centre + f.camera.forward * (o.anchor_shift * step);
@@ -135,17 +139,23 @@ GpuFrame render_gpu(VulkanContext& ctx, const PreparedScene& s, const GpuOptions
 // The reference samples what the GPU samples: each drawn brick's decoded texture.
 ReferenceImage reference_of(const PreparedScene& s, const Camera& cam, double step_voxels, WorkerPool& pool) {
     std::size_t n = 0;
-    for (const auto& v : s.volumes) n += v.bricks.size();
+    for (const auto& v : s.volumes) n += v.textures.bricks.size();
     std::vector<RgbaVolume> decoded;
     decoded.reserve(n);  // boxes point into it
-    std::vector<ReferenceBox> boxes;
+    std::vector<ReferenceVolume> boxes;
     for (const auto& v : s.volumes)
-        for (const auto& b : v.bricks) {
+        for (const auto& b : v.textures.bricks) {
             decoded.push_back(decode_texture(b.texture, pool));
-            boxes.push_back({&decoded.back(), b.box});
+            ReferenceVolume rv;
+            rv.rgba = &decoded.back();
+            rv.box = b.box;
+            boxes.push_back(rv);
         }
-    return render_reference(boxes, cam, step_voxels * s.delta0, s.delta0,
-                            glm::dvec3(s.scene.render.background), pool);
+    ReferenceSettings rs;
+    rs.step = step_voxels * s.delta0;
+    rs.delta0 = s.delta0;
+    rs.background = glm::dvec3(s.scene.render.background);
+    return render_reference(boxes, cam, rs, pool);
 }
 
 std::vector<float> to_float(const ReferenceImage& r) { return {r.rgb.begin(), r.rgb.end()}; }
@@ -289,7 +299,7 @@ TEST(Stability, OneSliceIsTheSingleSampleComposite) {
         GpuFrame f = render_gpu(*ctx, s, {0.5, std::nullopt});
         EXPECT_EQ(f.frame.planes, 1u);
         ASSERT_TRUE(f.all_finite());
-        const uint8_t* t = s.volumes[0].rgba.texel(0, 0, 0);
+        const uint8_t* t = s.volumes[0].textures.rgba.texel(0, 0, 0);
         const glm::dvec3 bg(r.background);
         const SliceBox& box = s.volumes[0].box;
         int inside = 0, outside = 0;
@@ -336,7 +346,7 @@ TEST(Stability, TenThousandSlicesMatchAnalytic) {
         EXPECT_EQ(f.frame.planes, 10000u);
         EXPECT_EQ(f.frame.draw_calls, 1u);  // one box: all planes in one draw
         ASSERT_TRUE(f.all_finite());
-        const uint8_t* t = s.volumes[0].rgba.texel(0, 0, 0);
+        const uint8_t* t = s.volumes[0].textures.rgba.texel(0, 0, 0);
         ASSERT_EQ(t[3], 3);
         int inside = 0;
         double err = max_error(
@@ -393,7 +403,7 @@ TEST(Stability, NearZeroOpacityDriftsInRgba8ButNotInFloatTargets) {
         GpuFrame f = render_gpu(*ctx, s);
         EXPECT_EQ(f.frame.planes, 1280u);
         ASSERT_TRUE(f.all_finite());
-        const uint8_t* t = s.volumes[0].rgba.texel(0, 0, 0);
+        const uint8_t* t = s.volumes[0].textures.rgba.texel(0, 0, 0);
         ASSERT_EQ(t[3], 1);
         const double expected = constant_medium(t, 32.0, glm::dvec3(0.0)).x;
         auto inside = [&](uint32_t x, uint32_t y) { return entry_unit(f.camera, x, y, s.volumes[0].box, 0.1).has_value(); };
@@ -450,7 +460,7 @@ TEST(Stability, OpaqueTransferFunctionFirstSampleWins) {
         r.framebuffer = FramebufferFormat::Rgba32f;
         r.background = {0.2f, 0.7f, 0.2f};
         PreparedScene s = scene_of(volume(), spec, axis_ortho(), r, pool);
-        const uint8_t* front = s.volumes[0].rgba.texel(0, 0, 0);
+        const uint8_t* front = s.volumes[0].textures.rgba.texel(0, 0, 0);
         ASSERT_EQ(front[3], 255);
         ASSERT_EQ(front[0], 255);
         ASSERT_EQ(front[1], 128);
@@ -507,7 +517,7 @@ TEST(Stability, OpacityCorrectionAtExtremeSpacingsIsFiniteAndMonotone) {
     r.spacing = 6;
     r.framebuffer = FramebufferFormat::Rgba32f;
     PreparedScene s = scene_of(make_constant_cube({8, 8, 8}, 1.0f), spec, axis_ortho(), r, pool);
-    const uint8_t* t = s.volumes[0].rgba.texel(0, 0, 0);
+    const uint8_t* t = s.volumes[0].textures.rgba.texel(0, 0, 0);
     ASSERT_EQ(t[3], 77);
     const double a = t[3] / 255.0;
     double previous = -1, worst = 0;
@@ -591,7 +601,7 @@ TEST(Stability, TinyAndOddShapedVolumesMatchReference) {
             PreparedScene s = scene_of(std::move(v), spec, cam, r, pool);
             const std::string name = dims_text(c.dims) + " " + encoding_name(enc) + " az " +
                                      std::to_string(int(c.azimuth)) + " el " + std::to_string(int(c.elevation));
-            ASSERT_EQ(s.volumes[0].bricks.size(), 1u) << name;
+            ASSERT_EQ(s.volumes[0].textures.bricks.size(), 1u) << name;
             GpuFrame f = render_gpu(*ctx, s);
             ASSERT_TRUE(f.all_finite()) << name;
             EXPECT_GT(f.frame.planes, 0u) << name;
@@ -659,10 +669,10 @@ TEST(Stability, VolumeLongerThanTheDeviceLimitIsBrickedAndMatchesReference) {
             }
             PreparedScene s = scene_of(v, spec, cam, r, pool, max_dim);
             const PreparedVolume& pv = s.volumes[0];
-            ASSERT_GE(pv.plan.size(), 2u);
-            for (const auto& b : pv.plan) EXPECT_LE(b.image_dims[0], max_dim);
-            ASSERT_EQ(pv.plan[1].interior_origin[0], seam);
-            EXPECT_GE(pv.bricks.size(), 2u);  // the band spans the seam
+            ASSERT_GE(pv.textures.plan.size(), 2u);
+            for (const auto& b : pv.textures.plan) EXPECT_LE(b.image_dims[0], max_dim);
+            ASSERT_EQ(pv.textures.plan[1].interior_origin[0], seam);
+            EXPECT_GE(pv.textures.bricks.size(), 2u);  // the band spans the seam
             if (end_on) {
                 fit_ortho(s, 1.5);
             } else {
@@ -678,7 +688,7 @@ TEST(Stability, VolumeLongerThanTheDeviceLimitIsBrickedAndMatchesReference) {
             EXPECT_GT(drawn, 0.05);
             const std::string name = std::string(encoding_name(enc)) + (end_on ? " end-on" : " side-on at the seam");
             if (enc == Encoding::Bc3 && !end_on) save_pair("long_seam", f, &ref);
-            std::cout << "5000x2x2 " << name << ": " << pv.bricks.size() << " bricks, " << f.frame.planes
+            std::cout << "5000x2x2 " << name << ": " << pv.textures.bricks.size() << " bricks, " << f.frame.planes
                       << " planes, max " << d.max_abs << "/255, PSNR " << d.psnr << "\n";
             EXPECT_LE(d.max_abs, 6.0) << name;
         }
@@ -723,7 +733,7 @@ TEST(Stability, VoxelValuesAtTheLimitsOfTheirType) {
         r.spacing = 0.5;
         r.framebuffer = FramebufferFormat::Rgba32f;
         PreparedScene s = scene_of(two_halves(c.type, c.lo, c.hi), spec, axis_ortho(), r, pool);
-        const RgbaVolume& rgba = s.volumes[0].rgba;
+        const RgbaVolume& rgba = s.volumes[0].textures.rgba;
         const uint8_t* lo = rgba.texel(0, 0, 0);
         const uint8_t* hi = rgba.texel(7, 0, 0);
         EXPECT_EQ(std::vector<int>(lo, lo + 4), (std::vector<int>{51, 0, 0, 51})) << name << " low value";
@@ -972,11 +982,14 @@ TEST(Stability, AllTransparentTransferFunctionGivesTheBackgroundExactly) {
             r.background = {0.25f, 0.375f, 0.75f};
             CameraParams cam;
             PreparedScene s = scene_of(make_shepp_logan_3d(16), spec, cam, r, pool);
-            EXPECT_TRUE(s.volumes[0].bricks.empty());
+            EXPECT_TRUE(s.volumes[0].textures.bricks.empty());
             if (forced) {
-                for (auto& p : s.volumes[0].plan) p.empty = false;
-                reencode(s.volumes[0], Encoding::Rgba8, Bc3Quality::Balanced, pool);
-                ASSERT_EQ(s.volumes[0].bricks.size(), 1u);
+                PrepareOptions every;
+                every.skip_empty = false;
+                s.volumes[0].textures =
+                    *make_textures(s.volumes[0], {Encoding::Rgba8, Bc3Quality::Balanced, s.volumes[0].textures.tf},
+                                   every, pool);
+                ASSERT_EQ(s.volumes[0].textures.bricks.size(), 1u);
             }
             GpuFrame f = render_gpu(*ctx, s);
             if (forced) {
@@ -1012,8 +1025,8 @@ TEST(Stability, TransferFunctionStepBetweenAdjacentValues) {
     r.framebuffer = FramebufferFormat::Rgba32f;
     r.background = {0.2f, 0.2f, 0.2f};
     PreparedScene s = scene_of(two_halves(VoxelType::U8, 100, 101), spec, axis_ortho(), r, pool);
-    const uint8_t* lo = s.volumes[0].rgba.texel(0, 0, 0);
-    const uint8_t* hi = s.volumes[0].rgba.texel(7, 0, 0);
+    const uint8_t* lo = s.volumes[0].textures.rgba.texel(0, 0, 0);
+    const uint8_t* hi = s.volumes[0].textures.rgba.texel(7, 0, 0);
     EXPECT_EQ(std::vector<int>(lo, lo + 4), (std::vector<int>{0, 0, 0, 0}));
     EXPECT_EQ(std::vector<int>(hi, hi + 4), (std::vector<int>{0, 153, 0, 153}));
     GpuFrame f = render_gpu(*ctx, s);

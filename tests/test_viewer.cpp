@@ -170,11 +170,11 @@ TEST(ViewerTfEdit, PointsStaySortedAndOneOfEachKindRemains) {
 
 TEST(ViewerTfEdit, WindowLevelMovesAndStretchesEveryPoint) {
     TransferFunction tf = load_transfer_function("ct-bone");  // points from -1000 to 2000 HU
-    WindowLevel wl = window_level(tf);
+    TfWindow wl = tf_window(tf);
     EXPECT_FLOAT_EQ(wl.level, 500);
     EXPECT_FLOAT_EQ(wl.width, 3000);
     const float x = tf.opacity[3][0];
-    set_window_level(tf, {700, 1500});
+    set_tf_window(tf, {700, 1500});
     EXPECT_FLOAT_EQ(tf.opacity.front()[0], -50);
     EXPECT_FLOAT_EQ(tf.opacity.back()[0], 1450);
     EXPECT_FLOAT_EQ(tf.opacity[3][0], 700 + (x - 500) / 2);
@@ -221,44 +221,52 @@ TEST(ViewerCamera, ArcballOrbitZoomPanAndReset) {
     EXPECT_EQ(c.mode, DragMode::None);
 }
 
-// The background path (rescale, classify, plan bricks, encode) must give exactly the
-// textures that prepare_volume gives `voltex render` for the same TF.
+// The background encoder makes the textures prepare_volume makes for `voltex render` with the
+// same TF: one function (make_textures) behind both, run on the encoder's thread.
 TEST(ViewerEncoder, BackgroundEncodeEqualsPrepareVolume) {
-    WorkerPool pool(2);
+    WorkerPool pool(2), encoder_pool(2);
     VolumeSpec spec;
     spec.rescale_slope = 2;
     spec.rescale_intercept = -100;
     spec.bricking.division = {1, 1, 2};
     spec.encoding = Encoding::Bc3;
     Volume vol = make_shepp_logan_3d(48);
+    vol.source = "shepp-logan";
     TransferFunction tf = load_transfer_function("mri-brain");
     set_opacity_point(tf, 0.5f, 0.6f);
     spec.tf = tf_file("encoder_tf", tf);
-    PreparedVolume expected = prepare_volume(spec, vol, pool);
-
-    Volume scalar = vol;
-    for (float& x : scalar.values) x = float(2.0 * x - 100.0);  // as the scene rescale
-    EncodeSource src{&scalar, spec, expected.box.unit_to_world, 2048};
-    auto got = classify_and_encode(src, parse_transfer_function(transfer_function_to_json(tf), "tf"),
-                                   Encoding::Bc3, spec.quality, pool);
-    ASSERT_TRUE(got);
-    ASSERT_EQ(got->bricks.size(), expected.bricks.size());
-    ASSERT_EQ(got->bricks_planned, expected.plan.size());
-    for (std::size_t k = 0; k < got->bricks.size(); ++k) {
-        EXPECT_EQ(got->bricks[k].texture.bytes, expected.bricks[k].texture.bytes) << "brick " << k;
-        EXPECT_EQ(got->bricks[k].box.unit_to_world, expected.bricks[k].box.unit_to_world) << "brick " << k;
+    PreparedVolume expected = prepare_volume(spec, vol, RenderSpec{}, pool);
+    // The volume as first shown, with another TF: the encode must arrive at `expected`.
+    VolumeSpec first = spec;
+    first.tf = "grayscale";
+    PreparedVolume shown = prepare_volume(first, vol, RenderSpec{}, pool);
+    BackgroundEncoder encoder({&shown}, PrepareOptions{}, encoder_pool, {});
+    encoder.submit({0, {Encoding::Bc3, spec.quality, parse_transfer_function(transfer_function_to_json(tf), "tf")}});
+    std::vector<EncodeResult> done;
+    auto t0 = std::chrono::steady_clock::now();
+    while (done.empty()) {
+        ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+        done = encoder.take_finished();
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    const VolumeTextures& got = done[0].textures;
+    ASSERT_EQ(got.bricks.size(), expected.textures.bricks.size());
+    ASSERT_EQ(got.plan.size(), expected.textures.plan.size());
+    for (std::size_t k = 0; k < got.bricks.size(); ++k) {
+        EXPECT_EQ(got.bricks[k].texture.bytes, expected.textures.bricks[k].texture.bytes) << "brick " << k;
+        EXPECT_EQ(got.bricks[k].box.unit_to_world, expected.textures.bricks[k].box.unit_to_world) << "brick " << k;
     }
 }
 
 TEST(ViewerEncoder, NewerRequestCancelsTheEncodeInProgress) {
     WorkerPool pool(2);
-    Volume vol = noise_volume(128);
     VolumeSpec spec;
-    EncodeSource src{&vol, spec, glm::dmat4(1.0), 2048};
+    spec.encoding = Encoding::Bc3;
+    PreparedVolume v = prepare_volume(spec, noise_volume(128), RenderSpec{}, pool);
     TransferFunction opaque = load_transfer_function("grayscale");
     set_opacity_point(opaque, 0.0f, 0.5f);  // nothing empty: every brick is encoded
-    BackgroundEncoder encoder({src}, pool, {});
-    encoder.submit({0, opaque, Encoding::Bc3, Bc3Quality::Best});
+    BackgroundEncoder encoder({&v}, PrepareOptions{}, pool, {});
+    encoder.submit({0, {Encoding::Bc3, Bc3Quality::Best, opaque}});
     auto t0 = std::chrono::steady_clock::now();
     while (encoder.status().stage != "encoding") {
         ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
@@ -266,7 +274,7 @@ TEST(ViewerEncoder, NewerRequestCancelsTheEncodeInProgress) {
     }
     TransferFunction newer = opaque;
     set_opacity_point(newer, 1.0f, 0.9f);
-    encoder.submit({0, newer, Encoding::Rgba8, Bc3Quality::Best});
+    encoder.submit({0, {Encoding::Rgba8, Bc3Quality::Best, newer}});
     std::vector<EncodeResult> results;
     while (encoder.status().busy) {
         ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(120));
@@ -275,20 +283,27 @@ TEST(ViewerEncoder, NewerRequestCancelsTheEncodeInProgress) {
     }
     for (auto& r : encoder.take_finished()) results.push_back(std::move(r));
     ASSERT_EQ(results.size(), 1u);  // only the newest request's result
-    EXPECT_EQ(results[0].encoded.encoding, Encoding::Rgba8);
-    EXPECT_EQ(results[0].encoded.tf.opacity, newer.opacity);
+    EXPECT_EQ(results[0].textures.encoding, Encoding::Rgba8);
+    EXPECT_EQ(results[0].textures.tf.opacity, newer.opacity);
     EXPECT_EQ(encoder.status().cancelled, 1u);
 }
 
-TEST(ViewerScene, TextureBytesPerEncodingComeFromTheLedger) {
-    MemoryLedger ledger;
-    ledger.add("viewer volume 0 brick 0 'a.nii' (bc3)", MemoryKind::VolumeTexture, 1000, 0);
-    ledger.add("viewer volume 1 brick 0 'b.nii' (rgba8)", MemoryKind::VolumeTexture, 4000, 0);
-    ledger.add("viewer volume 1 brick 1 'b.nii' (rgba8)", MemoryKind::VolumeTexture, 4000, 0);
-    ledger.add("render target rgba16f", MemoryKind::RenderTarget, 9999, 0);
-    auto bytes = texture_bytes_by_encoding(ledger);
-    EXPECT_EQ(bytes[Encoding::Bc3], 1000u);
-    EXPECT_EQ(bytes[Encoding::Rgba8], 8000u);
+// A viewer scene without a window: texture bytes per encoding are the bytes of the images it
+// holds (what the ledger records for volume textures).
+TEST(ViewerScene, TextureBytesPerEncodingAreTheImagesHeld) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    Scene scene = default_scene();
+    scene.volumes.push_back(scene.volumes[0]);
+    scene.volumes[0].encoding = Encoding::Bc3;
+    scene.volumes[1].encoding = Encoding::Bc4;
+    scene.volumes[1].translate = {300, 0, 0};
+    ViewerScene s = load_viewer_scene(*ctx, scene, pool);
+    auto bytes = texture_bytes_by_encoding(s);
+    ASSERT_EQ(bytes.size(), 2u);
+    EXPECT_EQ(bytes[Encoding::Bc3] + bytes[Encoding::Bc4], ctx->ledger().total(MemoryKind::VolumeTexture));
+    EXPECT_GT(bytes[Encoding::Bc3], bytes[Encoding::Bc4]);  // 1 byte a voxel against 0.5
+    expect_no_validation_messages(*ctx);
 }
 
 // --- the viewer under Xvfb ----------------------------------------------------------------------
@@ -304,12 +319,22 @@ TEST(ViewerXvfb, ScreenshotsMatchVoltexRender) {
                      out_path("match_b.png") +
                      "\n"
                      "key plus\nkey f\nscreenshot " + out_path("match_c.png") +
-                     "\n"
-                     "key e\nwait-encode\nscreenshot " + out_path("match_d.png") + "\nquit\n");
+                     "\nprint-state\n"
+                     // E moves every volume to the next encoding.
+                     "key e\nwait-encode\nscreenshot " + out_path("match_d.png") + "\nprint-state\nquit\n");
     std::smatch m;
     ASSERT_TRUE(std::regex_search(r.out, m, std::regex("camera: (--azimuth \\S+ --elevation \\S+ --zoom \\S+)")))
         << r.out;
     const std::string dragged = m[1];
+    // F and E moved to the next target precision and encoding; which ones depends on what
+    // auto chose on this device, so the states say.
+    std::vector<std::pair<std::string, std::string>> states;
+    const std::regex state("spacing drawn 1, .*framebuffer (\\S+), encoding (\\S+)");
+    for (auto it = std::sregex_iterator(r.out.begin(), r.out.end(), state); it != std::sregex_iterator(); ++it)
+        states.push_back({(*it)[1], (*it)[2]});
+    ASSERT_EQ(states.size(), 2u) << r.out;
+    const std::string after_f = states[0].first, after_e = states[1].second;
+    EXPECT_NE(states[0].second, after_e) << "E changed no encoding";
     // While the camera moved it was drawn at 4x the spacing; once still, at the chosen one.
     EXPECT_NE(r.out.find("state: interactive yes, spacing drawn 2,"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("state: interactive no, spacing drawn 0.5,"), std::string::npos) << r.out;
@@ -317,10 +342,11 @@ TEST(ViewerXvfb, ScreenshotsMatchVoltexRender) {
     expect_same_pixels("scripted camera", a, render("match_a", kSmall + " " + kCamera));
     expect_same_pixels("after a drag", b, render("match_b", kSmall + " " + dragged));
     expect_different("the drag turned the camera", a, b);
-    expect_same_pixels("spacing 1, rgba32f", read_png_rgba8(out_path("match_c.png")),
-                       render("match_c", kSmall + " " + dragged + " --spacing 1 --framebuffer rgba32f"));
-    expect_same_pixels("rgba8 textures", read_png_rgba8(out_path("match_d.png")),
-                       render("match_d", kSmall + " " + dragged + " --spacing 1 --framebuffer rgba32f --encoding rgba8"));
+    expect_same_pixels("spacing 1, " + after_f, read_png_rgba8(out_path("match_c.png")),
+                       render("match_c", kSmall + " " + dragged + " --spacing 1 --framebuffer " + after_f));
+    expect_same_pixels(after_e + " textures", read_png_rgba8(out_path("match_d.png")),
+                       render("match_d", kSmall + " " + dragged + " --spacing 1 --framebuffer " + after_f +
+                                             " --encoding " + after_e));
 }
 
 // The swapchain is recreated for each size; minimised, the viewer waits and draws nothing;

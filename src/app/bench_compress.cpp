@@ -111,10 +111,10 @@ int bench_compress(const CommandArgs& all) {
         one.volumes = {spec};
         one.volumes[0].encoding = Encoding::Rgba8;
         PreparedScene prepared = prepare_scene(one, classify_pool, {65536, false});
-        const RgbaVolume& rgba = prepared.volumes[0].rgba;
+        const RgbaVolume& rgba = prepared.volumes[0].textures.rgba;
         std::string name = std::filesystem::path(spec.path).filename().string();
         std::cout << name << ": " << rgba.dims[0] << "x" << rgba.dims[1] << "x" << rgba.dims[2] << ", TF "
-                  << std::filesystem::path(prepared.volumes[0].tf.name).filename().string() << "\n";
+                  << std::filesystem::path(prepared.volumes[0].textures.tf.name).filename().string() << "\n";
         for (Bc3Quality q : qualities) {
             double one_thread = 0;
             for (unsigned t : threads) {

@@ -65,7 +65,7 @@ int bench_render(const CommandArgs& argv) {
         double encode_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - te).count();
         std::cout << encoding_name(e) << ": encoded in " << encode_s << " s; ";
         try {
-            HeadlessResult r = render_headless(ctx, s);
+            HeadlessResult r = render_headless(ctx, s, pool);
             std::string path = with_suffix(out, encoding_name(e));
             write_png_rgba8(path, r.picture);
             std::cout << "fits the budget, rendered to " << path << " (" << r.frame.planes << " slices, "
@@ -92,8 +92,11 @@ int bench_render(const CommandArgs& argv) {
     }
     for (auto& side : sides) {
         const RenderSpec& r = side.scene->scene.render;
-        side.renderer = std::make_unique<Renderer>(ctx, TargetDesc{r.width, r.height, r.framebuffer, r.background});
-        side.renderer->set_boxes(side.gpu.boxes);
+        side.renderer = std::make_unique<Renderer>(
+            ctx, TargetDesc{r.width, r.height, target_format(ctx, *side.scene).format, r.background});
+        side.renderer->set_modes(render_modes(r));
+        write_preintegration(ctx, side.gpu, *side.scene, r.spacing * side.scene->delta0, pool);
+        side.renderer->set_scene(draw_volumes(*side.scene, side.gpu), draw_boxes(*side.scene, side.gpu));
     }
     std::cout << "\nframe times, " << frames << "-frame orbit (+" << 360.0 / frames
               << " deg azimuth a frame), one warm-up frame each, frames interleaved:\n";

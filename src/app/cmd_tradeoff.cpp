@@ -10,6 +10,7 @@
 #include "app/commands.h"
 #include "app/scene_options.h"
 #include "app/tradeoff_sweep.h"
+#include "scene/gpu_scene.h"
 #include "util/atomic_file.h"
 #include "util/plot_script.h"
 
@@ -78,7 +79,8 @@ int cmd_tradeoff(const CommandArgs& argv) {
     for (auto& [name, scene] : datasets) {
         if (!size_given) scene.render.width = scene.render.height = 256;  // the reference is costly
         PreparedScene prepared = prepare_scene(scene, pool, {ctx.max_image_dim_3d(), false});
-        auto p = run_sweep(ctx, std::move(prepared), name, default_sweep(), so, pool);
+        const FramebufferFormat target = target_format(ctx, prepared).format;
+        auto p = run_sweep(ctx, std::move(prepared), name, default_sweep(target), so, pool);
         points.insert(points.end(), p.begin(), p.end());
     }
     mark_pareto(points);

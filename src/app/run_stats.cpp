@@ -7,7 +7,7 @@ namespace {
 
 uint64_t texture_bytes(const PreparedVolume& v) {
     uint64_t n = 0;
-    for (const auto& b : v.bricks) n += b.texture.bytes.size();
+    for (const auto& b : v.textures.bricks) n += b.texture.bytes.size();
     return n;
 }
 
@@ -21,28 +21,42 @@ nlohmann::json scene_settings_json(const PreparedScene& scene) {
     j["spacing_voxels"] = s.render.spacing;
     j["spacing_world"] = s.render.spacing * scene.delta0;
     j["delta0_world"] = scene.delta0;
-    j["framebuffer"] = framebuffer_name(s.render.framebuffer);
+    j["framebuffer_asked"] = s.render.framebuffer ? framebuffer_name(*s.render.framebuffer) : "auto";
+    j["blend"] = blend_name(s.render.blend);
+    j["preintegrated"] = s.render.preintegrated;
+    j["shading"] = s.render.shading.enabled
+                       ? nlohmann::json{{"ambient", s.render.shading.ambient}, {"diffuse", s.render.shading.diffuse},
+                                        {"specular", s.render.shading.specular},
+                                        {"shininess", s.render.shading.shininess}}
+                       : nlohmann::json(false);
     j["camera"] = {{"azimuth", s.camera.azimuth_deg}, {"elevation", s.camera.elevation_deg},
                    {"zoom", s.camera.zoom}, {"fov", s.camera.fov_deg},
                    {"projection", s.camera.orthographic ? "orthographic" : "perspective"}};
     nlohmann::json vols = nlohmann::json::array();
     for (const auto& v : scene.volumes) {
-        vols.push_back({{"path", v.spec.path},
+        const VolumeTextures& t = v.textures;
+        nlohmann::json jv = {{"path", v.spec.path},
                         {"dims", v.dims},
                         {"spacing", v.spacing},
                         {"type", voxel_type_name(v.type)},
-                        {"tf", v.tf.name},
-                        {"encoding", encoding_name(v.spec.encoding)},
-                        {"quality", quality_name(v.spec.quality)},
+                        {"tf", t.tf.name},
+                        {"encoding", encoding_name(t.encoding)},
+                        {"encoding_asked", v.spec.encoding ? encoding_name(*v.spec.encoding) : "auto"},
+                        {"quality", quality_name(t.quality)},
                         {"texture_bytes", texture_bytes(v)},
-                        {"bricks_total", v.plan.size()},
-                        {"bricks_skipped_empty", v.plan.size() - v.bricks.size()},
+                        {"bricks_total", t.plan.size()},
+                        {"bricks_skipped_empty", t.plan.size() - t.bricks.size()},
                         {"bytes_saved_by_skipping", skipped_brick_bytes(v)},
                         {"border_bytes", border_bytes(v)},
-                        {"cache_hits", v.cache_hits},
+                        {"cache_hits", t.cache_hits},
                         {"read_ms", v.times.read_ms},
                         {"classify_ms", v.times.classify_ms},
-                        {"encode_ms", v.times.encode_ms}});
+                        {"encode_ms", v.times.encode_ms}};
+        if (is_scalar(t.encoding)) {
+            jv["window"] = {t.window.lo, t.window.hi};
+            jv["window_rule"] = window_text(t.window, v.range);
+        }
+        vols.push_back(jv);
     }
     j["volumes"] = vols;
     return j;

@@ -24,6 +24,12 @@ std::array<double, 3> triple(const std::string& option, const std::string& text)
     return v;
 }
 
+bool on_off(const std::string& option, const std::string& v) {
+    if (v == "on") return true;
+    if (v == "off") return false;
+    throw Error(option + ": must be on or off, got '" + v + "'");
+}
+
 }  // namespace
 
 std::optional<RawOptions> raw_options_from_args(Args& args) {
@@ -106,8 +112,8 @@ Scene scene_from_args(Args& args) {
         if (division) v.bricking.division = parts;
         if (enc) {
             auto e = parse_encoding(*enc);
-            if (!e) throw Error("--encoding: must be rgba8 or bc3, got '" + *enc + "'");
-            v.encoding = *e;
+            if (!e && *enc != "auto") throw Error("--encoding: must be auto, " + encoding_names() + ", got '" + *enc + "'");
+            v.encoding = e;
         }
         if (quality) {
             auto q = parse_quality(*quality);
@@ -133,12 +139,32 @@ Scene scene_from_args(Args& args) {
     }
     if (auto fb = args.value("--framebuffer")) {
         auto f = parse_framebuffer(*fb);
-        if (!f) throw Error("--framebuffer: must be rgba8, rgba16f or rgba32f, got '" + *fb + "'");
-        r.framebuffer = *f;
+        if (!f && *fb != "auto") throw Error("--framebuffer: must be auto, rgba8, rgba16f or rgba32f, got '" + *fb + "'");
+        r.framebuffer = f;
     }
     if (auto bg = args.value("--background")) {
         auto c = triple("--background", *bg);
         r.background = glm::vec3(float(c[0]), float(c[1]), float(c[2]));
+    }
+    if (auto sh = args.value("--shading")) r.shading.enabled = on_off("--shading", *sh);
+    if (auto p = args.value("--preintegrated")) r.preintegrated = on_off("--preintegrated", *p);
+    if (auto b = args.value("--blend")) {
+        auto m = parse_blend(*b);
+        if (!m) throw Error("--blend: must be composite, mip, minip or average, got '" + *b + "'");
+        r.blend = *m;
+    }
+    if (auto w = args.value("--window")) {
+        auto cw = split_list(*w);
+        double c = 0, width = 0;
+        std::size_t p0 = 0, p1 = 0;
+        try {
+            if (cw.size() == 2) c = std::stod(cw[0], &p0), width = std::stod(cw[1], &p1);
+        } catch (...) {
+            p0 = 0;
+        }
+        if (cw.size() != 2 || p0 != cw[0].size() || p1 != cw[1].size() || !(width > 0) || !std::isfinite(c))
+            throw Error("--window: expected CENTRE,WIDTH in data units with WIDTH > 0, got '" + *w + "'");
+        r.window_level = WindowLevel{c, width};
     }
     if (auto b = args.value("--budget")) r.budget = parse_size(*b, "--budget");
     if (auto d = args.value("--device")) r.device = *d;
@@ -155,13 +181,21 @@ std::string shared_options_help() {
   --raw-spacing X,Y,Z --raw-offset N        how to read raw files (--raw-spacing alone:
                           voxel size of a TIFF stack)
   --tf NAME|FILE          ct-bone, ct-soft-tissue, mri-brain, grayscale, or a JSON file
-  --encoding rgba8|bc3    texture encoding (default bc3)
-  --quality fast|balanced|best               BC3 encoder quality (default balanced)
+  --encoding E            texture encoding: auto (default: bc4, or bc3-gradient with shading),
+                          rgba8 and bc3 (classified on the CPU), r8, r16, bc4, bc3-gradient
+                          (scalars, TF in the shader)
+  --quality fast|balanced|best               block encoder quality (default balanced)
+  --shading on|off        Blinn-Phong headlight shading of scalar encodings (default off)
+  --preintegrated on|off  pre-integrated classification of scalar encodings (default on)
+  --blend composite|mip|minip|average        how samples along a ray combine (default composite)
+  --window C,W            MIP/MinIP/average: grayscale window centre and width (data units)
   --threads N             worker threads (default: hardware concurrency)
   --width W --height H    image size (default 512x512)
   --azimuth D --elevation D --zoom F --fov D --orthographic    camera
   --spacing S             slice spacing in voxels of the finest volume (default 0.5)
-  --framebuffer rgba8|rgba16f|rgba32f        render-target precision (default rgba16f)
+  --framebuffer auto|rgba8|rgba16f|rgba32f   render-target precision (default auto: rgba16f
+                          where the device's half-float blending rounds to nearest and the
+                          slices are few enough, rgba32f otherwise)
   --background R,G,B      background colour in [0, 1]
   --brick-size N          split volumes into bricks of N^3 voxel images (multiple of 4)
   --division X,Y,Z        split volumes into X*Y*Z bricks (a division pattern)

@@ -10,6 +10,7 @@
 #include "gpu/vulkan_context.h"
 #include "render/renderer.h"
 #include "scene/prepared_scene.h"
+#include "util/colour_error.h"
 #include "util/image_compare.h"
 
 namespace voltex {
@@ -19,6 +20,8 @@ struct TradeoffConfig {
     Bc3Quality quality = Bc3Quality::Balanced;
     double spacing = 0.5;
     FramebufferFormat framebuffer = FramebufferFormat::Rgba16f;
+    bool preintegrated = false;  // scalar encodings
+    bool shading = false;        // scalar encodings
     bool operator==(const TradeoffConfig&) const = default;
 };
 
@@ -29,13 +32,15 @@ struct TradeoffPoint {
     double frame_ms = 0;        // median of `frames` renders after a warm-up
     uint64_t device_bytes = 0;  // textures + render target (ledger)
     uint32_t slices = 0;
-    ImageDiff error;            // against the CPU reference
+    ImageDiff error;            // against the CPU reference of its mode (shaded or not, classified or scalar)
+    ColourError colour;         // bias and chroma over the foreground
     bool pareto_time = false, pareto_memory = false;
 };
 
-// The default sweep (issue 6): quality; encoding; spacing 2..0.125 for RGBA8 and BC3;
-// framebuffer precision at spacings 0.5 and 0.125.
-std::vector<std::pair<std::string, TradeoffConfig>> default_sweep();
+// The default sweep: BC3 quality; every encoding at spacing 0.5; spacing 2..0.125 for RGBA8,
+// BC3 and BC4; pre-integration on and off against spacing for BC4; shading on and off for
+// the scalar encodings; framebuffer precision at spacings 0.5 and 0.125.
+std::vector<std::pair<std::string, TradeoffConfig>> default_sweep(FramebufferFormat target);
 
 struct SweepOptions {
     int frames = 5;              // timed renders per point (median)

@@ -32,13 +32,18 @@ namespace {
 
 constexpr std::array<uint8_t, 12> kIdentifier = {0xAB, 'K', 'T', 'X', ' ', '2',
                                                  '0',  0xBB, '\r', '\n', 0x1A, '\n'};
+constexpr uint32_t kVkFormatR8 = 9;       // VK_FORMAT_R8_UNORM
 constexpr uint32_t kVkFormatRgba8 = 37;   // VK_FORMAT_R8G8B8A8_UNORM
+constexpr uint32_t kVkFormatR16 = 70;     // VK_FORMAT_R16_UNORM
 constexpr uint32_t kVkFormatBc3 = 137;    // VK_FORMAT_BC3_UNORM_BLOCK
+constexpr uint32_t kVkFormatBc4 = 139;    // VK_FORMAT_BC4_UNORM_BLOCK
+// bc3 and bc3-gradient share vkFormat 137; this key says which one a file holds.
+constexpr const char* kEncodingKey = "voltex.encoding";
 constexpr std::size_t kHeaderSize = 80, kLevelIndexSize = 24;
 constexpr uint32_t kMaxDim = 1u << 16;    // far above any device's maxImageDimension3D
 
 // Data format descriptor constants (Khronos Data Format Specification 1.3).
-constexpr uint32_t kDfModelRgbsda = 1, kDfModelBc3 = 130;
+constexpr uint32_t kDfModelRgbsda = 1, kDfModelBc3 = 130, kDfModelBc4 = 131;
 constexpr uint32_t kDfPrimariesBt709 = 1, kDfTransferLinear = 1;
 constexpr uint32_t kDfFlagPremultiplied = 1;
 constexpr uint32_t kDfVersion = 2;        // KHR_DF_VERSIONNUMBER_1_3
@@ -47,19 +52,34 @@ struct Sample {
     uint32_t bit_offset, bit_length, channel, upper;  // bit_length is the count, not count-1
 };
 
-// The descriptor of each format: what vk2dfd produces, with the premultiplied flag.
+// The descriptor of each format: what vk2dfd produces, with the premultiplied flag where
+// the texels are premultiplied colour.
 struct Format {
-    uint32_t vk_format, model, block_dim[2], bytes_plane0;
+    uint32_t vk_format, type_size, model, block_dim[2], bytes_plane0;
     std::vector<Sample> samples;
+    bool premultiplied;
 };
 
 const Format& format_of(Encoding e) {
-    static const Format rgba8{kVkFormatRgba8, kDfModelRgbsda, {1, 1}, 4,
-                              {{0, 8, 0, 255}, {8, 8, 1, 255}, {16, 8, 2, 255}, {24, 8, 15, 255}}};
+    static const Format rgba8{kVkFormatRgba8, 1, kDfModelRgbsda, {1, 1}, 4,
+                              {{0, 8, 0, 255}, {8, 8, 1, 255}, {16, 8, 2, 255}, {24, 8, 15, 255}}, true};
     // BC3: the alpha half (channel 15) in bits 0-63, the colour half (channel 0) in 64-127.
-    static const Format bc3{kVkFormatBc3, kDfModelBc3, {4, 4}, 16,
-                            {{0, 64, 15, 0xFFFFFFFFu}, {64, 64, 0, 0xFFFFFFFFu}}};
-    return e == Encoding::Bc3 ? bc3 : rgba8;
+    static const Format bc3{kVkFormatBc3, 1, kDfModelBc3, {4, 4}, 16,
+                            {{0, 64, 15, 0xFFFFFFFFu}, {64, 64, 0, 0xFFFFFFFFu}}, true};
+    static const Format bc3_gradient{kVkFormatBc3, 1, kDfModelBc3, {4, 4}, 16,
+                                     {{0, 64, 15, 0xFFFFFFFFu}, {64, 64, 0, 0xFFFFFFFFu}}, false};
+    static const Format r8{kVkFormatR8, 1, kDfModelRgbsda, {1, 1}, 1, {{0, 8, 0, 255}}, false};
+    static const Format r16{kVkFormatR16, 2, kDfModelRgbsda, {1, 1}, 2, {{0, 16, 0, 65535}}, false};
+    static const Format bc4{kVkFormatBc4, 1, kDfModelBc4, {4, 4}, 8, {{0, 64, 0, 0xFFFFFFFFu}}, false};
+    switch (e) {
+    case Encoding::Rgba8: return rgba8;
+    case Encoding::Bc3: return bc3;
+    case Encoding::Bc3Gradient: return bc3_gradient;
+    case Encoding::R8: return r8;
+    case Encoding::R16: return r16;
+    case Encoding::Bc4: return bc4;
+    }
+    return rgba8;
 }
 
 void put32(std::vector<uint8_t>& b, uint32_t v) {
@@ -82,7 +102,7 @@ std::vector<uint8_t> data_format_descriptor(const Format& f) {
     put32(d, 0);                                    // vendorId KHR, descriptorType basic
     put32(d, kDfVersion | block_size << 16);        // versionNumber, descriptorBlockSize
     put32(d, f.model | kDfPrimariesBt709 << 8 | kDfTransferLinear << 16 |
-                 kDfFlagPremultiplied << 24);
+                 (f.premultiplied ? kDfFlagPremultiplied : 0) << 24);
     put32(d, (f.block_dim[0] - 1) | (f.block_dim[1] - 1) << 8);  // dims 2, 3: 1 -> 0
     put32(d, f.bytes_plane0);                       // bytesPlane0..3
     put32(d, 0);                                    // bytesPlane4..7
@@ -126,6 +146,7 @@ void write_ktx2(const EncodedTexture& t, const std::string& path,
                                    " bytes, its dims need " + std::to_string(size));
     std::map<std::string, std::string> kv = key_values;
     kv["KTXwriter"] = std::string("voltex ") + VOLTEX_VERSION;
+    kv[kEncodingKey] = encoding_name(t.encoding);
     std::vector<uint8_t> dfd = data_format_descriptor(f), kvd = key_value_data(kv, path);
 
     const std::size_t dfd_offset = kHeaderSize + kLevelIndexSize;
@@ -133,8 +154,8 @@ void write_ktx2(const EncodedTexture& t, const std::string& path,
     const std::size_t data_offset = align_up(kvd_offset + kvd.size(), f.bytes_plane0);  // lcm(block, 4)
 
     std::vector<uint8_t> head(kIdentifier.begin(), kIdentifier.end());
-    for (uint32_t v : {f.vk_format, 1u, t.dims[0], t.dims[1], t.dims[2], 0u, 1u, 1u, 0u})
-        put32(head, v);  // typeSize 1 for 8-bit and block formats; 0 layers, 1 face, 1 level
+    for (uint32_t v : {f.vk_format, f.type_size, t.dims[0], t.dims[1], t.dims[2], 0u, 1u, 1u, 0u})
+        put32(head, v);  // typeSize 1 for 8-bit and block formats, 2 for r16; 0 layers, 1 face, 1 level
     put32(head, uint32_t(dfd_offset)), put32(head, uint32_t(dfd.size()));
     put32(head, kvd.empty() ? 0 : uint32_t(kvd_offset)), put32(head, uint32_t(kvd.size()));
     put64(head, 0), put64(head, 0);  // no supercompression global data
@@ -232,11 +253,14 @@ EncodedTexture read_ktx2(const std::string& path, std::map<std::string, std::str
     const uint32_t layers = get32(p + 32), faces = get32(p + 36), levels = get32(p + 40);
     const uint32_t scheme = get32(p + 44);
     EncodedTexture t;
-    if (vk_format == kVkFormatBc3) t.encoding = Encoding::Bc3;
+    if (vk_format == kVkFormatBc3) t.encoding = Encoding::Bc3;  // or bc3-gradient: the key says
     else if (vk_format == kVkFormatRgba8) t.encoding = Encoding::Rgba8;
+    else if (vk_format == kVkFormatR8) t.encoding = Encoding::R8;
+    else if (vk_format == kVkFormatR16) t.encoding = Encoding::R16;
+    else if (vk_format == kVkFormatBc4) t.encoding = Encoding::Bc4;
     else throw file_error(path, "unsupported vkFormat " + std::to_string(vk_format) +
-                                    " (expected 37 R8G8B8A8_UNORM or 137 BC3_UNORM_BLOCK)");
-    if (type_size != 1) throw file_error(path, "typeSize " + std::to_string(type_size) + ", expected 1");
+                                    " (expected 9 R8_UNORM, 37 R8G8B8A8_UNORM, 70 R16_UNORM, 137 BC3_UNORM_BLOCK"
+                                    " or 139 BC4_UNORM_BLOCK)");
     // Height and depth 0 are 1D and 2D textures: one texel thick.
     t.dims = {width, std::max(height, 1u), std::max(depth, 1u)};
     if (width == 0 || t.dims[0] > kMaxDim || t.dims[1] > kMaxDim || t.dims[2] > kMaxDim)
@@ -257,10 +281,19 @@ EncodedTexture read_ktx2(const std::string& path, std::map<std::string, std::str
         throw file_error(path, "key/value data lies outside the file");
     if (sgd_length != 0) throw file_error(path, "unexpected supercompression global data");
 
-    const Format& f = format_of(t.encoding);
-    check_dfd(p + dfd_offset, dfd_length, f, path);
     std::map<std::string, std::string> kv;
     read_key_values(p + kvd_offset, kvd_length, path, kv);
+    if (auto it = kv.find(kEncodingKey); it != kv.end()) {
+        std::optional<Encoding> named = parse_encoding(it->second);
+        if (!named || vk_format != format_of(*named).vk_format)
+            throw file_error(path, std::string("key '") + kEncodingKey + "' = '" + it->second +
+                                       "' does not name an encoding of vkFormat " + std::to_string(vk_format));
+        t.encoding = *named;
+    }
+    const Format& f = format_of(t.encoding);
+    if (type_size != f.type_size)
+        throw file_error(path, "typeSize " + std::to_string(type_size) + ", expected " + std::to_string(f.type_size));
+    check_dfd(p + dfd_offset, dfd_length, f, path);
 
     const std::size_t expected = encoded_size(t.encoding, t.dims);
     if (level_length != expected || level_uncompressed != expected)

@@ -1,7 +1,9 @@
 // KTX 2.0 files of encoded volume textures: one mip level, one face, no array layers, no
-// supercompression. vkFormat 137 (VK_FORMAT_BC3_UNORM_BLOCK) or 37 (VK_FORMAT_R8G8B8A8_UNORM),
-// pixelWidth/Height/Depth = the texture's dims, a Basic Data Format Descriptor that marks
-// the alpha as premultiplied, and key/value data.
+// supercompression. vkFormat of the encoding (texture_upload.h: 37 R8G8B8A8_UNORM, 137
+// BC3_UNORM_BLOCK, 9 R8_UNORM, 70 R16_UNORM, 139 BC4_UNORM_BLOCK), pixelWidth/Height/Depth =
+// the texture's dims, a Basic Data Format Descriptor (premultiplied flag on pre-classified
+// colour), and key/value data, among it "voltex.encoding" (bc3 and bc3-gradient share a
+// vkFormat).
 #pragma once
 #include <map>
 #include <string>

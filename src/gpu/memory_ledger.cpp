@@ -11,6 +11,7 @@ const char* memory_kind_name(MemoryKind k) {
         case MemoryKind::Staging: return "staging";
         case MemoryKind::Geometry: return "slice geometry";
         case MemoryKind::Readback: return "readback";
+        case MemoryKind::TfTable: return "tf-table";
         case MemoryKind::Other: return "other";
     }
     return "?";

@@ -10,7 +10,7 @@
 
 namespace voltex {
 
-enum class MemoryKind { VolumeTexture, RenderTarget, Staging, Geometry, Readback, Other };
+enum class MemoryKind { VolumeTexture, RenderTarget, Staging, Geometry, Readback, TfTable, Other };
 const char* memory_kind_name(MemoryKind k);
 
 struct LedgerEntry {

@@ -6,7 +6,15 @@
 namespace voltex {
 
 VkFormat vk_format(Encoding e) {
-    return e == Encoding::Bc3 ? VK_FORMAT_BC3_UNORM_BLOCK : VK_FORMAT_R8G8B8A8_UNORM;
+    switch (e) {
+    case Encoding::Rgba8: return VK_FORMAT_R8G8B8A8_UNORM;
+    case Encoding::Bc3:
+    case Encoding::Bc3Gradient: return VK_FORMAT_BC3_UNORM_BLOCK;
+    case Encoding::R8: return VK_FORMAT_R8_UNORM;
+    case Encoding::R16: return VK_FORMAT_R16_UNORM;
+    case Encoding::Bc4: return VK_FORMAT_BC4_UNORM_BLOCK;
+    }
+    return VK_FORMAT_UNDEFINED;
 }
 
 ImageDesc volume_image_desc(Encoding e, const std::array<uint32_t, 3>& dims) {

@@ -7,7 +7,7 @@
 
 namespace voltex {
 
-VkFormat vk_format(Encoding e);  // R8G8B8A8_UNORM or BC3_UNORM_BLOCK
+VkFormat vk_format(Encoding e);  // R8G8B8A8_UNORM, BC3_UNORM_BLOCK, R8_UNORM, R16_UNORM, BC4_UNORM_BLOCK
 
 ImageDesc volume_image_desc(Encoding e, const std::array<uint32_t, 3>& dims);
 

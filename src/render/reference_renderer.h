@@ -1,22 +1,47 @@
-// CPU reference renderer, for tests and error measurements only.
+// CPU reference renderer, for tests and error measurements only: the truth each GPU mode
+// is measured against.
 //
-// The same camera, boxes and premultiplied RGBA voxels as the GPU renderer, integrated per
-// pixel in double precision by ray marching with a fine step: trilinear interpolation with
-// texel centres at (i + 1/2) / n and clamp-to-edge (as the GPU sampler), the same clamp
-// rgb <= a, opacity corrected for the step, composited front to back, background last.
+// The same camera and volume placement as the GPU renderer, integrated per pixel in double
+// precision by ray marching with a fine step, trilinear interpolation with texel centres at
+// (i + 1/2) / n and clamp-to-edge (as the GPU sampler), composited front to back, background
+// last. A volume is either
+//  - pre-classified: premultiplied RGBA texels, the clamp rgb <= a, opacity corrected for
+//    the step (the truth of rgba8 and bc3: the classified voxels before encoding); or
+//  - scalar: the scalars as read, interpolated, then classified by the TF itself at each
+//    sample (post-classification, the truth of every scalar encoding, pre-integrated or
+//    not: the values the window and quantisation would change are not used), shaded with
+//    the gradient of the interpolated field by central differences one voxel apart, and
+//    projected (MIP, MinIP, average) for the other blend modes.
 #pragma once
 #include <vector>
 
-#include "util/worker_pool.h"
+#include "classify/scalar_window.h"
+#include "classify/transfer_function.h"
 #include "render/camera.h"
+#include "render/render_modes.h"
 #include "render/slice_geometry.h"
+#include "util/worker_pool.h"
 #include "volume/rgba_volume.h"
+#include "volume/volume.h"
 
 namespace voltex {
 
-struct ReferenceBox {
-    const RgbaVolume* texels = nullptr;  // the texture the box samples (whole image)
+struct ReferenceVolume {
+    const RgbaVolume* rgba = nullptr;      // pre-classified texels of the box...
+    const Volume* scalars = nullptr;       // ...or the scalars of the whole volume
+    const TransferFunction* tf = nullptr;  // scalar volumes
+    ValueRange range;                      // of the scalars: what a normalized TF spans
+    ScalarWindow window;                   // the projections' display clamps to it
     SliceBox box;
+};
+
+struct ReferenceSettings {
+    double step = 0.05;     // ray-marching step, world units
+    double delta0 = 1;      // opacity reference length, world units
+    glm::dvec3 background{0.0};
+    BlendMode blend = BlendMode::Composite;
+    Shading shading;
+    std::optional<WindowLevel> window_level;
 };
 
 struct ReferenceImage {
@@ -24,13 +49,13 @@ struct ReferenceImage {
     std::vector<double> rgb;  // 3 per pixel, row 0 at the top, display values in [0, 1]
 };
 
-// `step` is the ray-marching step and `delta0` the opacity reference length, both in world
-// units. Boxes that overlap are sampled in the order given at every step.
-ReferenceImage render_reference(const std::vector<ReferenceBox>& boxes, const Camera& cam,
-                                double step, double delta0, glm::dvec3 background,
-                                WorkerPool& pool);
+// Boxes that overlap are sampled in the order given at every step.
+ReferenceImage render_reference(const std::vector<ReferenceVolume>& volumes, const Camera& cam,
+                                const ReferenceSettings& settings, WorkerPool& pool);
 
 // Trilinear sample of premultiplied RGBA (components in [0, 1]) at texture coordinate t.
 glm::dvec4 sample_trilinear(const RgbaVolume& v, glm::dvec3 t);
+// Trilinear sample of the scalars at texture coordinate t (double precision).
+double sample_trilinear(const Volume& v, glm::dvec3 t);
 
 }  // namespace voltex

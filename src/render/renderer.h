@@ -1,7 +1,12 @@
-// Renderer: draws the view-aligned slices of a set of textured boxes into an offscreen colour
-// target with fixed-function premultiplied "over" blending, back to front. The headless
-// renderer reads the target back; the viewer blits it to the swapchain, so both show the
-// same pixels.
+// Renderer: draws the view-aligned slices of a set of textured boxes (bricks of volumes)
+// into an offscreen colour target, back to front, with fixed-function blending: "over" for
+// compositing, MAX or ADD into an accumulation target for the projection blend modes, which
+// a second pass then maps to colour. The headless renderer reads the target back; the
+// viewer blits it to the swapchain, so both show the same pixels.
+//
+// The pieces: render_target (the images and their passes, readback), slice_pipelines (one
+// pipeline per slice mode), tf_textures (a volume's TF tables), projection_resolve (the
+// second pass), slice_geometry (the polygons); this file ties them into a frame.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -11,28 +16,38 @@
 
 #include <glm/glm.hpp>
 
+#include "classify/scalar_window.h"
+#include "codec/texture_encoding.h"
 #include "gpu/gpu_resources.h"
 #include "render/camera.h"
+#include "render/render_modes.h"
+#include "render/render_target.h"
 #include "render/slice_geometry.h"
+#include "render/tf_textures.h"
 #include "util/png_io.h"
 
 namespace voltex {
 
-enum class FramebufferFormat { Rgba8, Rgba16f, Rgba32f };
-const char* framebuffer_name(FramebufferFormat f);  // "rgba8", "rgba16f", "rgba32f"
-std::optional<FramebufferFormat> parse_framebuffer(const std::string& s);
-VkFormat vk_format(FramebufferFormat f);
-
-struct TargetDesc {
-    uint32_t width = 512, height = 512;
-    FramebufferFormat format = FramebufferFormat::Rgba16f;
-    glm::vec3 background{0.0f};
+// What the renderer needs of one volume: the encoding decides the shader path; scalar
+// encodings also need their TF tables (and, for a window/level, the window).
+struct DrawVolume {
+    Encoding encoding = Encoding::Rgba8;
+    const TfTextures* tf = nullptr;  // scalar encodings; must outlive the renderer's use
+    ScalarWindow window;
 };
 
-// One box to draw: a texture and where it sits in the world.
+// One box to draw: a texture and where it sits in the world, and the volume it belongs to.
 struct DrawBox {
     const GpuImage* texture = nullptr;
     SliceBox box;
+    uint32_t volume = 0;  // index into the volumes given with the boxes
+};
+
+struct RenderModes {
+    BlendMode blend = BlendMode::Composite;
+    Shading shading;
+    bool preintegrated = true;
+    std::optional<WindowLevel> window_level;  // projection modes: grayscale instead of the TF
 };
 
 struct FrameInfo {
@@ -51,15 +66,18 @@ public:
     const TargetDesc& target() const { return target_; }
     VkImage target_image() const;
 
-    // Replaces the boxes drawn (textures must outlive the renderer's use of them).
-    void set_boxes(const std::vector<DrawBox>& boxes);
+    // Replaces what is drawn (textures and tables must outlive the renderer's use of them).
+    void set_scene(const std::vector<DrawVolume>& volumes, const std::vector<DrawBox>& boxes);
+    // Throws voltex::Error for modes the scene's encodings cannot show (a projection of a
+    // pre-classified texture).
+    void set_modes(const RenderModes& modes);
+    const RenderModes& modes() const;
 
-    // Records the render pass into `cb`. `step` is the slice spacing and `delta0` the
-    // opacity reference length, both in world units. Leaves the target in
-    // TRANSFER_SRC_OPTIMAL. The vertex buffer is written now, so the command buffer must be
-    // submitted before the next record().
-    FrameInfo record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 scene_centre, double step,
-                     double delta0);
+    // Records the frame into `cb`. `step` is the slice spacing and `delta0` the opacity
+    // reference length, both in world units. Leaves the target in TRANSFER_SRC_OPTIMAL.
+    // The vertex buffer is written now, so the command buffer must be submitted before the
+    // next record().
+    FrameInfo record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 scene_centre, double step, double delta0);
 
     // record() + submit + wait.
     FrameInfo render(const Camera& cam, glm::dvec3 scene_centre, double step, double delta0);

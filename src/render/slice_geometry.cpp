@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "util/error.h"
 
 namespace voltex {
@@ -27,48 +29,63 @@ struct Hit {
 
 }  // namespace
 
-std::vector<SliceVertex> slice_polygon(const SliceBox& box, glm::dvec3 normal, double d) {
+SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d) {
     std::array<glm::dvec3, 8> world;
     std::array<double, 8> dist;
     for (int i = 0; i < 8; ++i) {
         world[i] = glm::dvec3(box.unit_to_world * glm::dvec4(corner(i), 1.0));
         dist[i] = glm::dot(normal, world[i]) - d;
     }
-    std::vector<Hit> hits;
-    hits.reserve(6);
+    // At most 6 cuts: a plane meets a box in a polygon of at most 6 sides. Corners on the
+    // plane can be hit from several edges; duplicates are dropped as they come.
+    std::array<Hit, 12> hits;
+    std::size_t n = 0;
+    const double eps = 1e-9 * glm::length(world[7] - world[0]);
     for (auto [a, b] : kEdges) {
         // Half-open test (a corner on the plane counts as in front): every edge is cut at
-        // most once. A corner on the plane can still be hit from several edges; the
-        // duplicates are removed below.
+        // most once.
         bool a_in = dist[a] >= 0, b_in = dist[b] >= 0;
         if (a_in == b_in) continue;
         double t = dist[a] / (dist[a] - dist[b]);
-        hits.push_back({world[a] + t * (world[b] - world[a]),
-                        corner(a) + t * (corner(b) - corner(a))});
+        Hit h{world[a] + t * (world[b] - world[a]), corner(a) + t * (corner(b) - corner(a))};
+        bool dup = false;
+        for (std::size_t i = 0; i < n && !dup; ++i) dup = glm::length(hits[i].world - h.world) <= eps;
+        if (!dup) hits[n++] = h;
     }
-    const double eps = 1e-9 * glm::length(world[7] - world[0]);
-    for (std::size_t i = 0; i < hits.size(); ++i)
-        for (std::size_t j = hits.size() - 1; j > i; --j)
-            if (glm::length(hits[i].world - hits[j].world) <= eps) hits.erase(hits.begin() + long(j));
-    std::vector<SliceVertex> out;
-    if (hits.size() < 3) return out;
+    SlicePolygon out;
+    if (n < 3) return out;
+    n = std::min<std::size_t>(n, 6);
 
     glm::dvec3 centroid(0.0);
-    for (auto& h : hits) centroid += h.world;
-    centroid /= double(hits.size());
+    for (std::size_t i = 0; i < n; ++i) centroid += hits[i].world;
+    centroid /= double(n);
     glm::dvec3 u = glm::normalize(hits[0].world - centroid);
     glm::dvec3 v = glm::cross(normal, u);
-    std::sort(hits.begin(), hits.end(), [&](const Hit& p, const Hit& q) {
-        glm::dvec3 a = p.world - centroid, b = q.world - centroid;
-        return std::atan2(glm::dot(a, v), glm::dot(a, u)) < std::atan2(glm::dot(b, v), glm::dot(b, u));
-    });
-    glm::dvec3 tmin(box.tex_min), tmax(box.tex_max);
-    for (auto& h : hits) {
-        glm::dvec3 tex = tmin + h.unit * (tmax - tmin);
-        out.push_back({{float(h.world.x), float(h.world.y), float(h.world.z)},
-                       {float(tex.x), float(tex.y), float(tex.z)}});
+    std::array<double, 12> angle{};
+    for (std::size_t i = 0; i < n; ++i) {
+        glm::dvec3 q = hits[i].world - centroid;
+        angle[i] = std::atan2(glm::dot(q, v), glm::dot(q, u));
     }
+    // Insertion sort by angle: six elements, no allocation.
+    for (std::size_t i = 1; i < n; ++i)
+        for (std::size_t j = i; j > 0 && angle[j] < angle[j - 1]; --j) {
+            std::swap(angle[j], angle[j - 1]);
+            std::swap(hits[j], hits[j - 1]);
+        }
+    glm::dvec3 tmin(box.tex_min), tmax(box.tex_max);
+    for (std::size_t i = 0; i < n; ++i) {
+        glm::dvec3 tex = tmin + hits[i].unit * (tmax - tmin);
+        out.v[i] = {{float(hits[i].world.x), float(hits[i].world.y), float(hits[i].world.z)},
+                    {float(tex.x), float(tex.y), float(tex.z)},
+                    {0, 0, 0}};
+    }
+    out.count = uint32_t(n);
     return out;
+}
+
+std::vector<SliceVertex> slice_polygon(const SliceBox& box, glm::dvec3 normal, double d) {
+    SlicePolygon p = cut_box(box, normal, d);
+    return {p.v.begin(), p.v.begin() + p.count};
 }
 
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
@@ -103,20 +120,37 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
                     std::to_string(k_hi - k_lo + 1) + " slices (at most " +
                     std::to_string(kMaxSlicePlanes) + "); use a larger spacing");
 
+    // World -> texture coordinates of each box, for the back samples.
+    std::vector<glm::dmat4> world_to_tex(boxes.size());
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+        glm::dvec3 t0(boxes[b].tex_min), t1(boxes[b].tex_max);
+        glm::dmat4 unit_to_tex = glm::translate(glm::dmat4(1.0), t0) * glm::scale(glm::dmat4(1.0), t1 - t0);
+        world_to_tex[b] = unit_to_tex * glm::inverse(boxes[b].unit_to_world);
+    }
     for (double k = k_hi; k >= k_lo; k -= 1) {  // far to near
         const double d = anchor + (k + 0.5) * step;
         if (d <= eye_d + cam.near_plane) continue;
+        // Half a slice further along each viewing ray: a fixed offset for parallel rays, a
+        // scaling about the eye for perspective ones.
+        const double depth = d - eye_d, scale = (depth + step / 2) / depth;
         bool cut = false;
         for (uint32_t b = 0; b < boxes.size(); ++b) {
-            auto poly = slice_polygon(boxes[b], n, d);
-            if (poly.empty()) continue;
+            SlicePolygon poly = cut_box(boxes[b], n, d);
+            if (poly.count == 0) continue;
             cut = true;
             ++g.polygons;
+            for (uint32_t i = 0; i < poly.count; ++i) {
+                SliceVertex& vx = poly.v[i];
+                glm::dvec3 p(vx.pos[0], vx.pos[1], vx.pos[2]);
+                glm::dvec3 back = cam.orthographic ? p + (step / 2) * n : cam.eye + (p - cam.eye) * scale;
+                glm::dvec3 t(world_to_tex[b] * glm::dvec4(back - p, 0.0));
+                vx.half_slab[0] = float(t.x), vx.half_slab[1] = float(t.y), vx.half_slab[2] = float(t.z);
+            }
             uint32_t first = uint32_t(g.vertices.size());
-            for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
-                g.vertices.push_back(poly[0]);
-                g.vertices.push_back(poly[i]);
-                g.vertices.push_back(poly[i + 1]);
+            for (uint32_t i = 1; i + 1 < poly.count; ++i) {
+                g.vertices.push_back(poly.v[0]);
+                g.vertices.push_back(poly.v[i]);
+                g.vertices.push_back(poly.v[i + 1]);
             }
             uint32_t count = uint32_t(g.vertices.size()) - first;
             if (!g.draws.empty() && g.draws.back().box == b &&

@@ -6,6 +6,7 @@
 // polygon of 3 to 6 vertices, triangulated as a fan into a triangle list. Draw ranges come
 // out in one global back-to-front order: plane by plane, farthest first.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -23,12 +24,24 @@ struct SliceBox {
 };
 
 struct SliceVertex {
-    float pos[3];  // world
-    float tex[3];  // 3D texture coordinate
+    float pos[3];       // world
+    float tex[3];       // 3D texture coordinate
+    // Texture offset to the point half a slice further along the viewing ray: the slab a
+    // slice stands for runs from tex - half_slab to tex + half_slab (pre-integration's front
+    // and back samples). Half a slice nearer is the same offset backwards, for perspective
+    // rays too (both scale the ray about the eye by the same amount).
+    float half_slab[3];
 };
 
-// The polygon where the plane dot(normal, p) = d cuts the box: empty, or 3..6 vertices in
-// order around their centroid.
+// A convex cut of a box: 0 or 3..6 vertices in order around their centroid.
+struct SlicePolygon {
+    std::array<SliceVertex, 6> v{};
+    uint32_t count = 0;
+};
+
+// The polygon where the plane dot(normal, p) = d cuts the box (half_slab left zero).
+SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d);
+// The same as a vector, for tests.
 std::vector<SliceVertex> slice_polygon(const SliceBox& box, glm::dvec3 normal, double d);
 
 struct DrawRange {
@@ -48,8 +61,9 @@ struct SliceGeometry {
 constexpr uint32_t kMaxSlicePlanes = 200000;
 
 // Slices all boxes for the camera. `step` is the plane spacing in world units; planes at or
-// in front of the near plane are left out. Throws voltex::Error if more than kMaxSlicePlanes
-// planes would be needed.
+// in front of the near plane are left out. Each vertex also gets its half-slab texture
+// offset along its viewing ray (the slab's ends may lie outside the box). Throws
+// voltex::Error if more than kMaxSlicePlanes planes would be needed.
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
                                    glm::dvec3 scene_centre, double step);
 

@@ -28,7 +28,8 @@ struct BrickingSpec {
 struct BrickPlan {
     std::array<uint32_t, 3> image_origin{}, image_dims{};        // voxels the image holds
     std::array<uint32_t, 3> interior_origin{}, interior_dims{};  // voxels the brick draws
-    bool empty = false;  // every voxel of the image is fully transparent
+    bool empty = false;  // nothing the scene can show: not encoded, not uploaded, not drawn
+    float value_min = 0, value_max = 0;  // scalars of the image (scalar encodings)
 };
 
 // Plans bricks for a volume of `dims`. `max_image_dim` is the largest extent the device

@@ -5,14 +5,32 @@
 #include "gpu/texture_upload.h"
 
 namespace voltex {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+FramebufferChoice target_format(VulkanContext& ctx, const PreparedScene& scene) {
+    const RenderSpec& r = scene.scene.render;
+    if (r.framebuffer) return {*r.framebuffer, std::string(framebuffer_name(*r.framebuffer)) + " (asked for)"};
+    // Planes of the scene's bounding sphere along the view: the most a frame can have.
+    const double slices = 2 * scene.radius / (r.spacing * scene.delta0);
+    return choose_framebuffer(ctx, slices);
+}
 
 uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene) {
     uint64_t need = 0;
     for (const auto& v : scene.volumes)
-        for (const auto& b : v.bricks)
+        for (const auto& b : v.textures.bricks)
             need += image_requirements(ctx, volume_image_desc(b.texture.encoding, b.texture.dims)).size;
     ImageDesc target;
-    target.format = vk_format(scene.scene.render.framebuffer);
+    // For auto, the larger of the two it may pick: the check allocates nothing, and the probe
+    // that decides would.
+    const auto& asked = scene.scene.render.framebuffer;
+    target.format = vk_format(asked ? *asked : FramebufferFormat::Rgba32f);
     target.extent = {scene.scene.render.width, scene.scene.render.height, 1};
     target.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     need += image_requirements(ctx, target).size;
@@ -28,39 +46,104 @@ uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene) {
     return need;
 }
 
-GpuScene upload_scene(VulkanContext& ctx, const PreparedScene& scene) {
-    check_scene_fits(ctx, scene);
-    GpuScene g;
-    std::size_t count = 0;
-    for (const auto& v : scene.volumes) count += v.bricks.size();
-    g.images.reserve(count);  // boxes point into images: no reallocation
-    for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
-        const PreparedVolume& v = scene.volumes[i];
-        for (std::size_t k = 0; k < v.bricks.size(); ++k) {
-            std::string purpose = "volume " + std::to_string(i) + " brick " + std::to_string(k) + " '" +
-                                  v.spec.path + "' (" + encoding_name(v.bricks[k].texture.encoding) + ")";
-            g.images.push_back(upload_volume_texture(ctx, v.bricks[k].texture, purpose));
-            g.boxes.push_back({&g.images.back(), v.bricks[k].box});
-        }
+std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolume& v, std::size_t index) {
+    const VolumeTextures& t = v.textures;
+    std::vector<GpuImage> images;
+    images.reserve(t.bricks.size());
+    for (std::size_t k = 0; k < t.bricks.size(); ++k) {
+        std::string purpose = "volume " + std::to_string(index) + " brick " + std::to_string(k) + " '" + v.spec.path +
+                              "' (" + encoding_name(t.bricks[k].texture.encoding) + ")";
+        images.push_back(upload_volume_texture(ctx, t.bricks[k].texture, purpose));
+    }
+    return images;
+}
+
+GpuVolume upload_volume(VulkanContext& ctx, const PreparedVolume& v, std::size_t index, const Shading& shading) {
+    GpuVolume g;
+    const VolumeTextures& t = v.textures;
+    g.images = upload_brick_images(ctx, v, index);
+    if (is_scalar(t.encoding)) {
+        g.tf = create_tf_textures(ctx, "volume " + std::to_string(index) + " '" + v.spec.path + "'");
+        write_tf(ctx, g, v, shading);
     }
     return g;
 }
+
+void write_tf(VulkanContext& ctx, GpuVolume& g, const PreparedVolume& v, const Shading& shading) {
+    if (!g.tf) return;
+    write_tf_tables(ctx, *g.tf, make_tf_table(v.textures.tf, v.textures.window, v.range), nullptr);
+    g.tf->preint_exponent = -1;  // the TF changed: the pre-integration table is stale
+    write_volume_uniforms(*g.tf, v.box.unit_to_world, v.dims, shading, v.textures.window, v.range,
+                          has_gradient(v.textures.encoding) ? v.textures.gradient_scale : 0.0);
+}
+
+GpuScene upload_scene(VulkanContext& ctx, const PreparedScene& scene) {
+    check_scene_fits(ctx, scene);
+    GpuScene g;
+    for (std::size_t i = 0; i < scene.volumes.size(); ++i)
+        g.volumes.push_back(upload_volume(ctx, scene.volumes[i], i, scene.scene.render.shading));
+    return g;
+}
+
+double write_preintegration(VulkanContext& ctx, GpuScene& g, const PreparedScene& scene, double step,
+                            WorkerPool& pool) {
+    auto t0 = std::chrono::steady_clock::now();
+    const double exponent = step / scene.delta0;
+    for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
+        GpuVolume& gv = g.volumes.at(i);
+        if (!gv.tf || gv.tf->preint_exponent == exponent) continue;
+        const PreparedVolume& v = scene.volumes[i];
+        TfTable table = make_tf_table(v.textures.tf, v.textures.window, v.range);
+        PreintegrationTable p = make_preintegration_table(table, exponent, pool);
+        write_tf_tables(ctx, *gv.tf, table, &p);
+    }
+    return ms_since(t0);
+}
+
+std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene& g) {
+    std::vector<DrawVolume> out;
+    for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
+        const VolumeTextures& t = scene.volumes[i].textures;
+        out.push_back({t.encoding, g.volumes.at(i).tf ? &*g.volumes.at(i).tf : nullptr, t.window});
+    }
+    return out;
+}
+
+std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
+    std::vector<DrawBox> out;
+    for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
+        const PreparedVolume& v = scene.volumes[i];
+        const VolumeTextures& t = v.textures;
+        for (std::size_t k = 0; k < t.bricks.size() && k < g.volumes.at(i).images.size(); ++k) {
+            const BrickPlan& p = t.bricks[k].plan;
+            if (is_scalar(t.encoding) && !any_visible(t.tf, v.range, p.value_min, p.value_max)) continue;
+            out.push_back({&g.volumes[i].images[k], t.bricks[k].box, uint32_t(i)});
+        }
+    }
+    return out;
+}
+
+RenderModes render_modes(const RenderSpec& r) { return {r.blend, r.shading, r.preintegrated, r.window_level}; }
 
 Camera scene_camera(const PreparedScene& scene) {
     const RenderSpec& r = scene.scene.render;
     return make_orbit_camera(scene.scene.camera, scene.centre, scene.radius, r.width, r.height);
 }
 
-HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene) {
+HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, WorkerPool& pool) {
     HeadlessResult out;
     const RenderSpec& r = scene.scene.render;
     out.camera = scene_camera(scene);
     auto t0 = std::chrono::steady_clock::now();
-    GpuScene gpu = upload_scene(ctx, scene);
-    out.upload_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    Renderer renderer(ctx, {r.width, r.height, r.framebuffer, r.background});
-    renderer.set_boxes(gpu.boxes);
-    out.frame = renderer.render(out.camera, scene.centre, r.spacing * scene.delta0, scene.delta0);
+    GpuScene gpu = upload_scene(ctx, scene);  // refuses a scene over budget before allocating anything
+    out.upload_ms = ms_since(t0);
+    out.framebuffer = target_format(ctx, scene);
+    const double step = r.spacing * scene.delta0;
+    if (r.preintegrated) out.preintegration_ms = write_preintegration(ctx, gpu, scene, step, pool);
+    Renderer renderer(ctx, {r.width, r.height, out.framebuffer.format, r.background});
+    renderer.set_modes(render_modes(r));
+    renderer.set_scene(draw_volumes(scene, gpu), draw_boxes(scene, gpu));
+    out.frame = renderer.render(out.camera, scene.centre, step, scene.delta0);
     out.device_bytes = ctx.ledger().total();
     out.texture_bytes = ctx.ledger().total(MemoryKind::VolumeTexture);
     out.picture = renderer.read_back();

@@ -1,17 +1,25 @@
-// The GPU side of a prepared scene: one 3D image per volume, the boxes the renderer draws,
-// and the headless path (render, read back) that `voltex render` and the tests share.
+// The GPU side of a prepared scene: one 3D image per non-empty brick, the TF tables of each
+// scalar-encoded volume, what the renderer draws, and the headless path (render, read
+// back) that `voltex render` and the tests share.
 #pragma once
+#include <optional>
 #include <vector>
 
 #include "gpu/gpu_resources.h"
+#include "render/blend_probe.h"
 #include "render/renderer.h"
+#include "render/tf_textures.h"
 #include "scene/prepared_scene.h"
 
 namespace voltex {
 
+struct GpuVolume {
+    std::vector<GpuImage> images;   // one per prepared brick, same order
+    std::optional<TfTextures> tf;   // scalar encodings
+};
+
 struct GpuScene {
-    std::vector<GpuImage> images;  // one per prepared volume, same order
-    std::vector<DrawBox> boxes;
+    std::vector<GpuVolume> volumes;  // one per prepared volume, same order
 };
 
 // Device bytes the scene's textures and render target need (from VkMemoryRequirements),
@@ -19,13 +27,42 @@ struct GpuScene {
 // voltex::Error naming the bytes needed and available.
 uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene);
 
+// The images of one volume's bricks (`index` names them in the ledger).
+std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolume& v, std::size_t index);
+
+// The images of one volume's bricks, and its TF tables for a scalar encoding (written for
+// its TF; the pre-integration table is written by write_preintegration).
+GpuVolume upload_volume(VulkanContext& ctx, const PreparedVolume& v, std::size_t index, const Shading& shading);
+
 GpuScene upload_scene(VulkanContext& ctx, const PreparedScene& scene);
+
+// Writes the TF table of a scalar volume (after a TF edit) and its uniform block.
+void write_tf(VulkanContext& ctx, GpuVolume& g, const PreparedVolume& v, const Shading& shading);
+
+// Builds and writes the pre-integration tables of the scene's scalar volumes for slabs of
+// `step` (world units), where they were built for another step. Returns the build time.
+double write_preintegration(VulkanContext& ctx, GpuScene& g, const PreparedScene& scene, double step,
+                            WorkerPool& pool);
+
+// What the renderer draws: every volume, and the boxes of `g`'s bricks that the volume's TF
+// shows anything of (a scalar brick uploaded for TF edits may show nothing now).
+std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene& g);
+std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g);
+
+// The modes the scene's settings ask for.
+RenderModes render_modes(const RenderSpec& r);
+
+// The render target's format: the scene's own, or for auto the choice for this device and
+// the scene's slice count (render/blend_probe.h).
+FramebufferChoice target_format(VulkanContext& ctx, const PreparedScene& scene);
 
 struct HeadlessResult {
     Rgba8Image picture;
+    FramebufferChoice framebuffer;  // what the target was, and why
     FrameInfo frame;
     Camera camera;
     double upload_ms = 0;
+    double preintegration_ms = 0;   // building the pre-integration tables
     uint64_t device_bytes = 0;      // ledger total while rendering
     uint64_t texture_bytes = 0;     // ledger total of volume textures
 };
@@ -34,6 +71,6 @@ struct HeadlessResult {
 Camera scene_camera(const PreparedScene& scene);
 
 // Upload, render once, read back.
-HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene);
+HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, WorkerPool& pool);
 
 }  // namespace voltex

@@ -7,21 +7,14 @@
 
 #include "gpu/gpu_resources.h"
 #include "gpu/texture_upload.h"
+#include "scene/gpu_scene.h"
 
 namespace voltex {
 namespace {
 
-struct FormatChoice {
-    VkFormat format;
-    bool renderable;
-};
-
-FormatChoice format_for(const std::string& name) {
-    if (name == "rgba8") return {VK_FORMAT_R8G8B8A8_UNORM, true};
-    if (name == "bc3") return {VK_FORMAT_BC3_UNORM_BLOCK, true};
-    if (name == "r8") return {VK_FORMAT_R8_UNORM, false};
-    if (name == "r16") return {VK_FORMAT_R16_UNORM, false};
-    throw Error("--encoding: unknown encoding '" + name + "' (rgba8, bc3, r8, r16)");
+Encoding encoding_for(const std::string& name) {
+    if (auto e = parse_encoding(name)) return *e;
+    throw Error("--encoding: unknown encoding '" + name + "' (" + encoding_names() + ")");
 }
 
 std::string dims_string(const std::array<uint32_t, 3>& d) {
@@ -38,30 +31,28 @@ MemoryReport memory_report(VulkanContext& ctx, const PreparedScene& scene,
     r.budget = scene.scene.render.budget;
     for (const auto& v : scene.volumes) {
         std::size_t empty = 0;
-        for (const auto& p : v.plan) empty += p.empty ? 1 : 0;
-        r.volumes.push_back({v.spec.path, v.plan.size(), empty});
+        for (const auto& p : v.textures.plan) empty += p.empty ? 1 : 0;
+        r.volumes.push_back({v.spec.path, v.textures.plan.size(), empty});
     }
     ImageDesc target;
-    target.format = vk_format(scene.scene.render.framebuffer);
+    target.format = vk_format(target_format(ctx, scene).format);
     target.extent = {scene.scene.render.width, scene.scene.render.height, 1};
     target.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     const uint64_t target_bytes = image_requirements(ctx, target).size;
 
     std::optional<uint64_t> rgba8_total;
     for (const std::string& name : encodings) {
-        FormatChoice f = format_for(name);
+        const Encoding enc = encoding_for(name);
         EncodingCost e;
         e.name = name;
-        e.renderable = f.renderable;
+        e.renderable = true;
         e.target = target_bytes;
         for (std::size_t vi = 0; vi < scene.volumes.size(); ++vi) {
             uint64_t vol = 0;
-            const auto& plan = scene.volumes[vi].plan;
+            const auto& plan = scene.volumes[vi].textures.plan;
             for (std::size_t b = 0; b < plan.size(); ++b) {
                 if (plan[b].empty) continue;  // nothing is uploaded that the scene cannot show
-                ImageDesc d = volume_image_desc(Encoding::Rgba8, plan[b].image_dims);
-                d.format = f.format;
-                uint64_t bytes = image_requirements(ctx, d).size;
+                uint64_t bytes = image_requirements(ctx, volume_image_desc(enc, plan[b].image_dims)).size;
                 e.images.push_back({vi, b, plan[b].image_dims, bytes});
                 vol += bytes;
             }
@@ -77,7 +68,7 @@ MemoryReport memory_report(VulkanContext& ctx, const PreparedScene& scene,
     if (!rgba8_total) {  // ratios are to RGBA8 even when it was not asked for
         uint64_t t = 0;
         for (const auto& v : scene.volumes)
-            for (const auto& p : v.plan)
+            for (const auto& p : v.textures.plan)
                 if (!p.empty) t += image_requirements(ctx, volume_image_desc(Encoding::Rgba8, p.image_dims)).size;
         rgba8_total = t;
     }

@@ -1,7 +1,7 @@
 // What a scene costs in device memory under each texture encoding, from the driver's own
-// VkMemoryRequirements, without rendering (`voltex memory`). Besides the encodings voltex
-// renders with (rgba8, bc3), the honest baselines users compare against: the same bricks as
-// 8- and 16-bit scalar textures with the TF applied in the shader (r8, r16).
+// VkMemoryRequirements of real VkImages, without rendering (`voltex memory`): the bricks
+// the scene shows, as rgba8 and bc3 (pre-classified) and as r8, r16, bc4 and bc3-gradient
+// (scalars, the TF in the shader).
 #pragma once
 #include <optional>
 #include <string>
@@ -20,8 +20,8 @@ struct ImageCost {
 };
 
 struct EncodingCost {
-    std::string name;                  // rgba8, bc3, r8, r16
-    bool renderable = true;            // r8/r16 are baselines voltex does not render with
+    std::string name;                  // an encoding's name
+    bool renderable = true;            // every encoding renders now; kept for the report formats
     std::vector<ImageCost> images;
     std::vector<uint64_t> per_volume;  // texture bytes per volume
     uint64_t textures = 0, target = 0, total = 0;
@@ -43,7 +43,7 @@ struct MemoryReport {
 };
 
 // `scene` needs its bricks planned (PrepareOptions::encode may be false). Encodings are
-// "rgba8", "bc3", "r8", "r16"; anything else throws voltex::Error naming --encoding.
+// names of encodings; anything else throws voltex::Error naming --encoding.
 MemoryReport memory_report(VulkanContext& ctx, const PreparedScene& scene,
                            const std::vector<std::string>& encodings);
 

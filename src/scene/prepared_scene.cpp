@@ -1,15 +1,16 @@
 #include "scene/prepared_scene.h"
 
 #include <chrono>
-#include <iostream>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <limits>
 #include <map>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "classify/classify.h"
+#include "classify/scalar_fields.h"
 #include "codec/ktx2.h"
 #include "codec/texture_cache.h"
 #include "volume/read_volume.h"
@@ -31,6 +32,100 @@ void apply_rescale(Volume& v, double slope, double intercept) {
     if (!integral) v.type = VoxelType::F32;
 }
 
+Region image_region(const BrickPlan& p) { return {p.image_origin, p.image_dims}; }
+
+// Which bricks a scalar encoding skips. Headless: the ones the TF shows nothing of (the
+// filtered values of an image lie within its minimum and maximum). For TF edits: only the
+// ones whose values all lie beyond one end of the window, where any TF that fits the
+// window is transparent.
+void mark_empty_scalar_bricks(std::vector<BrickPlan>& plan, const PreparedVolume& v, const TransferFunction& tf,
+                              const ScalarWindow& w, bool for_tf_edits) {
+    for (BrickPlan& b : plan) {
+        ValueRange r = region_range(v.scalars, image_region(b));
+        b.value_min = r.min, b.value_max = r.max;
+        if (for_tf_edits)
+            b.empty = (r.max <= w.lo && !any_visible(tf, v.range, r.min, r.max)) ||
+                      (r.min >= w.hi && !any_visible(tf, v.range, r.min, r.max));
+        else
+            b.empty = !any_visible(tf, v.range, r.min, r.max);
+    }
+}
+
+// What decides a brick's texels: the volume, the encoding and quality, the TF (baked into
+// pre-classified texels) or the window (scalar texels), and where the brick is.
+std::string cache_key(const PreparedVolume& v, const TextureRequest& req, const ScalarWindow& w, const BrickPlan& p) {
+    char win[96];
+    std::snprintf(win, sizeof win, "%.17g,%.17g", w.lo, w.hi);
+    const std::string decides = is_scalar(req.encoding) ? std::string("window ") + win : transfer_function_to_json(req.tf);
+    // The version prefix changes whenever texels of a key change meaning.
+    return hash_hex("v2|" + v.identity + "|" + decides + "|" + encoding_name(req.encoding) + "|" +
+                    quality_name(req.quality) + "|" +
+                    dims_text(std::array<int64_t, 3>{p.image_origin[0], p.image_origin[1], p.image_origin[2]}) + "|" +
+                    dims_text(p.image_dims));
+}
+
+// One brick's texture from the volume's scalars or classified texels.
+std::optional<EncodedTexture> encode_brick(const PreparedVolume& v, const VolumeTextures& t, const BrickPlan& p,
+                                           bool whole, WorkerPool& pool, const CancelToken* cancel,
+                                           const ProgressFn& progress) {
+    switch (t.encoding) {
+    case Encoding::Rgba8:
+    case Encoding::Bc3:
+        return whole ? encode_texture(t.rgba, t.encoding, t.quality, pool, cancel, progress)
+                     : encode_texture(extract_brick(t.rgba, p), t.encoding, t.quality, pool, cancel, progress);
+    case Encoding::Bc3Gradient:
+        return encode_texture(gradient_texels(v.scalars, image_region(p), t.window, v.range, t.gradient_scale, pool),
+                              t.encoding, t.quality, pool, cancel, progress);
+    case Encoding::R8:
+    case Encoding::R16:
+    case Encoding::Bc4:
+        return encode_scalar_texture(quantise_region(v.scalars, image_region(p), t.window, pool), t.encoding,
+                                     t.quality, pool, cancel, progress);
+    }
+    return std::nullopt;
+}
+
+int texel_bits(Encoding e) { return e == Encoding::R16 ? 16 : 8; }
+
+// Encodes the non-empty bricks of `t.plan` (or loads them from the cache).
+bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequest& req, WorkerPool& pool,
+                   const CancelToken* cancel, const StageProgress& progress) {
+    const bool whole = t.plan.size() == 1;
+    std::size_t total = 0, done = 0;
+    for (const BrickPlan& p : t.plan) total += p.empty ? 0 : 1;
+    for (const BrickPlan& plan : t.plan) {
+        if (plan.empty) continue;  // not encoded, not uploaded, not drawn
+        PreparedBrick b;
+        b.plan = plan;
+        b.box = brick_box(v.box.unit_to_world, v.dims, plan);
+        std::string key;
+        if (!v.cache_dir.empty() && !v.identity.empty()) {
+            key = cache_key(v, req, t.window, plan);
+            CacheResult hit = cache_load(v.cache_dir, key, t.encoding, plan.image_dims);
+            if (!hit.problem.empty()) std::cerr << "voltex: " << hit.problem << "\n";
+            if (hit.texture) {
+                b.texture = std::move(*hit.texture);
+                ++t.cache_hits;
+                t.bricks.push_back(std::move(b));
+                ++done;
+                continue;
+            }
+        }
+        ProgressFn on_chunk;
+        if (progress)
+            on_chunk = [&](std::size_t d, std::size_t n) {
+                progress("encoding", (double(done) + (n ? double(d) / double(n) : 1.0)) / double(total));
+            };
+        std::optional<EncodedTexture> tex = encode_brick(v, t, plan, whole, pool, cancel, on_chunk);
+        if (!tex || (cancel && cancel->is_cancelled())) return false;
+        b.texture = std::move(*tex);
+        if (!key.empty()) cache_store(v.cache_dir, key, b.texture);
+        t.bricks.push_back(std::move(b));
+        ++done;
+    }
+    return true;
+}
+
 }  // namespace
 
 glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_t, 3>& dims,
@@ -46,78 +141,105 @@ glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_
     return m;
 }
 
-void reencode(PreparedVolume& v, Encoding e, Bc3Quality q, WorkerPool& pool) {
+std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const TextureRequest& req,
+                                            const PrepareOptions& options, WorkerPool& pool,
+                                            const CancelToken* cancel, const StageProgress& progress) {
+    if (!v.editable())
+        throw Error(v.spec.path + ": a pre-classified KTX2 texture cannot be classified again");
+    auto cancelled = [&] { return cancel && cancel->is_cancelled(); };
     auto t0 = std::chrono::steady_clock::now();
-    const bool whole = v.plan.size() == 1;
-    v.bricks.clear();
-    v.cache_hits = 0;
-    for (const BrickPlan& plan : v.plan) {
-        if (plan.empty) continue;  // not encoded, not uploaded, not drawn
-        PreparedBrick b;
-        b.plan = plan;
-        b.box = brick_box(v.box.unit_to_world, v.dims, plan);
-        std::string key;
-        if (!v.cache_dir.empty() && !v.identity.empty()) {
-            key = hash_hex(v.identity + "|" + encoding_name(e) + "|" + quality_name(q) + "|" +
-                           dims_text(std::array<int64_t, 3>{plan.image_origin[0], plan.image_origin[1],
-                                                            plan.image_origin[2]}) +
-                           "|" + dims_text(plan.image_dims));
-            CacheResult hit = cache_load(v.cache_dir, key, e, plan.image_dims);
-            if (!hit.problem.empty()) std::cerr << "voltex: " << hit.problem << "\n";
-            if (hit.texture) {
-                b.texture = std::move(*hit.texture);
-                ++v.cache_hits;
-                v.bricks.push_back(std::move(b));
-                continue;
-            }
-        }
-        b.texture = whole ? *encode_texture(v.rgba, e, q, pool)
-                          : *encode_texture(extract_brick(v.rgba, plan), e, q, pool);
-        if (!key.empty()) cache_store(v.cache_dir, key, b.texture);
-        v.bricks.push_back(std::move(b));
+    VolumeTextures t;
+    t.encoding = req.encoding;
+    t.quality = req.quality;
+    t.tf = req.tf;
+    t.plan = plan_bricks(v.dims, v.spec.bricking, options.max_image_dim);
+    if (is_scalar(req.encoding)) {
+        // Nothing to classify: the shader applies the TF. Only the window depends on it.
+        t.window = scalar_window(req.tf, v.range, texel_bits(req.encoding));
+        if (has_gradient(req.encoding)) t.gradient_scale = gradient_scale(v.scalars, v.range);
+        mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits);
+    } else {
+        if (progress) progress("classifying", 0);
+        t.rgba = classify(v.scalars, req.tf, pool);
+        if (cancelled()) return std::nullopt;
+        mark_empty_bricks(t.plan, t.rgba);
     }
-    v.spec.encoding = e;
-    v.spec.quality = q;
-    v.times.encode_ms = ms_since(t0);
+    if (!options.skip_empty)
+        for (BrickPlan& p : t.plan) p.empty = false;
+    t.classify_ms = ms_since(t0);
+    if (!options.encode) return t;
+    t0 = std::chrono::steady_clock::now();
+    if (!encode_bricks(v, t, req, pool, cancel, progress)) return std::nullopt;
+    t.encode_ms = ms_since(t0);
+    return t;
+}
+
+void reencode(PreparedVolume& v, Encoding e, Bc3Quality q, WorkerPool& pool) {
+    PrepareOptions o;
+    o.max_image_dim = 1u << 30;  // keep the bricks the volume has
+    if (!v.textures.plan.empty()) {
+        uint32_t largest = 0;
+        for (const BrickPlan& p : v.textures.plan)
+            for (uint32_t d : p.image_dims) largest = std::max(largest, d);
+        o.max_image_dim = std::max(largest, 8u);
+    }
+    o.cache_dir = v.cache_dir;
+    if (!v.editable()) {
+        // A KTX2 volume: its classified texels are all there is; only pre-classified
+        // encodings can be made from them.
+        if (is_scalar(e)) throw Error(v.spec.path + ": a pre-classified texture cannot become " + encoding_name(e));
+        auto t0 = std::chrono::steady_clock::now();
+        VolumeTextures& t = v.textures;
+        t.encoding = e, t.quality = q;
+        t.bricks.clear();
+        t.cache_hits = 0;
+        encode_bricks(v, t, {e, q, t.tf}, pool, nullptr, {});
+        t.encode_ms = ms_since(t0);
+        v.times.encode_ms = t.encode_ms;
+        return;
+    }
+    v.textures = *make_textures(v, {e, q, v.textures.tf}, o, pool);
+    v.times.classify_ms = v.textures.classify_ms;
+    v.times.encode_ms = v.textures.encode_ms;
 }
 
 uint64_t skipped_brick_bytes(const PreparedVolume& v) {
     uint64_t bytes = 0;
-    for (const BrickPlan& p : v.plan)
-        if (p.empty) bytes += encoded_size(v.spec.encoding, p.image_dims);
+    for (const BrickPlan& p : v.textures.plan)
+        if (p.empty) bytes += encoded_size(v.textures.encoding, p.image_dims);
     return bytes;
 }
 
 uint64_t border_bytes(const PreparedVolume& v) {
     uint64_t images = 0, interiors = 0;
-    for (const BrickPlan& p : v.plan) {
-        images += encoded_size(v.spec.encoding, p.image_dims);
-        interiors += encoded_size(v.spec.encoding, p.interior_dims);
+    for (const BrickPlan& p : v.textures.plan) {
+        images += encoded_size(v.textures.encoding, p.image_dims);
+        interiors += encoded_size(v.textures.encoding, p.interior_dims);
     }
     return images - interiors;
 }
 
-PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& pool,
+PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSpec& render, WorkerPool& pool,
                               const PrepareOptions& options) {
     PreparedVolume pv;
     pv.spec = spec;
     apply_rescale(vol, spec.rescale_slope, spec.rescale_intercept);
+    check_finite_values(vol);
     pv.dims = vol.dims;
     pv.spacing = vol.spacing;
     pv.type = vol.type;
-    auto t0 = std::chrono::steady_clock::now();
-    pv.tf = load_transfer_function(spec.tf.empty() ? default_tf_for(vol.type) : spec.tf);
-    pv.rgba = classify(vol, pv.tf, pool);
-    pv.times.classify_ms = ms_since(t0);
+    pv.range = value_range(vol);
     pv.box.unit_to_world = volume_unit_to_world(spec, vol.dims, vol.spacing);
     pv.cache_dir = options.cache_dir;
+    TransferFunction tf = load_transfer_function(spec.tf.empty() ? default_tf_for(vol.type) : spec.tf);
     if (!vol.source.empty())
-        pv.identity = file_identity(vol.source) + "|" + transfer_function_to_json(pv.tf) + "|" +
-                      std::to_string(spec.rescale_slope) + "|" + std::to_string(spec.rescale_intercept) + "|" +
+        pv.identity = file_identity(vol.source) + "|" + std::to_string(spec.rescale_slope) + "|" +
+                      std::to_string(spec.rescale_intercept) + "|" +
                       (spec.resample ? dims_text(*spec.resample) : "-") + "|" + dims_text(vol.dims);
-    pv.plan = plan_bricks(vol.dims, spec.bricking, options.max_image_dim);
-    mark_empty_bricks(pv.plan, pv.rgba);
-    if (options.encode) reencode(pv, spec.encoding, spec.quality, pool);
+    pv.scalars = std::move(vol);
+    pv.textures = *make_textures(pv, {resolve_encoding(spec, render), spec.quality, tf}, options, pool);
+    pv.times.classify_ms = pv.textures.classify_ms;
+    pv.times.encode_ms = pv.textures.encode_ms;
     return pv;
 }
 
@@ -147,8 +269,16 @@ bool ends_with(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// A volume already classified and encoded by `voltex compress`: used as it is when it fits
-// one image and the scene wants its encoding; otherwise decoded and encoded again.
+bool parse_pair(const std::map<std::string, std::string>& kv, const char* key, double& a, double& b) {
+    auto it = kv.find(key);
+    return it != kv.end() && std::sscanf(it->second.c_str(), "%lf,%lf", &a, &b) == 2 && std::isfinite(a) &&
+           std::isfinite(b);
+}
+
+// A volume encoded by `voltex compress`: used as it is when it fits one image and the scene
+// wants its encoding (or auto, for a scalar texture); a pre-classified one is otherwise
+// decoded and encoded again. A scalar texture carries its window and value range, and the
+// scene's TF applies to it.
 PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, const PrepareOptions& options) {
     std::map<std::string, std::string> kv;
     EncodedTexture tex = read_ktx2(spec.path, &kv);
@@ -161,23 +291,49 @@ PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, con
         if (std::sscanf(it->second.c_str(), "%lf,%lf,%lf", &pv.spacing[0], &pv.spacing[1], &pv.spacing[2]) != 3 ||
             !(pv.spacing[0] > 0 && pv.spacing[1] > 0 && pv.spacing[2] > 0))
             throw file_error(spec.path, "key 'voltex.spacing' is not three positive numbers");
-    pv.tf.name = kv.count("voltex.tf") ? kv["voltex.tf"] : "(baked into " + spec.path + ")";
-    pv.rgba = decode_texture(tex, pool);
     pv.box.unit_to_world = volume_unit_to_world(spec, pv.dims, pv.spacing);
-    pv.plan = plan_bricks(pv.dims, spec.bricking, options.max_image_dim);
-    mark_empty_bricks(pv.plan, pv.rgba);
-    if (options.encode) {
-        if (pv.plan.size() == 1 && tex.encoding == spec.encoding) {
-            pv.spec.quality = kv.count("voltex.quality") ? parse_quality(kv["voltex.quality"]).value_or(spec.quality)
-                                                         : spec.quality;
-            if (!pv.plan[0].empty)
-                pv.bricks.push_back({pv.plan[0], std::move(tex), brick_box(pv.box.unit_to_world, pv.dims, pv.plan[0])});
-        } else {
-            std::cerr << "voltex: " << spec.path << ": re-encoding the decoded texture (bricks or another encoding)\n";
-            reencode(pv, spec.encoding, spec.quality, pool);
+    VolumeTextures& t = pv.textures;
+    t.encoding = tex.encoding;
+    t.quality = kv.count("voltex.quality") ? parse_quality(kv["voltex.quality"]).value_or(spec.quality) : spec.quality;
+    t.plan = plan_bricks(pv.dims, spec.bricking, options.max_image_dim);
+    const bool wanted = !spec.encoding ? is_scalar(tex.encoding) : *spec.encoding == tex.encoding;
+    if (is_scalar(tex.encoding)) {
+        double lo = 0, hi = 0, rmin = 0, rmax = 0;
+        if (!parse_pair(kv, "voltex.window", lo, hi) || !(hi > lo))
+            throw file_error(spec.path, "a scalar texture needs key 'voltex.window' (two numbers, lo < hi)");
+        if (!parse_pair(kv, "voltex.range", rmin, rmax) || rmax < rmin)
+            throw file_error(spec.path, "a scalar texture needs key 'voltex.range' (two numbers, min <= max)");
+        if (!wanted)
+            throw file_error(spec.path, std::string("holds a ") + encoding_name(tex.encoding) +
+                                            " texture; the scene asks for " +
+                                            (spec.encoding ? encoding_name(*spec.encoding) : "auto") +
+                                            ", and voltex does not re-encode scalar textures from a file");
+        t.window = {lo, hi};
+        pv.range = {float(rmin), float(rmax)};
+        if (has_gradient(tex.encoding)) {
+            auto it = kv.find("voltex.gradient_scale");
+            if (it == kv.end() || std::sscanf(it->second.c_str(), "%lf", &t.gradient_scale) != 1 ||
+                !(t.gradient_scale > 0))
+                throw file_error(spec.path, "a bc3-gradient texture needs key 'voltex.gradient_scale' (a positive number)");
         }
+        t.tf = load_transfer_function(spec.tf.empty() ? "grayscale" : spec.tf);
+        if (t.plan.size() != 1)
+            throw file_error(spec.path, "a scalar KTX2 texture renders as one brick; it needs no bricking");
+        if (options.encode)
+            t.bricks.push_back({t.plan[0], std::move(tex), brick_box(pv.box.unit_to_world, pv.dims, t.plan[0])});
+        return pv;
     }
-    pv.spec.encoding = tex.encoding == spec.encoding || !options.encode ? tex.encoding : spec.encoding;
+    t.tf.name = kv.count("voltex.tf") ? kv["voltex.tf"] : "(baked into " + spec.path + ")";
+    t.rgba = decode_texture(tex, pool);
+    mark_empty_bricks(t.plan, t.rgba);
+    if (!options.encode) return pv;
+    if (t.plan.size() == 1 && (wanted || !spec.encoding)) {
+        if (!t.plan[0].empty)
+            t.bricks.push_back({t.plan[0], std::move(tex), brick_box(pv.box.unit_to_world, pv.dims, t.plan[0])});
+    } else {
+        std::cerr << "voltex: " << spec.path << ": re-encoding the decoded texture (bricks or another encoding)\n";
+        reencode(pv, spec.encoding.value_or(tex.encoding), spec.quality, pool);
+    }
     return pv;
 }
 
@@ -198,7 +354,7 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareO
         Volume vol = read_volume(spec.path, ReadOptions{spec.raw, spec.series, {}});
         if (spec.resample) vol = resample_trilinear(vol, *spec.resample);
         double read_ms = ms_since(t0);
-        PreparedVolume pv = prepare_volume(spec, std::move(vol), pool, options);
+        PreparedVolume pv = prepare_volume(spec, std::move(vol), scene.render, pool, options);
         pv.times.read_ms = read_ms;
         out.volumes.push_back(std::move(pv));
     }

@@ -1,15 +1,20 @@
-// PreparedScene: a Scene with every volume read, classified and encoded on the CPU, and
-// placed in the world. What the GPU side uploads, and what the CPU reference renders.
+// PreparedScene: a Scene with every volume read, placed in the world, and its textures made
+// on the CPU (classified and encoded, or quantised for a scalar encoding). What the GPU side
+// uploads, what the CPU reference renders, and what the viewer edits: the one model of a
+// prepared volume.
 #pragma once
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "classify/scalar_window.h"
 #include "classify/transfer_function.h"
 #include "codec/texture_encoding.h"
-#include "util/worker_pool.h"
 #include "render/slice_geometry.h"
 #include "scene/bricking.h"
 #include "scene/scene.h"
+#include "util/worker_pool.h"
 #include "volume/rgba_volume.h"
 #include "volume/volume.h"
 
@@ -25,20 +30,36 @@ struct PreparedBrick {
     SliceBox box;             // the brick's interior in the world
 };
 
+// What decides and holds a volume's textures; make_textures replaces all of it at once.
+struct VolumeTextures {
+    Encoding encoding = Encoding::Bc4;  // what every brick's texture holds
+    Bc3Quality quality = Bc3Quality::Balanced;
+    TransferFunction tf;                // pre-classified: baked in; scalar: applied by the shader
+    ScalarWindow window;                // scalar encodings: the data values the textures span
+    double gradient_scale = 0;          // bc3-gradient: what a stored gradient of length 1 is
+    RgbaVolume rgba;                    // pre-classified encodings: the classified volume
+    std::vector<BrickPlan> plan;        // every brick, empty ones included
+    std::vector<PreparedBrick> bricks;  // the non-empty bricks: encoded, uploaded, drawn
+    double classify_ms = 0, encode_ms = 0;
+    std::size_t cache_hits = 0;         // bricks loaded from the cache
+};
+
 struct PreparedVolume {
-    VolumeSpec spec;
+    VolumeSpec spec;                    // as the scene asked (encoding may be auto)
     std::array<uint32_t, 3> dims{};
     std::array<double, 3> spacing{};
     VoxelType type = VoxelType::F32;
-    TransferFunction tf;
-    RgbaVolume rgba;                    // classified, premultiplied, whole volume
-    std::vector<BrickPlan> plan;        // every brick, empty ones included
-    std::vector<PreparedBrick> bricks;  // the non-empty bricks: encoded, uploaded, drawn
+    // The scalars as classification sees them (read, resampled, rescaled); empty for a
+    // KTX2 texture, whose textures are used as stored.
+    Volume scalars;
+    ValueRange range;                   // of the scalars: what a normalized TF spans
     SliceBox box;                       // the whole volume: unit cube -> world
+    VolumeTextures textures;
     StageTimes times;
-    std::string identity;               // what decides the texels: file, TF, rescale, resampling
+    std::string identity;               // what decides the texels besides TF and encoding
     std::string cache_dir;              // encoded-texture cache; empty: none
-    std::size_t cache_hits = 0;         // bricks loaded from the cache by the last encode
+
+    bool editable() const { return !scalars.values.empty(); }
 };
 
 // Encoded bytes of the bricks left out because they are empty, and of the borders the
@@ -63,19 +84,44 @@ struct PrepareOptions {
     uint32_t max_image_dim = 2048;  // largest 3D image extent of the device; bricks split to fit
     bool encode = true;             // false: classify and plan only (`voltex memory`)
     std::string cache_dir;          // encoded-texture cache folder; empty: no cache
+    // Scalar encodings: keep every brick with values inside the window, not only those the
+    // TF shows now, so that a TF edit needs no new brick (the viewer).
+    bool for_tf_edits = false;
+    bool skip_empty = true;  // false: encode every brick (tests: skipping changes no pixel)
 };
+
+// (stage, fraction of that stage done): "classifying", "encoding". Called from the thread
+// that runs the preparation.
+using StageProgress = std::function<void(const char* stage, double fraction)>;
+
+// What make_textures is asked for.
+struct TextureRequest {
+    Encoding encoding = Encoding::Bc4;
+    Bc3Quality quality = Bc3Quality::Balanced;
+    TransferFunction tf;
+};
+
+// Textures of an editable volume for `request`: classified (pre-classified encodings) or
+// quantised over the window of the TF (scalar ones), bricks planned, empty ones skipped, the
+// rest encoded (or loaded from the cache). Reads only the scalars, range, spec, dims, box,
+// identity and cache folder of `v`, which never change once prepared, so a background
+// thread may run it while `v` is drawn. std::nullopt if `cancel` fired.
+std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const TextureRequest& request,
+                                            const PrepareOptions& options, WorkerPool& pool,
+                                            const CancelToken* cancel = nullptr,
+                                            const StageProgress& progress = {});
 
 PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareOptions& options = {});
 
-// One volume already in memory: rescale, classify, plan bricks, encode, place.
-PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, WorkerPool& pool,
+// One volume already in memory: rescale, place, make its textures for the scene's settings.
+PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSpec& render, WorkerPool& pool,
                               const PrepareOptions& options = {});
 
 // Recomputes centre, radius, delta0 and summed times from the scene's volumes.
 void update_bounds(PreparedScene& scene);
 
-// Re-encodes the non-empty bricks of one volume with another encoding/quality (the viewer's
-// toggle, trade-off runs).
+// Makes one volume's textures again with another encoding/quality and the same TF
+// (trade-off runs). The volume must be editable.
 void reencode(PreparedVolume& v, Encoding e, Bc3Quality q, WorkerPool& pool);
 
 }  // namespace voltex

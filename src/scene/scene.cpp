@@ -57,6 +57,35 @@ struct Reader {
             throw fail(field, "must be a whole number from 1 to " + std::to_string(int64_t(max)));
         return uint32_t(v);
     }
+    bool boolean(const json& j, const std::string& field) const {
+        if (!j.is_boolean()) throw fail(field, "must be true or false");
+        return j.get<bool>();
+    }
+    // true, false, or {"ambient": .., "diffuse": .., "specular": .., "shininess": ..} (on).
+    Shading shading(const json& j, const std::string& field) const {
+        Shading sh;
+        if (j.is_boolean()) {
+            sh.enabled = j.get<bool>();
+            return sh;
+        }
+        only_keys(j, field, {"enabled", "ambient", "diffuse", "specular", "shininess"});
+        sh.enabled = j.contains("enabled") ? boolean(j["enabled"], field + ".enabled") : true;
+        auto unit = [&](const char* k, float& out) {
+            if (!j.contains(k)) return;
+            double v = number(j[k], field + "." + k);
+            if (v < 0 || v > 1) throw fail(field + "." + k, "must lie in [0, 1]");
+            out = float(v);
+        };
+        unit("ambient", sh.ambient);
+        unit("diffuse", sh.diffuse);
+        unit("specular", sh.specular);
+        if (j.contains("shininess")) {
+            double v = number(j["shininess"], field + ".shininess");
+            if (v < 1 || v > 1000) throw fail(field + ".shininess", "must lie in [1, 1000]");
+            sh.shininess = float(v);
+        }
+        return sh;
+    }
     void only_keys(const json& j, const std::string& where, std::initializer_list<const char*> keys) const {
         if (!j.is_object()) throw fail(where, "must be an object");
         for (auto& [k, v] : j.items()) {
@@ -89,9 +118,10 @@ VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where
         if (std::find(presets.begin(), presets.end(), v.tf) == presets.end()) v.tf = resolve(base, v.tf);
     }
     if (j.contains("encoding")) {
-        auto e = parse_encoding(r.string(j["encoding"], where + ".encoding"));
-        if (!e) throw r.fail(where + ".encoding", "must be \"rgba8\" or \"bc3\"");
-        v.encoding = *e;
+        const std::string name = r.string(j["encoding"], where + ".encoding");
+        auto e = parse_encoding(name);
+        if (!e && name != "auto") throw r.fail(where + ".encoding", "must be auto, " + encoding_names());
+        v.encoding = e;
     }
     if (j.contains("quality")) {
         auto q = parse_quality(r.string(j["quality"], where + ".quality"));
@@ -227,15 +257,17 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     }
     if (j.contains("render")) {
         const json& rd = j["render"];
-        r.only_keys(rd, "render", {"spacing", "framebuffer", "threads", "budget", "device"});
+        r.only_keys(rd, "render", {"spacing", "framebuffer", "threads", "budget", "device", "shading",
+                                   "preintegrated", "blend", "window"});
         if (rd.contains("spacing")) {
             s.render.spacing = r.number(rd["spacing"], "render.spacing");
             if (s.render.spacing <= 0) throw r.fail("render.spacing", "must be positive");
         }
         if (rd.contains("framebuffer")) {
-            auto f = parse_framebuffer(r.string(rd["framebuffer"], "render.framebuffer"));
-            if (!f) throw r.fail("render.framebuffer", "must be rgba8, rgba16f or rgba32f");
-            s.render.framebuffer = *f;
+            const std::string name = r.string(rd["framebuffer"], "render.framebuffer");
+            auto f = parse_framebuffer(name);
+            if (!f && name != "auto") throw r.fail("render.framebuffer", "must be auto, rgba8, rgba16f or rgba32f");
+            s.render.framebuffer = f;
         }
         if (rd.contains("threads")) s.render.threads = r.positive_int(rd["threads"], "render.threads", 1024);
         if (rd.contains("budget")) {
@@ -244,6 +276,20 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
                                             : r.whole(b, "render.budget", 1, 1e18);
         }
         if (rd.contains("device")) s.render.device = r.string(rd["device"], "render.device");
+        if (rd.contains("shading")) s.render.shading = r.shading(rd["shading"], "render.shading");
+        if (rd.contains("preintegrated")) s.render.preintegrated = r.boolean(rd["preintegrated"], "render.preintegrated");
+        if (rd.contains("blend")) {
+            auto b = parse_blend(r.string(rd["blend"], "render.blend"));
+            if (!b) throw r.fail("render.blend", "must be \"composite\", \"mip\", \"minip\" or \"average\"");
+            s.render.blend = *b;
+        }
+        if (rd.contains("window")) {
+            const json& w = rd["window"];
+            if (!w.is_array() || w.size() != 2) throw r.fail("render.window", "must be [centre, width]");
+            WindowLevel wl{r.number(w[0], "render.window"), r.number(w[1], "render.window")};
+            if (!(wl.width > 0)) throw r.fail("render.window", "width must be positive");
+            s.render.window_level = wl;
+        }
     }
     return s;
 }
@@ -264,6 +310,11 @@ Scene default_scene() {
 
 std::string default_tf_for(VoxelType t) {
     return t == VoxelType::I16 ? "ct-bone" : "grayscale";
+}
+
+Encoding resolve_encoding(const VolumeSpec& v, const RenderSpec& r) {
+    if (v.encoding) return *v.encoding;
+    return r.shading.enabled ? Encoding::Bc3Gradient : Encoding::Bc4;
 }
 
 uint64_t parse_size(const std::string& text, const std::string& option) {

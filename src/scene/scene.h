@@ -12,6 +12,7 @@
 
 #include "codec/texture_encoding.h"
 #include "render/camera.h"
+#include "render/render_modes.h"
 #include "render/renderer.h"
 #include "scene/bricking.h"
 #include "volume/raw_reader.h"
@@ -23,7 +24,7 @@ struct VolumeSpec {
     std::optional<RawOptions> raw;     // how to read a .raw / .raw.gz file (TIFF stacks: spacing)
     std::string series;                // DICOM folder: SeriesInstanceUID or 1-based index
     std::string tf;                    // preset name or file; empty: default for the type
-    Encoding encoding = Encoding::Bc3;
+    std::optional<Encoding> encoding;  // empty: auto (resolve_encoding)
     Bc3Quality quality = Bc3Quality::Balanced;
     double rescale_slope = 1, rescale_intercept = 0;  // value' = slope * value + intercept
     glm::dvec3 translate{0.0};         // world position of the volume's centre
@@ -38,7 +39,11 @@ struct VolumeSpec {
 struct RenderSpec {
     uint32_t width = 512, height = 512;
     double spacing = 0.5;              // slice spacing in voxels of the finest volume
-    FramebufferFormat framebuffer = FramebufferFormat::Rgba16f;
+    std::optional<FramebufferFormat> framebuffer;  // empty: auto (render/blend_probe.h)
+    Shading shading;                   // off by default
+    bool preintegrated = true;         // scalar encodings: pre-integrated classification
+    BlendMode blend = BlendMode::Composite;
+    std::optional<WindowLevel> window_level;  // MIP/MinIP/average: grayscale instead of the TF
     glm::vec3 background{0.0f};
     unsigned threads = 0;              // 0: hardware concurrency
     std::optional<uint64_t> budget;    // device-memory budget in bytes
@@ -62,6 +67,10 @@ Scene default_scene();
 
 // The default TF for a volume of this type: CT presets for signed data, grayscale otherwise.
 std::string default_tf_for(VoxelType t);
+
+// The encoding a volume gets: its own, or for auto bc3-gradient when shading is on and bc4
+// when it is off.
+Encoding resolve_encoding(const VolumeSpec& v, const RenderSpec& r);
 
 // "768MiB", "2GiB", "1.5GB", "123456" -> bytes. Throws voltex::Error naming `option`.
 uint64_t parse_size(const std::string& text, const std::string& option);

@@ -2,9 +2,10 @@
 
 namespace voltex {
 
-BackgroundEncoder::BackgroundEncoder(std::vector<EncodeSource> sources, WorkerPool& pool,
-                                     std::function<void()> wake)
-    : sources_(std::move(sources)), pool_(pool), wake_(std::move(wake)), thread_([this] { run(); }) {}
+BackgroundEncoder::BackgroundEncoder(std::vector<const PreparedVolume*> volumes, PrepareOptions options,
+                                     WorkerPool& pool, std::function<void()> wake)
+    : volumes_(std::move(volumes)), options_(std::move(options)), pool_(pool), wake_(std::move(wake)),
+      thread_([this] { run(); }) {}
 
 BackgroundEncoder::~BackgroundEncoder() {
     {
@@ -17,7 +18,7 @@ BackgroundEncoder::~BackgroundEncoder() {
 }
 
 void BackgroundEncoder::submit(EncodeRequest request) {
-    if (request.volume >= sources_.size() || !sources_[request.volume].scalar)
+    if (request.volume >= volumes_.size() || !volumes_[request.volume]->editable())
         throw Error("view: volume " + std::to_string(request.volume) + " cannot be classified again");
     {
         std::lock_guard lock(mutex_);
@@ -63,15 +64,15 @@ void BackgroundEncoder::run() {
         auto cancel = running_cancel_;
         lock.unlock();
 
-        std::optional<EncodedVolume> enc;
+        std::optional<VolumeTextures> enc;
         std::exception_ptr error;
         try {
-            enc = classify_and_encode(sources_[req.volume], req.tf, req.encoding, req.quality, pool_, cancel.get(),
-                                      [&](const char* stage, double fraction) {
-                                          std::lock_guard progress_lock(mutex_);
-                                          stage_ = stage;
-                                          fraction_ = fraction;
-                                      });
+            enc = make_textures(*volumes_[req.volume], req.textures, options_, pool_, cancel.get(),
+                                [&](const char* stage, double fraction) {
+                                    std::lock_guard progress_lock(mutex_);
+                                    stage_ = stage;
+                                    fraction_ = fraction;
+                                });
         } catch (...) {
             error = std::current_exception();
         }

@@ -1,5 +1,6 @@
-// BackgroundEncoder: re-classifies and re-encodes volumes on its own thread (using the worker
-// pool), so that a TF edit or the encoding toggle never freezes the window.
+// BackgroundEncoder: makes volumes' textures again (make_textures: classify or quantise, plan
+// bricks, encode) on its own thread, using the worker pool, so that a TF edit that needs new
+// textures or the encoding switch never freezes the window.
 //
 // Requests are kept per volume and only the newest counts: a new request for a volume
 // cancels the encode in progress for it (through its CancelToken) and replaces any request
@@ -15,20 +16,18 @@
 #include <thread>
 #include <vector>
 
-#include "viewer/viewer_scene.h"
+#include "scene/prepared_scene.h"
 
 namespace voltex {
 
 struct EncodeRequest {
     std::size_t volume = 0;
-    TransferFunction tf;
-    Encoding encoding = Encoding::Bc3;
-    Bc3Quality quality = Bc3Quality::Balanced;
+    TextureRequest textures;
 };
 
 struct EncodeResult {
     std::size_t volume = 0;
-    EncodedVolume encoded;
+    VolumeTextures textures;
 };
 
 struct EncodeStatus {
@@ -42,10 +41,12 @@ struct EncodeStatus {
 
 class BackgroundEncoder {
 public:
-    // `sources[i]` describes volume i; the data they point to must outlive the encoder.
-    // The pool is used by this encoder's thread only from now on. `wake` (may be empty) is
-    // called from that thread when a result is ready, e.g. glfwPostEmptyEvent.
-    BackgroundEncoder(std::vector<EncodeSource> sources, WorkerPool& pool, std::function<void()> wake);
+    // `volumes[i]` is volume i; make_textures reads only the parts of it that never change
+    // once prepared, so the UI thread may draw it meanwhile. The volumes must outlive the
+    // encoder. The pool is used by this encoder's thread only from now on. `wake` (may be
+    // empty) is called from that thread when a result is ready, e.g. glfwPostEmptyEvent.
+    BackgroundEncoder(std::vector<const PreparedVolume*> volumes, PrepareOptions options, WorkerPool& pool,
+                      std::function<void()> wake);
     ~BackgroundEncoder();  // cancels what runs and joins the thread
     BackgroundEncoder(const BackgroundEncoder&) = delete;
     BackgroundEncoder& operator=(const BackgroundEncoder&) = delete;
@@ -60,7 +61,8 @@ public:
 private:
     void run();
 
-    std::vector<EncodeSource> sources_;
+    std::vector<const PreparedVolume*> volumes_;
+    PrepareOptions options_;
     WorkerPool& pool_;
     std::function<void()> wake_;
 

@@ -59,7 +59,7 @@ bool remove_color_point(TransferFunction& tf, std::size_t i) {
     return true;
 }
 
-WindowLevel window_level(const TransferFunction& tf) {
+TfWindow tf_window(const TransferFunction& tf) {
     float lo = std::numeric_limits<float>::max(), hi = -std::numeric_limits<float>::max();
     for (const auto& p : tf.color) lo = std::min(lo, p[0]), hi = std::max(hi, p[0]);
     for (const auto& p : tf.opacity) lo = std::min(lo, p[0]), hi = std::max(hi, p[0]);
@@ -67,8 +67,8 @@ WindowLevel window_level(const TransferFunction& tf) {
     return {(lo + hi) / 2, hi - lo};
 }
 
-void set_window_level(TransferFunction& tf, WindowLevel wl) {
-    const WindowLevel old = window_level(tf);
+void set_tf_window(TransferFunction& tf, TfWindow wl) {
+    const TfWindow old = tf_window(tf);
     const float width = std::max(wl.width, 1e-6f);
     // A single point (zero width) can only move.
     const float scale = old.width > 0 ? width / old.width : 1.0f;

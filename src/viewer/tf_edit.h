@@ -26,11 +26,11 @@ bool remove_color_point(TransferFunction& tf, std::size_t i);
 // Window/level over the span of all control points: level is its centre, width its size.
 // Setting it maps every point linearly from the old span to the new one, as a CT viewer's
 // window/level drag moves and stretches the ramp.
-struct WindowLevel {
+struct TfWindow {
     float level = 0, width = 0;
 };
-WindowLevel window_level(const TransferFunction& tf);
-void set_window_level(TransferFunction& tf, WindowLevel wl);  // width clamped to > 0
+TfWindow tf_window(const TransferFunction& tf);
+void set_tf_window(TransferFunction& tf, TfWindow wl);  // width clamped to > 0
 
 // The editor's horizontal axis is the volume's value range in data units, whatever the TF's
 // space; these convert between the two.

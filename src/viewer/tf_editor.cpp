@@ -93,7 +93,7 @@ bool curve_area(TfEditorState& st, TransferFunction& tf, const TfAxis& axis, con
                                                (io.KeyCtrl && ImGui::IsMouseClicked(ImGuiMouseButton_Left)));
     if (window_drag_start) {
         st.dragging_window = true;
-        st.window_start = window_level(tf);
+        st.window_start = tf_window(tf);
     } else if (hovered && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left) && under < 0) {
         st.drag_opacity = int(set_opacity_point(tf, axis.to_tf(f.data_of(m.x)), f.a_of(m.y)));
         changed = true;
@@ -117,11 +117,11 @@ bool curve_area(TfEditorState& st, TransferFunction& tf, const TfAxis& axis, con
             // Drag delta since the press: sideways moves the level, up widens the window.
             ImVec2 d(m.x - io.MouseClickedPos[ImGui::IsMouseDown(ImGuiMouseButton_Middle) ? 2 : 0].x,
                      m.y - io.MouseClickedPos[ImGui::IsMouseDown(ImGuiMouseButton_Middle) ? 2 : 0].y);
-            WindowLevel wl = st.window_start;
+            TfWindow wl = st.window_start;
             float level_data = axis.to_data(wl.level) + d.x / f.size.x * (f.hi - f.lo);
             wl.level = axis.to_tf(level_data);
             wl.width = st.window_start.width * std::exp(-d.y / 150.0f);
-            set_window_level(tf, wl);
+            set_tf_window(tf, wl);
             changed = true;
         } else {
             st.dragging_window = false;
@@ -236,11 +236,11 @@ bool tf_editor(TfEditorState& st, TransferFunction& tf, const std::vector<uint64
     ImGui::TextDisabled("%.5g", double(f.hi));
 
     // Window/level as numbers, in data units.
-    WindowLevel wl = window_level(tf);
+    TfWindow wl = tf_window(tf);
     const float unit = axis.to_data(1) - axis.to_data(0);  // data units per TF unit
     float values[2] = {axis.to_data(wl.level), wl.width * unit};
     if (ImGui::DragFloat2("level / window", values, std::max(1e-3f, (f.hi - f.lo) / 500), 0, 0, "%.4g")) {
-        set_window_level(tf, {axis.to_tf(values[0]), std::max(values[1], 1e-6f) / unit});
+        set_tf_window(tf, {axis.to_tf(values[0]), std::max(values[1], 1e-6f) / unit});
         changed = true;
     }
     return changed;

@@ -18,7 +18,7 @@ struct TfEditorState {
     int drag_color = -1;    // index of the colour point being dragged
     int picked_color = -1;  // colour point whose picker is open
     bool dragging_window = false;
-    WindowLevel window_start;  // window/level when the drag began
+    TfWindow window_start;  // window/level when the drag began
 };
 
 // Returns true when `tf` changed this frame.

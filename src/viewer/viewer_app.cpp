@@ -51,13 +51,19 @@ ViewerApp::ViewerApp(const ViewerOptions& options) : options_(options) {
     co.swapchain = true;
     ctx_ = std::make_unique<VulkanContext>(co);
     pool_ = std::make_unique<WorkerPool>(scene.render.threads);
+    ui_pool_ = std::make_unique<WorkerPool>(1);
 
     std::cout << "view: preparing " << scene.volumes.size() << " volume(s) on " << pool_->thread_count()
               << " threads ..." << std::endl;
+    if (scene.render.blend != BlendMode::Composite)
+        throw Error("view: --blend " + std::string(blend_name(scene.render.blend)) +
+                    " is for `voltex render`; the viewer composites");
     scene_ = load_viewer_scene(*ctx_, scene, *pool_);
     camera_.home = camera_.params = scene.camera;
     spacing_ = scene.render.spacing;
-    framebuffer_ = scene.render.framebuffer;
+    const FramebufferChoice fc = target_format(*ctx_, scene_.prepared);
+    framebuffer_ = fc.format;
+    framebuffer_reason_ = fc.reason;
     ui_visible_ = options.show_ui;
 
     // The window opens only now, so that it never sits unresponsive while volumes load.
@@ -72,9 +78,10 @@ ViewerApp::ViewerApp(const ViewerOptions& options) : options_(options) {
     install_callbacks();  // before ImGui's backend, which chains to them
     imgui_ = std::make_unique<ImGuiLayer>(*ctx_, window_->get(), *presenter_);
 
-    std::vector<EncodeSource> sources;
-    for (std::size_t i = 0; i < scene_.volumes.size(); ++i) sources.push_back(encode_source(scene_, i));
-    encoder_ = std::make_unique<BackgroundEncoder>(std::move(sources), *pool_, [] { glfwPostEmptyEvent(); });
+    std::vector<const PreparedVolume*> volumes;
+    for (const PreparedVolume& v : scene_.prepared.volumes) volumes.push_back(&v);
+    encoder_ = std::make_unique<BackgroundEncoder>(std::move(volumes), scene_.options, *pool_,
+                                                   [] { glfwPostEmptyEvent(); });
     if (options.frames > 0) {
         request_frames(options.frames);
         quit_after_frames_ = !script_;
@@ -91,7 +98,7 @@ void ViewerApp::shutdown_gpu() {
     imgui_.reset();
     renderer_.reset();
     presenter_.reset();
-    scene_.volumes.clear();
+    scene_.gpu.volumes.clear();
     surface_.reset();
 }
 
@@ -140,7 +147,7 @@ void ViewerApp::install_callbacks() {
 
 void ViewerApp::typed(unsigned codepoint) {
     switch (codepoint) {
-        case 'e': case 'E': set_encoding(encoding() == Encoding::Bc3 ? Encoding::Rgba8 : Encoding::Bc3); break;
+        case 'e': case 'E': next_encoding(); break;
         case '+': case '=': set_spacing(spacing_ * 2); break;  // '=' is '+' without shift on many layouts
         case '-': set_spacing(spacing_ / 2); break;
         case 'f': case 'F': set_framebuffer(FramebufferFormat((int(framebuffer_) + 1) % 3)); break;
@@ -170,8 +177,8 @@ void ViewerApp::mouse_button(int glfw_button, bool pressed, int mods, double x, 
 void ViewerApp::mouse_move(double x, double y) {
     if (camera_.mode == DragMode::None || !presenter_) return;
     VkExtent2D e = presenter_->extent();
-    Camera cam = make_orbit_camera(camera_.params, scene_.centre, scene_.radius, e.width, e.height);
-    if (drag_to(camera_, x, y, cam, scene_.radius)) moved();
+    Camera cam = make_orbit_camera(camera_.params, scene_.prepared.centre, scene_.prepared.radius, e.width, e.height);
+    if (drag_to(camera_, x, y, cam, scene_.prepared.radius)) moved();
 }
 
 void ViewerApp::scroll(double clicks) {
@@ -187,7 +194,7 @@ void ViewerApp::moved() {
 // --- camera, volumes, settings --------------------------------------------------------------
 
 void ViewerApp::set_camera(const CameraParams& p) {
-    make_orbit_camera(p, scene_.centre, scene_.radius, 1, 1);  // throws for values that make no image
+    make_orbit_camera(p, scene_.prepared.centre, scene_.prepared.radius, 1, 1);  // throws for values that make no image
     camera_.params = p;
     scene_dirty_ = true;
 }
@@ -199,23 +206,39 @@ void ViewerApp::reset_camera() {
 }
 
 void ViewerApp::select_volume(std::size_t i) {
-    if (i < scene_.volumes.size()) selected_ = i;
+    if (i < volume_count()) selected_ = i;
     editor_ = {};
     redraw_ui();
 }
 
+void ViewerApp::submit_encode(std::size_t i, const TransferFunction& tf, Encoding e) {
+    const PreparedVolume& v = volume(i);
+    encoder_->submit({i, {e, v.textures.quality, tf}});
+}
+
 void ViewerApp::set_tf(std::size_t i, const TransferFunction& tf) {
-    ViewerVolume& v = scene_.volumes.at(i);
-    if (!v.not_editable.empty()) throw Error("view: volume " + std::to_string(i) + " is " + v.not_editable);
-    v.tf = tf;
-    encoder_->submit({i, tf, v.wanted_encoding, v.spec.quality});
+    const PreparedVolume& v = volume(i);
+    if (!v.editable())
+        throw Error("view: volume " + std::to_string(i) + " is a pre-classified KTX2 texture: its TF and encoding are baked in");
+    ViewerVolumeState& st = scene_.state.at(i);
+    st.tf = tf;
+    if (tf_edit_cost(scene_, i, tf, st.wanted) == TfEditCost::TablesOnly) {
+        apply_tf_tables(*ctx_, scene_, i, tf);
+        if (renderer_) update_renderer_scene();  // bricks the TF shows may have changed
+        note_.clear();
+        scene_dirty_ = true;
+    } else {
+        if (is_scalar(st.wanted) && st.wanted == v.textures.encoding)
+            note_ = "re-encoding volume " + std::to_string(i) + ": the TF shows values outside its scalar window";
+        submit_encode(i, tf, st.wanted);
+    }
     redraw_ui();
 }
 
 void ViewerApp::next_preset(std::size_t i) {
-    if (!scene_.volumes.at(i).not_editable.empty()) return;
+    if (!volume(i).editable()) return;
     const std::vector<std::string> presets = preset_names();
-    const std::string& now = scene_.volumes.at(i).tf.name;
+    const std::string& now = scene_.state.at(i).tf.name;
     auto it = std::find(presets.begin(), presets.end(), now);
     std::size_t next = it == presets.end() ? 0 : std::size_t(it - presets.begin() + 1) % presets.size();
     TransferFunction tf = load_transfer_function(presets[next]);
@@ -224,8 +247,8 @@ void ViewerApp::next_preset(std::size_t i) {
 }
 
 void ViewerApp::set_visible(std::size_t i, bool visible) {
-    scene_.volumes.at(i).visible = visible;
-    if (renderer_) renderer_->set_boxes(draw_boxes(scene_));
+    scene_.state.at(i).visible = visible;
+    if (renderer_) update_renderer_scene();
     scene_dirty_ = true;
 }
 
@@ -236,21 +259,29 @@ void ViewerApp::set_spacing(double voxels) {
 
 void ViewerApp::set_framebuffer(FramebufferFormat f) {
     framebuffer_ = f;  // ensure_renderer() makes the new target before the next frame
+    framebuffer_reason_ = std::string(framebuffer_name(f)) + " (asked for)";
     scene_dirty_ = true;
 }
 
 Encoding ViewerApp::encoding() const {
-    return scene_.volumes.empty() ? Encoding::Bc3 : scene_.volumes.front().wanted_encoding;
+    return scene_.state.empty() ? Encoding::Bc4 : scene_.state.at(selected_).wanted;
+}
+
+void ViewerApp::set_encoding(std::size_t i, Encoding e) {
+    if (!volume(i).editable()) return;
+    ViewerVolumeState& st = scene_.state.at(i);
+    st.wanted = e;
+    submit_encode(i, st.tf, e);
+    redraw_ui();
 }
 
 void ViewerApp::set_encoding(Encoding e) {
-    for (std::size_t i = 0; i < scene_.volumes.size(); ++i) {
-        ViewerVolume& v = scene_.volumes[i];
-        if (!v.not_editable.empty()) continue;
-        v.wanted_encoding = e;
-        encoder_->submit({i, v.tf, e, v.spec.quality});
-    }
-    redraw_ui();
+    for (std::size_t i = 0; i < volume_count(); ++i) set_encoding(i, e);
+}
+
+void ViewerApp::next_encoding() {
+    auto it = std::find(kAllEncodings.begin(), kAllEncodings.end(), encoding());
+    set_encoding(kAllEncodings[std::size_t(it - kAllEncodings.begin() + 1) % kAllEncodings.size()]);
 }
 
 void ViewerApp::set_ui_visible(bool v) {
@@ -315,10 +346,10 @@ bool ViewerApp::encodes_idle() const { return !encoder_->status().busy; }
 
 EncodeStatus ViewerApp::encode_status() const { return encoder_->status(); }
 
-std::map<Encoding, uint64_t> ViewerApp::texture_bytes() const { return texture_bytes_by_encoding(ctx_->ledger()); }
+std::map<Encoding, uint64_t> ViewerApp::texture_bytes() const { return texture_bytes_by_encoding(scene_); }
 
 uint64_t ViewerApp::texture_bytes_if(std::size_t volume, Encoding e) const {
-    const auto& as = scene_.volumes.at(volume).device_bytes_as;
+    const auto& as = scene_.state.at(volume).device_bytes_as;
     auto it = as.find(e);
     return it == as.end() ? 0 : it->second;
 }
@@ -361,8 +392,9 @@ void ViewerApp::wait_for_events() {
 void ViewerApp::collect_encodes() {
     std::vector<EncodeResult> done = encoder_->take_finished();
     if (done.empty()) return;
-    for (EncodeResult& r : done) upload_volume(*ctx_, scene_, r.volume, std::move(r.encoded));
-    if (renderer_) renderer_->set_boxes(draw_boxes(scene_));
+    for (EncodeResult& r : done) upload_volume(*ctx_, scene_, r.volume, std::move(r.textures));
+    if (encodes_idle()) note_.clear();
+    if (renderer_) update_renderer_scene();
     scene_dirty_ = true;
     redraw_ui();
 }
@@ -397,8 +429,9 @@ void ViewerApp::ensure_renderer() {
     presenter_->check_blit_source(vk_format(framebuffer_));
     renderer_.reset();  // its target goes before the new one is allocated
     renderer_ = std::make_unique<Renderer>(*ctx_, TargetDesc{e.width, e.height, framebuffer_,
-                                                             scene_.scene.render.background});
-    renderer_->set_boxes(draw_boxes(scene_));
+                                                             scene_.prepared.scene.render.background});
+    renderer_->set_modes(render_modes(scene_.prepared.scene.render));
+    update_renderer_scene();
     scene_dirty_ = true;
 }
 
@@ -413,13 +446,15 @@ void ViewerApp::draw_frame() {
     const VkExtent2D e = presenter_->extent();
     const bool render = scene_dirty_ || frames_left_ > 0;
     const double spacing = spacing_ * (interactive_ ? kInteractiveSpacingFactor : 1);
-    const Camera cam = make_orbit_camera(camera_.params, scene_.centre, scene_.radius, e.width, e.height);
+    const PreparedScene& ps = scene_.prepared;
+    const Camera cam = make_orbit_camera(camera_.params, ps.centre, ps.radius, e.width, e.height);
+    if (render && ps.scene.render.preintegrated) write_preintegration(*ctx_, scene_.gpu, ps, spacing * ps.delta0, *ui_pool_);
 
     FrameRecipe recipe;
     FrameInfo info;
     if (render)
         recipe.render = [&](VkCommandBuffer cb) {
-            info = renderer_->record(cb, cam, scene_.centre, spacing * scene_.delta0, scene_.delta0);
+            info = renderer_->record(cb, cam, ps.centre, spacing * ps.delta0, ps.delta0);
         };
     recipe.source = renderer_->target_image();
     if (ui_visible_) recipe.overlay = [&](VkCommandBuffer cb) { imgui_->draw(cb); };
@@ -449,6 +484,10 @@ void ViewerApp::draw_frame() {
     }
 }
 
+void ViewerApp::update_renderer_scene() {
+    renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_));
+}
+
 void ViewerApp::report_frames() {
     const VkExtent2D e = presenter_->extent();
     char text[512];
@@ -456,7 +495,7 @@ void ViewerApp::report_frames() {
                   "view: %zu frames at %ux%u, %s, %s, spacing %g, %u slices: median %.2f ms, min %.2f, max %.2f "
                   "(recording + GPU per frame, vsync waits excluded, UI %s) on %s",
                   frame_times_.size(), e.width, e.height, framebuffer_name(framebuffer_),
-                  encoding_name(scene_.volumes.front().spec.encoding), spacing_, stats_.render.planes, median(frame_times_),
+                  encoding_name(volume(0).textures.encoding), spacing_, stats_.render.planes, median(frame_times_),
                   *std::min_element(frame_times_.begin(), frame_times_.end()),
                   *std::max_element(frame_times_.begin(), frame_times_.end()), ui_visible_ ? "on" : "off",
                   ctx_->device_name().c_str());

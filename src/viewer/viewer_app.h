@@ -77,11 +77,14 @@ public:
     bool interactive() const { return interactive_; }
 
     // --- volumes and transfer functions
-    std::size_t volume_count() const { return scene_.volumes.size(); }
-    const ViewerVolume& volume(std::size_t i) const { return scene_.volumes.at(i); }
+    std::size_t volume_count() const { return scene_.prepared.volumes.size(); }
+    const PreparedVolume& volume(std::size_t i) const { return scene_.prepared.volumes.at(i); }
+    const ViewerVolumeState& volume_state(std::size_t i) const { return scene_.state.at(i); }
     std::size_t selected_volume() const { return selected_; }
     void select_volume(std::size_t i);
-    void set_tf(std::size_t i, const TransferFunction& tf);  // re-encodes in the background
+    // Scalar encodings: shown at the next frame, only the TF tables rewritten, unless the TF
+    // leaves the scalar window; then, and for pre-classified ones, re-encodes in the background.
+    void set_tf(std::size_t i, const TransferFunction& tf);
     void next_preset(std::size_t i);
     void set_visible(std::size_t i, bool visible);
 
@@ -89,9 +92,13 @@ public:
     double spacing() const { return spacing_; }
     void set_spacing(double voxels);
     FramebufferFormat framebuffer() const { return framebuffer_; }
+    const std::string& framebuffer_reason() const { return framebuffer_reason_; }  // why this one
     void set_framebuffer(FramebufferFormat f);
-    Encoding encoding() const;      // what the next encode of the volumes produces
-    void set_encoding(Encoding e);  // re-encodes every volume in the background
+    Encoding encoding() const;      // what the next encode of the selected volume produces
+    void set_encoding(Encoding e);  // re-encodes every editable volume in the background
+    void set_encoding(std::size_t i, Encoding e);  // one volume
+    void next_encoding();           // every editable volume to the encoding after the selected one's
+    const std::string& status_note() const { return note_; }  // e.g. why an edit re-encodes
     bool ui_visible() const { return ui_visible_; }
     void set_ui_visible(bool v);
     bool help_visible() const { return help_visible_; }
@@ -139,11 +146,14 @@ private:
         if (ui_visible_) redraw_ui();
     }
     void shutdown_gpu();
+    void update_renderer_scene();
+    void submit_encode(std::size_t i, const TransferFunction& tf, Encoding e);
 
     ViewerOptions options_;
     GlfwLibrary glfw_;
     std::unique_ptr<VulkanContext> ctx_;
-    std::unique_ptr<WorkerPool> pool_;
+    std::unique_ptr<WorkerPool> pool_;     // the background encoder's
+    std::unique_ptr<WorkerPool> ui_pool_;  // the UI thread's (pre-integration tables)
     ViewerScene scene_;
     std::unique_ptr<Window> window_;
     std::unique_ptr<Surface> surface_;
@@ -172,6 +182,8 @@ private:
     int screenshot_warmup_ = 0;  // UI frames still to draw before the screenshot
     int screenshot_count_ = 0;
     ViewerStats stats_;
+    std::string note_;
+    std::string framebuffer_reason_;
 };
 
 }  // namespace voltex

@@ -75,7 +75,7 @@ std::string check_words(const ScriptCommand& c) {
     if ((c.name == "ui" || c.name == "help") && a != "on" && a != "off") return "must be on or off";
     if (c.name == "visible" && c.args[1] != "on" && c.args[1] != "off") return "must be on or off";
     if (c.name == "framebuffer" && !parse_framebuffer(a)) return "must be rgba8, rgba16f or rgba32f";
-    if (c.name == "encoding" && !parse_encoding(a)) return "must be rgba8 or bc3";
+    if (c.name == "encoding" && !parse_encoding(a)) return "must be one of " + encoding_names();
     if (c.name == "resize" && (number(c.args[0]) < 1 || number(c.args[1]) < 1)) return "sizes must be at least 1";
     if (c.name == "spacing" && !(number(a) > 0)) return "must be positive";
     return {};
@@ -174,7 +174,7 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
         deadline_ = now + timeout;
     };
     auto edit_tf = [&](const std::function<void(TransferFunction&)>& edit) {
-        TransferFunction tf = app.volume(volume_).tf;
+        TransferFunction tf = app.volume_state(volume_).tf;
         edit(tf);
         app.set_tf(volume_, tf);
     };
@@ -224,9 +224,9 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
             set_color_point(tf, float(number(a[0])), {float(number(a[1])), float(number(a[2])), float(number(a[3]))});
         });
     } else if (n == "window") {
-        edit_tf([&](TransferFunction& tf) { set_window_level(tf, {float(number(a[0])), float(number(a[1]))}); });
+        edit_tf([&](TransferFunction& tf) { set_tf_window(tf, {float(number(a[0])), float(number(a[1]))}); });
     } else if (n == "save-tf") {
-        std::string json = transfer_function_to_json(app.volume(volume_).tf);
+        std::string json = transfer_function_to_json(app.volume_state(volume_).tf);
         write_file_atomically(a[0], std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(json.data()), json.size()));
     } else if (n == "visible") {
         std::size_t i = std::size_t(number(a[0]));
@@ -285,7 +285,8 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
     } else if (n == "print-state") {
         const ViewerStats& s = app.stats();
         std::cout << "state: interactive " << (app.interactive() ? "yes" : "no") << ", spacing drawn "
-                  << s.spacing_drawn << ", " << s.render.planes << " slices" << std::endl;
+                  << s.spacing_drawn << ", " << s.render.planes << " slices, framebuffer "
+                  << framebuffer_name(app.framebuffer()) << ", encoding " << encoding_name(app.encoding()) << std::endl;
     } else if (n == "quit") {
         app.quit();
     }

@@ -21,6 +21,7 @@ void settings_section(ViewerApp& app) {
     ImGui::Text("%s", app.device_name().c_str());
     ImGui::Text("%ux%u  %s  spacing %.4g voxel", e.width, e.height, framebuffer_name(app.framebuffer()),
                 app.spacing());
+    ImGui::TextDisabled("target %s", app.framebuffer_reason().c_str());
     ImGui::Text("render %.1f ms  (%u slices, %u draws)", s.render_ms, s.render.planes, s.render.draw_calls);
     ImGui::Text("frame  %.1f ms", s.frame_ms);
     if (app.interactive())
@@ -32,24 +33,25 @@ void settings_section(ViewerApp& app) {
     float spacing = float(app.spacing());
     if (ImGui::SliderFloat("spacing", &spacing, 0.0625f, 8.0f, "%.4g voxel", ImGuiSliderFlags_Logarithmic))
         app.set_spacing(double(spacing));
-    int enc = app.encoding() == Encoding::Bc3 ? 1 : 0;
-    if (ImGui::RadioButton("rgba8", &enc, 0)) app.set_encoding(Encoding::Rgba8);
-    ImGui::SameLine();
-    if (ImGui::RadioButton("bc3", &enc, 1)) app.set_encoding(Encoding::Bc3);
-    ImGui::SameLine();
-    ImGui::TextDisabled("(E)");
+    // Every encoding, for the selected volume; E cycles all volumes through them.
+    int enc = int(app.encoding());
+    const char* names[kAllEncodings.size()];
+    for (std::size_t i = 0; i < kAllEncodings.size(); ++i) names[i] = encoding_name(kAllEncodings[i]);
+    if (ImGui::Combo("encoding (E)", &enc, names, int(kAllEncodings.size())))
+        app.set_encoding(app.selected_volume(), Encoding(enc));
+    if (!app.status_note().empty()) ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "%s", app.status_note().c_str());
 }
 
 void memory_section(ViewerApp& app) {
     auto bytes = app.texture_bytes();
-    for (Encoding e : {Encoding::Rgba8, Encoding::Bc3}) {
+    for (Encoding e : kAllEncodings) {
         uint64_t would = 0;
         for (std::size_t i = 0; i < app.volume_count(); ++i) would += app.texture_bytes_if(i, e);
         auto it = bytes.find(e);
         if (it != bytes.end())
-            ImGui::Text("%-5s textures: %s on the device", encoding_name(e), mib(it->second).c_str());
+            ImGui::Text("%-12s textures: %s on the device", encoding_name(e), mib(it->second).c_str());
         else
-            ImGui::TextDisabled("%-5s textures: would take %s", encoding_name(e), mib(would).c_str());
+            ImGui::TextDisabled("%-12s textures: would take %s", encoding_name(e), mib(would).c_str());
     }
 }
 
@@ -69,37 +71,40 @@ void encode_section(ViewerApp& app) {
 
 void volumes_section(ViewerApp& app) {
     for (std::size_t i = 0; i < app.volume_count(); ++i) {
-        const ViewerVolume& v = app.volume(i);
+        const PreparedVolume& v = app.volume(i);
         ImGui::PushID(int(i));
-        bool visible = v.visible;
+        bool visible = app.volume_state(i).visible;
         if (ImGui::Checkbox("##visible", &visible)) app.set_visible(i, visible);
         ImGui::SameLine();
         std::string name = v.spec.path.substr(v.spec.path.find_last_of('/') + 1);
         char label[256];
-        std::snprintf(label, sizeof label, "%s  (%s)", name.c_str(), encoding_name(v.spec.encoding));
+        std::snprintf(label, sizeof label, "%s  (%s)", name.c_str(), encoding_name(v.textures.encoding));
         if (ImGui::Selectable(label, app.selected_volume() == i)) app.select_volume(i);
         if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("%s\n%ux%ux%u %s, %zu of %zu bricks drawn (the others are empty)", v.spec.path.c_str(),
-                              v.scalar.dims[0], v.scalar.dims[1], v.scalar.dims[2], voxel_type_name(v.scalar.type),
-                              v.images.size(), v.bricks_planned);
+            ImGui::SetTooltip("%s\n%ux%ux%u %s, %zu of %zu bricks uploaded (the others are empty)%s%s",
+                              v.spec.path.c_str(), v.dims[0], v.dims[1], v.dims[2], voxel_type_name(v.type),
+                              v.textures.bricks.size(), v.textures.plan.size(), is_scalar(v.textures.encoding) ? "\n" : "",
+                              is_scalar(v.textures.encoding) ? window_text(v.textures.window, v.range).c_str() : "");
         ImGui::PopID();
     }
 }
 
 void tf_section(ViewerApp& app, TfEditorState& editor) {
     const std::size_t i = app.selected_volume();
-    const ViewerVolume& v = app.volume(i);
-    TransferFunction tf = v.tf;
+    const PreparedVolume& v = app.volume(i);
+    TransferFunction tf = app.volume_state(i).tf;
     std::string name = tf.name.substr(tf.name.find_last_of('/') + 1);
     ImGui::Text("transfer function: %s", name.c_str());
-    if (!v.not_editable.empty()) {
-        ImGui::TextWrapped("Fixed: %s", v.not_editable.c_str());
+    if (!v.editable()) {
+        ImGui::TextWrapped("Fixed: a pre-classified KTX2 texture: its TF and encoding are baked in");
         return;
     }
     ImGui::SameLine();
     if (ImGui::SmallButton("next preset (T)")) app.next_preset(i);
     TfAxis axis{v.range, tf.space};
-    if (tf_editor(editor, tf, v.histogram, axis)) app.set_tf(i, tf);
+    if (tf_editor(editor, tf, app.volume_state(i).histogram, axis)) app.set_tf(i, tf);
+    if (is_scalar(v.textures.encoding))
+        ImGui::TextDisabled("%s: TF edits rewrite the TF tables only", encoding_name(v.textures.encoding));
     ImGui::TextDisabled("opacity on a square-root scale, histogram log-scaled");
 }
 
@@ -122,7 +127,7 @@ const char* viewer_bindings_text() {
            "middle drag,\n"
            "shift+left drag    pan\n"
            "R                  reset the camera\n"
-           "E                  toggle texture encoding rgba8 / bc3\n"
+           "E                  next texture encoding (every volume)\n"
            "+ / -              slice spacing x2 / /2\n"
            "F                  next framebuffer precision\n"
            "T                  next TF preset (selected volume)\n"

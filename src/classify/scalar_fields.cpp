@@ -1,0 +1,105 @@
+#include "classify/scalar_fields.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace voltex {
+namespace {
+
+uint16_t quantise(double t) { return uint16_t(std::lround(std::clamp(t, 0.0, 1.0) * 65535.0)); }
+
+}  // namespace
+
+ValueRange region_range(const Volume& v, const Region& r) {
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (uint32_t z = 0; z < r.dims[2]; ++z)
+        for (uint32_t y = 0; y < r.dims[1]; ++y) {
+            const float* row = &v.values[(std::size_t(r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] +
+                                         r.origin[0]];
+            for (uint32_t x = 0; x < r.dims[0]; ++x) {
+                if (!std::isfinite(row[x])) continue;
+                lo = std::min(lo, row[x]), hi = std::max(hi, row[x]);
+            }
+        }
+    if (lo > hi) return {};
+    return {lo, hi};
+}
+
+ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool) {
+    ScalarTexels t;
+    t.dims = r.dims;
+    t.values.resize(t.voxel_count());
+    const double scale = 1.0 / w.width();
+    pool.parallel_for(std::size_t(r.dims[1]) * r.dims[2], 64, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t row = begin; row < end; ++row) {
+            const uint32_t y = uint32_t(row % r.dims[1]), z = uint32_t(row / r.dims[1]);
+            const float* src = &v.values[(std::size_t(r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] +
+                                         r.origin[0]];
+            uint16_t* dst = &t.values[row * r.dims[0]];
+            for (uint32_t x = 0; x < r.dims[0]; ++x) dst[x] = quantise((src[x] - w.lo) * scale);
+        }
+    });
+    return t;
+}
+
+double range_width(ValueRange range) {
+    const double w = double(range.max) - double(range.min);
+    return w > 0 ? w : 1.0;
+}
+
+glm::dvec3 shading_gradient(const Volume& v, double unit, uint32_t x, uint32_t y, uint32_t z) {
+    const uint32_t p[3] = {x, y, z};
+    glm::dvec3 g;
+    for (int a = 0; a < 3; ++a) {
+        uint32_t lo[3] = {x, y, z}, hi[3] = {x, y, z};
+        lo[a] = p[a] > 0 ? p[a] - 1 : 0;
+        hi[a] = std::min(p[a] + 1, v.dims[a] - 1);
+        g[a] = (double(v.at(hi[0], hi[1], hi[2])) - double(v.at(lo[0], lo[1], lo[2]))) / (2.0 * unit);
+    }
+    return g;
+}
+
+double gradient_scale(const Volume& v, ValueRange range) {
+    const double unit = range_width(range);
+    // Every voxel of a sparse lattice (about 2^18 of them) is enough for a percentile.
+    const std::size_t n = v.voxel_count();
+    const std::size_t stride = std::max<std::size_t>(1, n >> 18) | 1;  // odd: no aliasing with rows
+    std::vector<double> lengths;
+    for (std::size_t i = 0; i < n; i += stride) {
+        const uint32_t x = uint32_t(i % v.dims[0]), y = uint32_t(i / v.dims[0] % v.dims[1]);
+        const uint32_t z = uint32_t(i / (std::size_t(v.dims[0]) * v.dims[1]));
+        const double len = glm::length(shading_gradient(v, unit, x, y, z));
+        if (len > 0.05 * kFullShadeGradient) lengths.push_back(len);
+    }
+    if (lengths.empty()) return kFullShadeGradient;
+    auto p90 = lengths.begin() + std::ptrdiff_t(0.9 * double(lengths.size() - 1));
+    std::nth_element(lengths.begin(), p90, lengths.end());
+    return std::max(kFullShadeGradient, *p90);
+}
+
+RgbaVolume gradient_texels(const Volume& v, const Region& r, const ScalarWindow& w, ValueRange range,
+                           double scale, WorkerPool& pool) {
+    const double unit = range_width(range);
+    RgbaVolume t;
+    t.dims = r.dims;
+    t.rgba.resize(4 * t.voxel_count());
+    pool.parallel_for(std::size_t(r.dims[1]) * r.dims[2], 16, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t row = begin; row < end; ++row) {
+            const uint32_t y = uint32_t(row % r.dims[1]), z = uint32_t(row / r.dims[1]);
+            uint8_t* dst = &t.rgba[4 * row * r.dims[0]];
+            for (uint32_t x = 0; x < r.dims[0]; ++x, dst += 4) {
+                const uint32_t vx = r.origin[0] + x, vy = r.origin[1] + y, vz = r.origin[2] + z;
+                glm::dvec3 g = shading_gradient(v, unit, vx, vy, vz) / scale;
+                const double len = glm::length(g);
+                if (len > 1) g /= len;  // within [-1, 1] per component, direction kept
+                for (int c = 0; c < 3; ++c)
+                    dst[c] = uint8_t(std::clamp(std::lround(kGradientZero[c] + 127.0 * g[c]), 0L, 255L));
+                dst[3] = to_unorm8(quantise(w.to_unit(v.at(vx, vy, vz))));
+            }
+        }
+    });
+    return t;
+}
+
+}  // namespace voltex

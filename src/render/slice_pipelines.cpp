@@ -1,0 +1,189 @@
+#include "render/slice_pipelines.h"
+
+#include <array>
+#include <cstddef>
+
+#include "render/slice_geometry.h"
+#include "shaders/slice_frag.h"
+#include "shaders/slice_vert.h"
+
+namespace voltex {
+
+SliceMode slice_mode(Encoding e, BlendMode blend, const Shading& shading, bool preintegrated) {
+    SliceMode m;
+    switch (e) {
+    case Encoding::Rgba8: m.source = 0; break;
+    case Encoding::Bc3: m.source = 0; break;
+    case Encoding::R8:
+    case Encoding::R16:
+    case Encoding::Bc4: m.source = 2; break;
+    case Encoding::Bc3Gradient: m.source = 3; break;
+    }
+    const bool scalar = is_scalar(e);
+    m.preintegrated = scalar && preintegrated && blend == BlendMode::Composite;
+    if (shading.enabled && scalar && blend == BlendMode::Composite) m.shading = has_gradient(e) ? 1 : 2;
+    switch (blend) {
+    case BlendMode::Composite: m.blend = 0; break;
+    case BlendMode::Mip: m.blend = 1; break;
+    case BlendMode::MinIp: m.blend = 2; break;
+    case BlendMode::Average: m.blend = 3; break;
+    }
+    if (m.blend != 0 && !scalar)
+        throw Error(std::string("--blend ") + blend_name(blend) + ": needs a scalar encoding (r8, r16, bc4, "
+                                                                  "bc3-gradient or auto), not " + encoding_name(e));
+    return m;
+}
+
+UniqueShaderModule make_shader_module(VkDevice dev, const uint32_t* code, std::size_t bytes) {
+    VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    ci.codeSize = bytes;
+    ci.pCode = code;
+    VkShaderModule m = VK_NULL_HANDLE;
+    vk_check(vkCreateShaderModule(dev, &ci, nullptr, &m), "vkCreateShaderModule");
+    return UniqueShaderModule(dev, m);
+}
+
+UniquePipeline make_pipeline(VkDevice dev, const PipelineDesc& d) {
+    VkPipelineShaderStageCreateInfo stages[2]{};
+    stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+    stages[0].module = d.vertex;
+    stages[0].pName = "main";
+    stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+    stages[1].module = d.fragment;
+    stages[1].pName = "main";
+    stages[1].pSpecializationInfo = d.specialization;
+    VkPipelineVertexInputStateCreateInfo no_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    vp.viewportCount = 1;
+    vp.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.polygonMode = VK_POLYGON_MODE_FILL;
+    rs.cullMode = VK_CULL_MODE_NONE;
+    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    rs.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = 1;
+    cb.pAttachments = &d.blend;
+    VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    ds.dynamicStateCount = 2;
+    ds.pDynamicStates = dyn;
+
+    VkGraphicsPipelineCreateInfo pi{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    pi.stageCount = 2;
+    pi.pStages = stages;
+    pi.pVertexInputState = d.vertex_input ? d.vertex_input : &no_input;
+    pi.pInputAssemblyState = &ia;
+    pi.pViewportState = &vp;
+    pi.pRasterizationState = &rs;
+    pi.pMultisampleState = &ms;
+    pi.pColorBlendState = &cb;
+    pi.pDynamicState = &ds;
+    pi.layout = d.layout;
+    pi.renderPass = d.pass;
+    VkPipeline p = VK_NULL_HANDLE;
+    vk_check(vkCreateGraphicsPipelines(dev, VK_NULL_HANDLE, 1, &pi, nullptr, &p), "vkCreateGraphicsPipelines");
+    return UniquePipeline(dev, p);
+}
+
+SlicePipelines::SlicePipelines(VulkanContext& ctx) : ctx_(ctx) {
+    VkDevice dev = ctx.device();
+    std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
+    for (uint32_t i = 0; i < 4; ++i) {
+        bindings[i].binding = i;
+        bindings[i].descriptorType = i == 3 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        bindings[i].descriptorCount = 1;
+        bindings[i].stageFlags = VK_SHADER_STAGE_FRAGMENT_BIT;
+    }
+    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    li.bindingCount = uint32_t(bindings.size());
+    li.pBindings = bindings.data();
+    VkDescriptorSetLayout sl = VK_NULL_HANDLE;
+    vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &sl), "vkCreateDescriptorSetLayout");
+    set_layout_ = UniqueDescriptorSetLayout(dev, sl);
+
+    VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(SlicePushConstants)};
+    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    VkDescriptorSetLayout layouts[] = {set_layout_};
+    pli.setLayoutCount = 1;
+    pli.pSetLayouts = layouts;
+    pli.pushConstantRangeCount = 1;
+    pli.pPushConstantRanges = &push;
+    VkPipelineLayout pl = VK_NULL_HANDLE;
+    vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &pl), "vkCreatePipelineLayout");
+    layout_ = UniquePipelineLayout(dev, pl);
+
+    vertex_ = make_shader_module(dev, spv_slice_vert, sizeof(spv_slice_vert));
+    fragment_ = make_shader_module(dev, spv_slice_frag, sizeof(spv_slice_frag));
+
+    VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    si.magFilter = VK_FILTER_LINEAR;
+    si.minFilter = VK_FILTER_LINEAR;
+    si.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    si.maxLod = 0.0f;
+    VkSampler s = VK_NULL_HANDLE;
+    vk_check(vkCreateSampler(dev, &si, nullptr, &s), "vkCreateSampler");
+    sampler_ = UniqueSampler(dev, s);
+}
+
+VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass) {
+    auto key = std::make_pair(mode, pass);
+    if (auto it = pipelines_.find(key); it != pipelines_.end()) return it->second;
+
+    struct Constants {
+        int32_t source;
+        VkBool32 preintegrated;
+        int32_t shading, blend;
+    } values{mode.source, mode.preintegrated ? VK_TRUE : VK_FALSE, mode.shading, mode.blend};
+    const VkSpecializationMapEntry entries[4] = {{0, offsetof(Constants, source), 4},
+                                                 {1, offsetof(Constants, preintegrated), 4},
+                                                 {2, offsetof(Constants, shading), 4},
+                                                 {3, offsetof(Constants, blend), 4}};
+    VkSpecializationInfo spec{4, entries, sizeof(values), &values};
+
+    VkVertexInputBindingDescription vb{0, sizeof(SliceVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+    VkVertexInputAttributeDescription attrs[3] = {
+        {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, pos)},
+        {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, tex)},
+        {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, half_slab)}};
+    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vi.vertexBindingDescriptionCount = 1;
+    vi.pVertexBindingDescriptions = &vb;
+    vi.vertexAttributeDescriptionCount = 3;
+    vi.pVertexAttributeDescriptions = attrs;
+
+    PipelineDesc d;
+    d.layout = layout_;
+    d.pass = pass;
+    d.vertex = vertex_;
+    d.fragment = fragment_;
+    d.specialization = &spec;
+    d.vertex_input = &vi;
+    d.blend.blendEnable = VK_TRUE;
+    d.blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
+                             VK_COLOR_COMPONENT_A_BIT;
+    if (mode.blend == 0) {
+        // Premultiplied "over", back to front (docs/architecture.md, "Compositing").
+        d.blend.srcColorBlendFactor = d.blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        d.blend.dstColorBlendFactor = d.blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        d.blend.colorBlendOp = d.blend.alphaBlendOp = VK_BLEND_OP_ADD;
+    } else {
+        // MAX ignores the factors; the sum of the average adds every sample.
+        d.blend.srcColorBlendFactor = d.blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        d.blend.dstColorBlendFactor = d.blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        d.blend.colorBlendOp = d.blend.alphaBlendOp = mode.blend == 3 ? VK_BLEND_OP_ADD : VK_BLEND_OP_MAX;
+    }
+    UniquePipeline p = make_pipeline(ctx_.device(), d);
+    VkPipeline raw = p;
+    pipelines_.emplace(key, std::move(p));
+    return raw;
+}
+
+}  // namespace voltex

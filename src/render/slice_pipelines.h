@@ -1,0 +1,67 @@
+// The pipelines that draw proxy slices: one layout (a descriptor set per brick: its volume
+// texture, its volume's TF tables and uniform block; push constants per draw), and one
+// pipeline per slice mode, made from shaders/slice.frag's specialization constants when a
+// scene first needs it.
+#pragma once
+#include <compare>
+#include <map>
+
+#include "codec/texture_encoding.h"
+#include "gpu/vulkan_context.h"
+#include "render/render_modes.h"
+
+namespace voltex {
+
+// The push constants of shaders/slice.vert and slice.frag.
+struct SlicePushConstants {
+    float view_proj[16];
+    float eye_exponent[4];   // eye; slice step / Δ0
+    float forward_ortho[4];  // view direction; 1 for orthographic
+    float texel[4];          // one texel of the brick's image in texture coordinates
+};
+
+// The specialization constants of shaders/slice.frag: what a slice samples and how it blends.
+struct SliceMode {
+    int source = 0;             // 0 premultiplied RGBA, 1 straight RGBA, 2 scalar R, 3 gradient + scalar A
+    bool preintegrated = false;
+    int shading = 0;            // 0 none, 1 stored gradient, 2 central differences
+    int blend = 0;              // 0 composite, 1 max, 2 max of 1 - s, 3 sum
+    auto operator<=>(const SliceMode&) const = default;
+};
+
+// What a volume of this encoding draws with under these settings. Pre-classified textures
+// carry no gradient and no scalar: they ignore shading, and projection modes refuse them.
+SliceMode slice_mode(Encoding e, BlendMode blend, const Shading& shading, bool preintegrated);
+
+class SlicePipelines {
+public:
+    explicit SlicePipelines(VulkanContext& ctx);
+    VkDescriptorSetLayout set_layout() const { return set_layout_; }
+    VkPipelineLayout layout() const { return layout_; }
+    VkSampler sampler() const { return sampler_; }
+    // The pipeline of `mode` for `pass` (made on first use).
+    VkPipeline get(const SliceMode& mode, VkRenderPass pass);
+
+private:
+    VulkanContext& ctx_;
+    UniqueDescriptorSetLayout set_layout_;
+    UniquePipelineLayout layout_;
+    UniqueSampler sampler_;
+    UniqueShaderModule vertex_, fragment_;
+    std::map<std::pair<SliceMode, VkRenderPass>, UniquePipeline> pipelines_;
+};
+
+UniqueShaderModule make_shader_module(VkDevice dev, const uint32_t* code, std::size_t bytes);
+
+// The fixed-function state every pipeline here shares, for one colour attachment.
+struct PipelineDesc {
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkRenderPass pass = VK_NULL_HANDLE;
+    VkShaderModule vertex = VK_NULL_HANDLE, fragment = VK_NULL_HANDLE;
+    const VkSpecializationInfo* specialization = nullptr;
+    const VkPipelineVertexInputStateCreateInfo* vertex_input = nullptr;  // null: no vertex buffers
+    VkPipelineColorBlendAttachmentState blend{};
+};
+UniquePipeline make_pipeline(VkDevice dev, const PipelineDesc& d);
+
+}  // namespace voltex

@@ -1,0 +1,44 @@
+#include "scene/scene_reference.h"
+
+namespace voltex {
+
+std::vector<ReferenceVolume> reference_volumes(const PreparedScene& scene) {
+    std::vector<ReferenceVolume> out;
+    for (const PreparedVolume& v : scene.volumes) {
+        ReferenceVolume r;
+        r.box = v.box;
+        const VolumeTextures& t = v.textures;
+        if (!is_scalar(t.encoding)) {
+            r.rgba = &t.rgba;
+        } else {
+            if (!v.editable())
+                throw Error(v.spec.path + ": no reference for a scalar KTX2 texture (its scalars are not kept)");
+            r.scalars = &v.scalars;
+            r.tf = &t.tf;
+            r.range = v.range;
+            r.window = t.window;
+        }
+        out.push_back(r);
+    }
+    return out;
+}
+
+ReferenceImage render_scene_reference(const PreparedScene& scene, const Camera& cam, double step_voxels,
+                                      WorkerPool& pool) {
+    const RenderSpec& r = scene.scene.render;
+    ReferenceSettings s;
+    s.step = step_voxels * scene.delta0;
+    s.delta0 = scene.delta0;
+    s.background = glm::dvec3(r.background);
+    s.blend = r.blend;
+    s.shading = r.shading;
+    s.window_level = r.window_level;
+    return render_reference(reference_volumes(scene), cam, s, pool);
+}
+
+ImageDiff compare_with_reference(const Rgba8Image& picture, const ReferenceImage& ref) {
+    std::vector<float> rgb(ref.rgb.begin(), ref.rgb.end());
+    return compare_images(rgb_from_rgba8(picture), rgb, ref.width, ref.height);
+}
+
+}  // namespace voltex
