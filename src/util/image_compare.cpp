@@ -114,19 +114,27 @@ double mean_ssim(const std::vector<double>& x, const std::vector<double>& y, uin
 
 ImageDiff compare(const Rgb255& img, double tolerance) {
     ImageDiff d;
+    d.width = img.width;
+    d.height = img.height;
+    d.tolerance = tolerance;
     std::size_t samples = img.a.size();
     if (samples == 0) return d;
     double sum_sq = 0;
+    std::array<double, 3> sum_signed{};
     for (std::size_t p = 0; p < samples; p += 3) {
         double worst = 0;
-        for (std::size_t c = p; c < p + 3; ++c) {
-            double diff = std::abs(img.a[c] - img.b[c]);
+        for (std::size_t c = 0; c < 3; ++c) {
+            double signed_diff = img.a[p + c] - img.b[p + c];
+            double diff = std::abs(signed_diff);
             sum_sq += diff * diff;
+            sum_signed[c] += signed_diff;
+            d.max_abs_channel[c] = std::max(d.max_abs_channel[c], diff);
             worst = std::max(worst, diff);
         }
         d.max_abs = std::max(d.max_abs, worst);
         if (worst > tolerance) ++d.pixels_over_tolerance;
     }
+    for (std::size_t c = 0; c < 3; ++c) d.mean_signed[c] = sum_signed[c] / double(samples / 3);
     double mse = sum_sq / double(samples);
     d.rmse = std::sqrt(mse);
     d.psnr =
@@ -200,6 +208,61 @@ Rgba8Image diff_image(const Rgba8Image& a, const Rgba8Image& b, int amplify) {
             int diff = std::abs(int(a.rgba[c]) - int(b.rgba[c])) * amplify;
             out.rgba[c] = static_cast<uint8_t>(std::min(diff, 255));
         }
+    }
+    return out;
+}
+
+namespace {
+
+// Pixels within Chebyshev distance r of a set pixel: a box filter, separable, by prefix sums.
+std::vector<uint8_t> dilate(const std::vector<uint8_t>& mask, std::size_t w, std::size_t h, std::size_t r) {
+    auto pass = [r](const std::vector<uint8_t>& in, std::size_t n, std::size_t lines, std::size_t step,
+                    std::size_t stride) {
+        std::vector<uint8_t> out(in.size(), 0);
+        std::vector<std::size_t> prefix(n + 1);
+        for (std::size_t line = 0; line < lines; ++line) {
+            const std::size_t base = line * stride;
+            for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + in[base + i * step];
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::size_t lo = i > r ? i - r : 0, hi = std::min(n, i + r + 1);
+                out[base + i * step] = prefix[hi] > prefix[lo];
+            }
+        }
+        return out;
+    };
+    return pass(pass(mask, w, h, 1, w), h, w, w, 1);
+}
+
+}  // namespace
+
+Rgba8Image marked_diff_image(const Rgba8Image& expected, const Rgba8Image& actual,
+                             double tolerance, int amplify) {
+    check_same_size(expected, actual);
+    amplify = std::max(amplify, 1);
+    const std::size_t pixels = std::size_t(expected.width) * expected.height;
+    Rgba8Image out{expected.width, expected.height, std::vector<uint8_t>(expected.rgba.size(), 255)};
+    std::vector<uint8_t> over(pixels, 0);
+    for (std::size_t i = 0; i < pixels; ++i) {
+        const std::size_t p = 4 * i;
+        int worst = 0;
+        for (std::size_t c = p; c < p + 3; ++c)
+            worst = std::max(worst, std::abs(int(expected.rgba[c]) - int(actual.rgba[c])));
+        over[i] = double(worst) > tolerance;
+        // Neither colour can occur here: both have red 255 with green or blue 0, while a dimmed
+        // channel is at most 63 and any grey above 0 lifts green and blue too.
+        const int grey = std::min(worst * amplify, 255);
+        for (std::size_t c = p; c < p + 3; ++c)
+            out.rgba[c] = static_cast<uint8_t>(std::min(expected.rgba[c] / 4 + grey, 255));
+    }
+    const auto paint = [&](std::size_t i, const std::array<uint8_t, 3>& colour) {
+        for (std::size_t c = 0; c < 3; ++c) out.rgba[4 * i + c] = colour[c];
+    };
+    const std::size_t r = kDiffOutlineDistance;
+    const auto outer = dilate(over, expected.width, expected.height, r);
+    const auto inner = dilate(over, expected.width, expected.height, r - 1);
+    for (std::size_t i = 0; i < pixels; ++i) {
+        if (over[i]) paint(i, kDiffMarker);
+        else if (outer[i] && !inner[i]) paint(i, kDiffOutline);
     }
     return out;
 }
