@@ -1,28 +1,61 @@
-// voltex render [SCENE.json] [-o out.png] [options]: headless render to PNG.
+// voltex render [SCENE.json] [-o out.png] [options]: headless render to PNG, and with
+// --golden G.png the render-and-compare step of a regression test.
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 
 #include "app/cli_args.h"
 #include "app/commands.h"
+#include "app/image_check.h"
 #include "app/run_stats.h"
 #include "app/scene_options.h"
 #include "scene/gpu_scene.h"
 #include "render/reference_renderer.h"
+#include "util/atomic_file.h"
 #include "util/image_compare.h"
 #include "util/png_io.h"
 
 namespace voltex {
 
-int cmd_render(const CommandArgs& argv) {
-    Args args(argv, {"--orthographic", "--validation", "--quiet"});
+namespace {
+
+bool has_golden_option(const CommandArgs& argv) {
+    return std::any_of(argv.begin(), argv.end(),
+                       [](const std::string& a) { return a == "--golden" || a.rfind("--golden=", 0) == 0; });
+}
+
+int render(const CommandArgs& argv) {
+    Args args(argv, {"--orthographic", "--validation", "--quiet", "--update-golden"});
     Scene scene = scene_from_args(args);
-    std::string out = args.value("-o").value_or("voltex.png");
+    auto golden = args.value("--golden");
+    const bool update_golden = args.flag("--update-golden");
+    if (update_golden && !golden) throw Error("--update-golden: needs --golden FILE.png, the image to rewrite");
+    if (!golden)
+        for (const char* check : {"--max-diff", "--max-fraction", "--psnr", "--diff", "--amplify"})
+            if (args.value(check)) throw Error(std::string(check) + ": only with --golden (or see voltex compare)");
+    const ImageTolerance tolerance = tolerance_from_args(args);
+    const DiffImageOptions diff = diff_options_from_args(args);
+    // Checking against a golden image is a test step; a stray voltex.png in the working
+    // directory would be litter, so then only an explicit -o writes the render.
+    std::optional<std::string> out = args.value("-o");
+    if (!out && !golden) out = "voltex.png";
     auto stats_path = args.value("--stats");
     bool validation = args.flag("--validation");
     bool quiet = args.flag("--quiet");
     auto reference_step = args.number("--reference");
     if (reference_step && *reference_step <= 0) throw Error("--reference: the step must be positive");
     args.finish();
+
+    // The golden image is read before rendering: a missing or corrupt one fails in
+    // milliseconds instead of after the render.
+    Rgba8Image expected;
+    if (golden && !update_golden) {
+        std::error_code ec;
+        if (!std::filesystem::exists(*golden, ec) && !ec)  // other errors: read_png_rgba8 names them
+            throw file_error(*golden, "golden image not found (--update-golden writes it)");
+        expected = read_png_rgba8(*golden);
+    }
 
     auto t0 = std::chrono::steady_clock::now();
     WorkerPool pool(scene.render.threads);
@@ -32,7 +65,7 @@ int cmd_render(const CommandArgs& argv) {
     VulkanContext ctx(co);
     PreparedScene prepared = prepare_scene(scene, pool, {ctx.max_image_dim_3d(), true, scene.render.cache_dir});
     HeadlessResult result = render_headless(ctx, prepared);
-    write_png_rgba8(out, result.picture.width, result.picture.height, result.picture.rgba.data());
+    if (out) write_png_rgba8(*out, result.picture);
     // --reference STEP: how far this image is from the CPU reference at that step (voxels).
     std::optional<ImageDiff> error;
     if (reference_step) {
@@ -48,15 +81,31 @@ int cmd_render(const CommandArgs& argv) {
     }
     double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
+    const std::string shown = out ? *out : "rendered image";
     if (!quiet)
-        std::cout << out << ": " << result.picture.width << "x" << result.picture.height << ", "
+        std::cout << shown << ": " << result.picture.width << "x" << result.picture.height << ", "
                   << result.frame.planes << " slices, " << format_bytes(result.texture_bytes)
                   << " of volume textures on " << ctx.device_name() << ", frame "
                   << result.frame.geometry_ms + result.frame.gpu_ms << " ms\n";
+    int status = 0;
+    std::optional<ImageVerdict> verdict;
+    if (golden && update_golden) {
+        create_parent_folders(*golden);  // a new golden image may be the first in its folder
+        write_png_rgba8(*golden, result.picture);  // atomic: temp file, then rename
+        std::cout << "voltex render: golden image " << *golden << " written (" << result.picture.width << "x"
+                  << result.picture.height << ")\n";
+    } else if (golden) {
+        verdict = judge_images(expected, result.picture, tolerance);
+        if (diff.path && verdict->same_size)
+            write_png_rgba8(*diff.path, marked_diff_image(expected, result.picture, tolerance.max_diff, diff.amplify));
+        if (!quiet || !verdict->pass) std::cout << verdict_line("render", *golden, shown, *verdict) << "\n";
+        status = verdict_status(*verdict);
+    }
     if (stats_path) {
         nlohmann::json j;
         j["command"] = "render";
-        j["output"] = out;
+        j["output"] = out ? nlohmann::json(*out) : nlohmann::json(nullptr);
+        if (verdict) j["golden"] = verdict_json(*golden, shown, *verdict);
         j["device"] = ctx.device_name();
         j["threads"] = pool.thread_count();
         j["settings"] = scene_settings_json(prepared);
@@ -84,7 +133,21 @@ int cmd_render(const CommandArgs& argv) {
         std::cerr << "voltex: " << ctx.validation_message_count() << " Vulkan validation message(s)\n";
         return 3;
     }
-    return 0;
+    return status;
+}
+
+}  // namespace
+
+// With --golden, a render is a test step and follows compare's exit status: any error is 2,
+// so that 1 always means "the picture changed".
+int cmd_render(const CommandArgs& argv) {
+    if (!has_golden_option(argv)) return render(argv);
+    try {
+        return render(argv);
+    } catch (const Error& e) {
+        std::cerr << "voltex: " << e.what() << "\n";
+        return 2;
+    }
 }
 
 }  // namespace voltex

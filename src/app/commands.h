@@ -15,5 +15,6 @@ int cmd_bench(const CommandArgs& args);
 int cmd_tradeoff(const CommandArgs& args);
 int cmd_compress(const CommandArgs& args);
 int cmd_view(const CommandArgs& args);
+int cmd_compare(const CommandArgs& args);
 
 }  // namespace voltex

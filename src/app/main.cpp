@@ -7,6 +7,7 @@
 #include <new>
 
 #include "app/commands.h"
+#include "app/image_check.h"
 #include "app/scene_options.h"
 #include "util/error.h"
 
@@ -17,6 +18,12 @@ const char* kUsage = R"(voltex — volume renderer for CT and MRI with BC3-compr
 Usage:
   voltex render [SCENE.json] [-o out.png] [options]   headless render to PNG (no scene and no
                                                       --volume: the built-in default scene)
+  voltex render [SCENE.json] --golden G.png [image check options] [--update-golden]
+                                                      render and compare with G.png (exit 0/1/2
+                                                      as compare); --update-golden rewrites it
+  voltex compare EXPECTED.png ACTUAL.png [image check options] [--json] [--quiet]
+                                                      image regression check: one-line verdict,
+                                                      --json every metric
   voltex info VOLUME [--raw-* options] [--bins N]     dims, type, spacing, range, histogram
   voltex view [SCENE.json] [options] [--script F] [--frames N] [--no-ui]
                                                       desktop viewer (voltex view --help: keys)
@@ -48,10 +55,11 @@ int main(int argc, char** argv) {
         {"tradeoff", cmd_tradeoff},
         {"compress", cmd_compress},
         {"view", cmd_view},
+        {"compare", cmd_compare},
     };
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
         !std::strcmp(argv[1], "help")) {
-        std::cout << kUsage << shared_options_help();
+        std::cout << kUsage << shared_options_help() << "\n" << image_check_options_help();
         return argc < 2 ? 2 : 0;
     }
     if (!std::strcmp(argv[1], "--version")) {

@@ -72,4 +72,12 @@ void write_file_atomically(const std::string& path, std::span<const uint8_t> byt
     });
 }
 
+void create_parent_folders(const std::string& path) {
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    if (dir.empty()) return;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw file_error(path, "cannot create folder " + dir.string() + ": " + ec.message());
+}
+
 }  // namespace voltex

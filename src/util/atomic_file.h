@@ -24,4 +24,8 @@ void write_file_atomically(const std::string& path,
 // The same for content already in memory.
 void write_file_atomically(const std::string& path, std::span<const uint8_t> bytes);
 
+// Creates the folders above `path` that do not exist yet, for a file written into a new
+// folder (a new golden image, a diff-image folder). Throws voltex::Error naming `path`.
+void create_parent_folders(const std::string& path);
+
 }  // namespace voltex
