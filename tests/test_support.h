@@ -86,6 +86,30 @@ inline CommandRun run_command(const std::string& command) {
     return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
 
+// A JUnit report as a CI system's parser reads it (Python's xml.etree): a line of counts,
+// "tests=N failures=N errors=N cases=N", then "failure: NAME | MESSAGE" (or "error: ...")
+// for each case that did not pass. Status non-zero if the XML does not parse.
+inline constexpr const char* kPython = "/usr/bin/python3";
+inline bool have_python() { return std::filesystem::exists(kPython); }
+inline CommandRun read_junit_with_python(const std::string& path) {
+    // Inside single quotes for the shell, so the program has none.
+    const char* program = R"(import sys, xml.etree.ElementTree as ET
+root = ET.parse(sys.argv[1]).getroot()
+assert root.tag == "testsuites", root.tag
+suites = root.findall("testsuite")
+assert len(suites) == 1, len(suites)
+s = suites[0]
+cases = s.findall("testcase")
+print("tests=%s failures=%s errors=%s cases=%d" % (s.get("tests"), s.get("failures"), s.get("errors"), len(cases)))
+for c in cases:
+    for kind in ("failure", "error"):
+        e = c.find(kind)
+        if e is not None:
+            print("%s: %s | %s" % (kind, c.get("name"), e.get("message")))
+)";
+    return run_command(std::string(kPython) + " -c '" + program + "' '" + path + "'");
+}
+
 // `f` throws a voltex Error (not another exception) whose message is one line and contains
 // every one of `parts`.
 inline void expect_error(const std::function<void()>& f, const std::vector<std::string>& parts) {
