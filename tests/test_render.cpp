@@ -9,12 +9,14 @@
 
 #include <gtest/gtest.h>
 
+#include "app/regress_suite.h"
 #include "classify/classify.h"
 #include "scene/gpu_scene.h"
 #include "scene/prepared_scene.h"
 #include "render/reference_renderer.h"
 #include "test_support.h"
 #include "util/image_compare.h"
+#include "util/image_verdict.h"
 #include "util/png_io.h"
 #include "volume/phantoms.h"
 #include "volume/read_volume.h"
@@ -158,29 +160,31 @@ TEST(Render, RealVolumeCropMatchesReference) {
     expect_no_validation_messages(*ctx);
 }
 
-// The default scene against the golden image made on lavapipe. Tolerance: PSNR >= 45 dB
-// and no channel off by more than 12 (driver rounding of filtering and blending); a diff
-// image is written on failure. VOLTEX_UPDATE_GOLDEN=1 rewrites the golden image.
+// The default scene against the golden image made on lavapipe, with the tolerances of its
+// case in tests/golden/suite.json (the suite `voltex regress` runs; see docs/ci.md for why
+// they are not exact); a diff image is written on failure. VOLTEX_UPDATE_GOLDEN=1 rewrites
+// the golden image.
 TEST(Render, DefaultSceneMatchesGolden) {
     auto ctx = make_context();
     Scene scene = default_scene();
     WorkerPool pool(scene.render.threads);
     PreparedScene s = prepare_scene(scene, pool);
     HeadlessResult res = render_headless(*ctx, s);
-    const std::string golden = source_dir() + "/tests/golden/default_scene.png";
+    const Suite suite = load_suite(source_dir() + "/tests/golden/suite.json");
+    const SuiteCase& golden_case = find_case(suite, "default_scene");
+    const std::string golden = golden_case.golden;
     if (const char* u = std::getenv("VOLTEX_UPDATE_GOLDEN"); u && std::string(u) == "1") {
         write_png_rgba8(golden, res.picture);
         GTEST_SKIP() << "golden image rewritten: " << golden;
     }
     Rgba8Image expected = read_png_rgba8(golden);
-    ASSERT_EQ(expected.width, res.picture.width);
-    ASSERT_EQ(expected.height, res.picture.height);
-    ImageDiff d = compare_images(res.picture, expected, 2);
-    if (d.psnr < 45 || d.max_abs > 12) {
+    ImageVerdict v = judge_images(expected, res.picture, golden_case.tolerance);
+    if (!v.pass) {
         write_png_rgba8(output_dir() + "/default_scene_actual.png", res.picture);
-        write_png_rgba8(output_dir() + "/default_scene_diff.png", diff_image(res.picture, expected, 8));
+        if (v.same_size)
+            write_png_rgba8(output_dir() + "/default_scene_diff.png",
+                            marked_diff_image(expected, res.picture, golden_case.tolerance.max_diff));
     }
-    EXPECT_GE(d.psnr, 45.0) << "diff image in " << output_dir();
-    EXPECT_LE(d.max_abs, 12.0) << d.pixels_over_tolerance << " pixels differ by more than 2";
+    EXPECT_TRUE(v.pass) << v.summary << "; images in " << output_dir();
     expect_no_validation_messages(*ctx);
 }

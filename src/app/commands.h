@@ -16,5 +16,6 @@ int cmd_tradeoff(const CommandArgs& args);
 int cmd_compress(const CommandArgs& args);
 int cmd_view(const CommandArgs& args);
 int cmd_compare(const CommandArgs& args);
+int cmd_regress(const CommandArgs& args);
 
 }  // namespace voltex

@@ -24,6 +24,11 @@ Usage:
   voltex compare EXPECTED.png ACTUAL.png [image check options] [--json] [--quiet]
                                                       image regression check: one-line verdict,
                                                       --json every metric
+  voltex regress SUITE.json [--junit F.xml] [--diff-dir DIR] [--update] [--cache DIR]
+                 [--amplify N] [--threads N] [--device N|TEXT] [--validation] [--quiet]
+                                                      render a suite of scenes against golden
+                                                      images; summary table, JUnit XML; exit 1
+                                                      if any case fails (format: docs/ci.md)
   voltex info VOLUME [--raw-* options] [--bins N]     dims, type, spacing, range, histogram
   voltex view [SCENE.json] [options] [--script F] [--frames N] [--no-ui]
                                                       desktop viewer (voltex view --help: keys)
@@ -56,6 +61,7 @@ int main(int argc, char** argv) {
         {"compress", cmd_compress},
         {"view", cmd_view},
         {"compare", cmd_compare},
+        {"regress", cmd_regress},
     };
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
         !std::strcmp(argv[1], "help")) {
