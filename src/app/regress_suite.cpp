@@ -47,9 +47,12 @@ struct Reader {
     }
     void only_keys(const json& j, const std::string& where, std::initializer_list<const char*> keys) const {
         if (!j.is_object()) throw fail(where, "must be an object");
-        for (auto& [k, v] : j.items())
+        // Not a structured binding: clang 14 (the sanitizer build) cannot capture one.
+        for (const auto& item : j.items()) {
+            const std::string k = item.key();
             if (std::none_of(keys.begin(), keys.end(), [&](const char* key) { return k == key; }))
                 throw fail(where.empty() ? k : where + "." + k, "unknown field");
+        }
     }
     std::string string(const json& j, const std::string& field) const {
         if (!j.is_string() || j.get<std::string>().empty()) throw fail(field, "must be a non-empty string");
@@ -79,7 +82,9 @@ struct Reader {
     std::vector<std::string> options(const json& j, const std::string& where) const {
         if (!j.is_object()) throw fail(where, "must be an object");
         std::vector<std::string> out;
-        for (auto& [k, v] : j.items()) {
+        for (const auto& item : j.items()) {
+            const std::string k = item.key();
+            const json& v = item.value();
             const std::string field = where + "." + k;
             auto it = std::find_if(std::begin(kOptionFields), std::end(kOptionFields),
                                    [&](const OptionField& f) { return k == f.key; });
