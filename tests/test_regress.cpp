@@ -167,6 +167,7 @@ TEST(RegressCli, UpdateWritesGoldensThatThenPass) {
         "options": {"width": 40, "height": 24, "encoding": "rgba8", "azimuth": 10}}]})";
     CommandRun r = run_cli("regress " + dir.file("suite.json") + " --update --quiet");
     ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("1 case(s), 0 passed, 1 updated, 0 failed, 0 error(s)"), std::string::npos) << r.out;
     Rgba8Image golden = read_png_rgba8(dir.file("new/small.png"));
     EXPECT_EQ(golden.width, 40u);
     EXPECT_EQ(golden.height, 24u);

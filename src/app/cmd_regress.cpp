@@ -107,8 +107,10 @@ int regress(const CommandArgs& argv) {
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    std::size_t failed = 0, errors = 0, bricks = 0, cache_hits = 0;
+    std::size_t passed = 0, updated = 0, failed = 0, errors = 0, bricks = 0, cache_hits = 0;
     for (const auto& r : results) {
+        passed += r.outcome == CaseResult::Outcome::Pass;
+        updated += r.outcome == CaseResult::Outcome::Updated;
         failed += r.outcome == CaseResult::Outcome::Fail;
         errors += r.outcome == CaseResult::Outcome::Error;
         bricks += r.bricks;
@@ -120,9 +122,10 @@ int regress(const CommandArgs& argv) {
         for (const auto& r : results) report.cases.push_back(junit_case(r, suite));
         write_junit_xml(*junit, report);
     }
-    std::cout << "voltex regress: " << suite.path << ": " << results.size() << " case(s), "
-              << results.size() - failed - errors << " passed, " << failed << " failed, " << errors << " error(s) in "
-              << format("%.1f s", seconds) << " on " << ctx.device_name();
+    std::cout << "voltex regress: " << suite.path << ": " << results.size() << " case(s), " << passed << " passed, ";
+    if (settings.update) std::cout << updated << " updated, ";
+    std::cout << failed << " failed, " << errors << " error(s) in " << format("%.1f s", seconds) << " on "
+              << ctx.device_name();
     if (!settings.cache_dir.empty())
         std::cout << "; " << cache_hits << " of " << bricks << " brick(s) from the cache " << settings.cache_dir;
     if (junit) std::cout << "; JUnit report " << *junit;
