@@ -1,6 +1,6 @@
 # libFuzzer targets, one per parser, and the seed-corpus generator. Built only with
 # -DVOLTEX_FUZZ=ON (clang); scripts/fuzz.sh builds, seeds, replays regressions and runs them.
-set(VOLTEX_FUZZ_TARGETS nrrd nifti raw dicom tiff ktx2 scene tf)
+set(VOLTEX_FUZZ_TARGETS nrrd nifti raw dicom tiff ktx2 scene tf suite)
 set(VOLTEX_FUZZ_TARGETS ${VOLTEX_FUZZ_TARGETS} PARENT_SCOPE)
 add_custom_target(fuzz_all)
 foreach(t ${VOLTEX_FUZZ_TARGETS})

@@ -241,6 +241,17 @@ int main(int argc, char** argv) {
         ktx2_seeds(eng);
         copy_json("scene", source + "/assets/scenes");
         copy_json("tf", source + "/assets/tf");
+        copy_json("suite", source + "/tests/golden");
+        // Every field of the suite format once (docs/ci.md), for the fuzzer to mutate.
+        const std::string suite = R"({"name": "s", "description": "d",
+            "defaults": {"max_diff": 2, "max_fraction": 0.001, "psnr": 40},
+            "cases": [{"name": "a", "scene": "a.json", "golden": "a.png",
+                       "tolerance": {"max_diff": 12, "max_fraction": 0, "psnr": null},
+                       "options": {"width": 64, "height": 48, "spacing": 0.25, "encoding": "rgba8",
+                                   "quality": "fast", "framebuffer": "rgba32f", "tf": "grayscale",
+                                   "background": [0, 0.5, 1], "azimuth": -30, "elevation": 10, "zoom": 1.2,
+                                   "fov": 40, "orthographic": true, "brick_size": 64, "division": [2, 1, 1]}}]})";
+        write_seed("suite", "every_field.json", {suite.begin(), suite.end()});
     } catch (const std::exception& e) {
         std::cerr << "fuzz_make_seeds: " << e.what() << "\n";
         return 1;

@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-25}
 shift || true
 targets=("$@")
-if [ ${#targets[@]} -eq 0 ]; then targets=(nrrd nifti raw dicom tiff ktx2 scene tf); fi
+if [ ${#targets[@]} -eq 0 ]; then targets=(nrrd nifti raw dicom tiff ktx2 scene tf suite); fi
 build=${VOLTEX_FUZZ_BUILD:-build-fuzz}
 jobs=${VOLTEX_JOBS:-2}
 
