@@ -5,7 +5,8 @@ add_executable(voltex_tests ${VOLTEX_TEST_SOURCES})
 # The scalar BC3 kernels as a reference for the SSE2 ones: the encoder built again with
 # VOLTEX_BC_SCALAR, its namespace renamed (tests/bc3_scalar_reference.cpp).
 add_library(voltex_bc3_scalar STATIC ${CMAKE_CURRENT_SOURCE_DIR}/bc3_scalar_reference.cpp
-            ${CMAKE_SOURCE_DIR}/src/codec/bc3_encode.cpp ${CMAKE_SOURCE_DIR}/src/util/worker_pool.cpp)
+            ${CMAKE_SOURCE_DIR}/src/codec/bc3_encode.cpp ${CMAKE_SOURCE_DIR}/src/codec/bc4_encode.cpp
+            ${CMAKE_SOURCE_DIR}/src/util/worker_pool.cpp)
 target_include_directories(voltex_bc3_scalar PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(voltex_bc3_scalar PRIVATE VOLTEX_BC_SCALAR voltex=voltex_scalar)
 target_compile_options(voltex_bc3_scalar PRIVATE ${VOLTEX_WARNINGS})

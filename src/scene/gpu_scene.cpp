@@ -116,7 +116,9 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
         const VolumeTextures& t = v.textures;
         for (std::size_t k = 0; k < t.bricks.size() && k < g.volumes.at(i).images.size(); ++k) {
             const BrickPlan& p = t.bricks[k].plan;
-            if (is_scalar(t.encoding) && !any_visible(t.tf, v.range, p.value_min, p.value_max)) continue;
+            if (is_scalar(t.encoding) && scene.scene.render.blend == BlendMode::Composite &&
+                !any_visible(t.tf, v.range, p.value_min, p.value_max))
+                continue;
             out.push_back({&g.volumes[i].images[k], t.bricks[k].box, uint32_t(i)});
         }
     }

@@ -45,7 +45,8 @@ double write_preintegration(VulkanContext& ctx, GpuScene& g, const PreparedScene
                             WorkerPool& pool);
 
 // What the renderer draws: every volume, and the boxes of `g`'s bricks that the volume's TF
-// shows anything of (a scalar brick uploaded for TF edits may show nothing now).
+// shows anything of (a scalar brick uploaded for TF edits may show nothing now), or all of
+// them for a projection blend mode.
 std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene& g);
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g);
 

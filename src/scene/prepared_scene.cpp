@@ -155,7 +155,7 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
     t.plan = plan_bricks(v.dims, v.spec.bricking, options.max_image_dim);
     if (is_scalar(req.encoding)) {
         // Nothing to classify: the shader applies the TF. Only the window depends on it.
-        t.window = scalar_window(req.tf, v.range, texel_bits(req.encoding));
+        t.window = scalar_window(req.tf, v.range, options.whole_range_window ? 16 : texel_bits(req.encoding));
         if (has_gradient(req.encoding)) t.gradient_scale = gradient_scale(v.scalars, v.range);
         mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits);
     } else {
@@ -237,7 +237,10 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
                       std::to_string(spec.rescale_intercept) + "|" +
                       (spec.resample ? dims_text(*spec.resample) : "-") + "|" + dims_text(vol.dims);
     pv.scalars = std::move(vol);
-    pv.textures = *make_textures(pv, {resolve_encoding(spec, render), spec.quality, tf}, options, pool);
+    // A projection shows every value, transparent under the TF or not: no brick is empty.
+    PrepareOptions o = options;
+    if (render.blend != BlendMode::Composite) o.skip_empty = false;
+    pv.textures = *make_textures(pv, {resolve_encoding(spec, render), spec.quality, tf}, o, pool);
     pv.times.classify_ms = pv.textures.classify_ms;
     pv.times.encode_ms = pv.textures.encode_ms;
     return pv;

@@ -87,7 +87,10 @@ struct PrepareOptions {
     // Scalar encodings: keep every brick with values inside the window, not only those the
     // TF shows now, so that a TF edit needs no new brick (the viewer).
     bool for_tf_edits = false;
-    bool skip_empty = true;  // false: encode every brick (tests: skipping changes no pixel)
+    bool skip_empty = true;  // false: encode every brick (projections; tests: skipping changes no pixel)
+    // Scalar encodings: span the whole value range whatever the TF (comparisons with the
+    // window rule).
+    bool whole_range_window = false;
 };
 
 // (stage, fraction of that stage done): "classifying", "encoding". Called from the thread

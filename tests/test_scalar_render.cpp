@@ -1,0 +1,399 @@
+// Scalar encodings on the GPU against their own truth: the CPU reference that classifies,
+// shades and projects the original scalars (render/reference_renderer.h). Bounds are stated
+// with the values measured on lavapipe (Mesa 22.3, RGBA32F target: --framebuffer auto).
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "classify/scalar_fields.h"
+#include "classify/tf_tables.h"
+#include "scene/gpu_scene.h"
+#include "scene/scene_reference.h"
+#include "test_support.h"
+#include "util/image_compare.h"
+#include "util/png_io.h"
+#include "viewer/viewer_scene.h"
+#include "volume/phantoms.h"
+#include "volume/read_volume.h"
+#include "volume/resample.h"
+
+using namespace voltex;
+using namespace voltex::test;
+
+namespace {
+
+std::string write_tf(const std::string& name, const std::string& json) {
+    std::string path = output_dir() + "/" + name + ".json";
+    std::ofstream(path) << json;
+    return path;
+}
+
+PreparedScene scene_of(const VolumeSpec& spec, Volume vol, const CameraParams& cam, const RenderSpec& r,
+                       WorkerPool& pool, const PrepareOptions& options = {}) {
+    PreparedScene s;
+    s.scene.camera = cam;
+    s.scene.render = r;
+    s.scene.source = "scalar render test";
+    s.scene.volumes = {spec};
+    s.volumes.push_back(prepare_volume(spec, std::move(vol), r, pool, options));
+    update_bounds(s);
+    return s;
+}
+
+struct Measured {
+    ImageDiff diff;
+    HeadlessResult result;
+};
+
+Measured against_reference(VulkanContext& ctx, const PreparedScene& s, double step, WorkerPool& pool,
+                           const std::string& name) {
+    Measured m;
+    m.result = render_headless(ctx, s, pool);
+    ReferenceImage ref = render_scene_reference(s, m.result.camera, step, pool);
+    m.diff = compare_with_reference(m.result.picture, ref);
+    write_png_rgba8(output_dir() + "/" + name + "_gpu.png", m.result.picture);
+    write_png_rgba8(output_dir() + "/" + name + "_reference.png",
+                    rgba8_from_rgb(std::vector<float>(ref.rgb.begin(), ref.rgb.end()), ref.width, ref.height));
+    std::cout << name << ": PSNR " << m.diff.psnr << " dB, max " << m.diff.max_abs << "\n";
+    return m;
+}
+
+Volume engine_crop() {
+    Volume engine = read_volume(shared_data("engine.nii.gz"), ReadOptions{});
+    return crop(engine, {80, 80, 32}, {64, 64, 48});
+}
+
+CameraParams oblique() {
+    CameraParams cam;
+    cam.azimuth_deg = -40;
+    cam.elevation_deg = 30;
+    return cam;
+}
+
+}  // namespace
+
+// Every scalar encoding, post-classified and pre-integrated, unshaded and shaded, on a crop of
+// the engine CT against the reference of the original voxels.
+TEST(ScalarRender, EveryScalarEncodingMatchesItsReference) {
+    VOLTEX_REQUIRE_FILE(shared_data("engine.nii.gz"));
+    auto ctx = make_context();
+    WorkerPool pool;
+    struct Case {
+        Encoding e;
+        bool preint, shading;
+        double min_psnr;
+    };
+    // Bounds about 2 dB under what was measured (96x96, spacing 0.5, reference step 0.05):
+    // r16 50.0 / 50.0 (pre-integrated), r8 49.9, bc4 48.1 / 48.2, bc3-gradient unshaded 48.2
+    // (its alpha half is bc4's block); shaded: r16 50.7, bc4 45.3 (gradients in the shader
+    // from BC4 scalars), bc3-gradient 39.5 (the RGB565 blocks of the stored gradient).
+    const Case cases[] = {
+        {Encoding::R16, false, false, 48}, {Encoding::R16, true, false, 48}, {Encoding::R8, true, false, 48},
+        {Encoding::Bc4, false, false, 46}, {Encoding::Bc4, true, false, 46}, {Encoding::Bc3Gradient, true, false, 46},
+        {Encoding::R16, true, true, 48},   {Encoding::Bc4, true, true, 43},  {Encoding::Bc3Gradient, true, true, 37},
+    };
+    for (const Case& c : cases) {
+        VolumeSpec spec;
+        spec.tf = "grayscale";
+        spec.encoding = c.e;
+        RenderSpec r;
+        r.width = r.height = 96;
+        r.spacing = 0.5;
+        r.preintegrated = c.preint;
+        r.shading.enabled = c.shading;
+        PreparedScene s = scene_of(spec, engine_crop(), oblique(), r, pool);
+        const std::string name = std::string(encoding_name(c.e)) + (c.preint ? "_preint" : "_post") +
+                                 (c.shading ? "_shaded" : "");
+        Measured m = against_reference(*ctx, s, 0.05, pool, name);
+        EXPECT_GT(m.diff.psnr, c.min_psnr) << name << ", max " << m.diff.max_abs;
+    }
+    expect_no_validation_messages(*ctx);
+}
+
+// A sphere lit by the headlight is Lambert's cosine: with ambient 0, diffuse 1, specular 0
+// and an orthographic view, a pixel at distance rho from the centre shows sqrt(1 - rho^2/R^2)
+// of the colour. The TF is an opaque step at the surface's iso-value, so each pixel is the
+// first sample past the surface, shaded with the gradient there. Over the disc inside 0.9 R
+// (the rim's normals turn within a voxel).
+TEST(ScalarRender, ShadedSphereIsLambertian) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    const uint32_t n = 48;
+    const double radius = 18;  // voxels
+    Volume v = make_constant_cube({n, n, n}, 0.0f);
+    for (uint32_t z = 0; z < n; ++z)
+        for (uint32_t y = 0; y < n; ++y)
+            for (uint32_t x = 0; x < n; ++x) {
+                const double r = glm::length(glm::dvec3(x, y, z) + 0.5 - double(n) / 2);
+                // A surface two voxels wide, so central differences give the radial normal.
+                v.values[(std::size_t(z) * n + y) * n + x] = float(std::clamp((radius - r) / 2 + 0.5, 0.0, 1.0));
+            }
+    v.type = VoxelType::F32;
+    const std::string tf = write_tf("opaque_sphere", R"({"space": "normalized",
+        "color": [[0, 1, 1, 1], [1, 1, 1, 1]], "opacity": [[0, 0], [0.5, 0], [0.5, 1], [1, 1]]})");
+    CameraParams cam;
+    cam.azimuth_deg = 0;
+    cam.elevation_deg = 0;
+    cam.orthographic = true;
+    for (Encoding e : {Encoding::R16, Encoding::Bc3Gradient}) {
+        VolumeSpec spec;
+        spec.tf = tf;
+        spec.encoding = e;
+        RenderSpec r;
+        r.width = r.height = 97;
+        r.spacing = 0.25;
+        r.shading = {true, 0.0f, 1.0f, 0.0f, 10.0f};
+        PreparedScene s = scene_of(spec, v, cam, r, pool);
+        HeadlessResult res = render_headless(*ctx, s, pool);
+        write_png_rgba8(output_dir() + "/sphere_" + encoding_name(e) + ".png", res.picture);
+        // The scene spans the cube's diagonal: pixel size from the orthographic extent.
+        const double half_extent = s.radius / cam.zoom;  // world units over half the image height
+        const double pixel = 2 * half_extent / r.height, world_radius = radius * s.delta0;
+        double sum = 0, worst = 0;
+        int count = 0;
+        for (uint32_t py = 0; py < r.height; ++py)
+            for (uint32_t px = 0; px < r.width; ++px) {
+                const double dx = (px + 0.5 - r.width / 2.0) * pixel, dy = (py + 0.5 - r.height / 2.0) * pixel;
+                const double rho = std::sqrt(dx * dx + dy * dy) / world_radius;
+                if (rho > 0.9) continue;
+                const double expected = 255 * std::sqrt(1 - rho * rho);
+                const double got = res.picture.rgba[4 * (std::size_t(py) * r.width + px)];
+                sum += std::abs(got - expected);
+                worst = std::max(worst, std::abs(got - expected));
+                ++count;
+            }
+        std::cout << encoding_name(e) << ": mean |error| " << sum / count << "/255, max " << worst << " over " << count
+                  << " pixels\n";
+        ASSERT_GT(count, 1000);
+        // Bounds: the surface is sampled every quarter voxel and its normal filtered from
+        // voxels; bc3-gradient adds the RGB565 blocks of the stored gradient. Measured: r16
+        // (gradient in the shader) mean 3.7, max 10.1; bc3-gradient mean 6.4, max 27.5.
+        const bool stored = e == Encoding::Bc3Gradient;
+        EXPECT_LT(sum / count, stored ? 8.0 : 5.0) << encoding_name(e);
+        EXPECT_LT(worst, stored ? 35.0 : 14.0) << encoding_name(e);
+    }
+    expect_no_validation_messages(*ctx);
+}
+
+// A TF edit in a scalar encoding rewrites the TF tables only: no device allocation, no
+// encode, and the next render is the reference image of the new TF (and the render of a
+// scene prepared with it from the start).
+TEST(ScalarRender, TfEditChangesNoAllocationAndShowsTheNewTf) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    Scene scene = default_scene();
+    scene.render.width = scene.render.height = 96;
+    scene.render.shading.enabled = false;
+    scene.volumes[0].encoding = Encoding::Bc4;
+    ViewerScene vs = load_viewer_scene(*ctx, scene, pool);
+    const auto entries_before = ctx->ledger().entries();
+    const uint64_t bytes_before = ctx->ledger().total();
+    TransferFunction edited = load_transfer_function("ct-soft-tissue");
+    ASSERT_EQ(tf_edit_cost(vs, 0, edited, Encoding::Bc4), TfEditCost::TablesOnly);
+    apply_tf_tables(*ctx, vs, 0, edited);
+    write_preintegration(*ctx, vs.gpu, vs.prepared, scene.render.spacing * vs.prepared.delta0, pool);
+    const auto entries_after = ctx->ledger().entries();
+    ASSERT_EQ(entries_after.size(), entries_before.size());
+    for (std::size_t i = 0; i < entries_after.size(); ++i) EXPECT_EQ(entries_after[i].id, entries_before[i].id);
+    EXPECT_EQ(ctx->ledger().total(), bytes_before);
+
+    const RenderSpec& r = scene.render;
+    const FramebufferChoice fb = target_format(*ctx, vs.prepared);
+    Renderer renderer(*ctx, {r.width, r.height, fb.format, r.background});
+    renderer.set_modes(render_modes(r));
+    renderer.set_scene(draw_volumes(vs.prepared, vs.gpu), visible_boxes(vs));
+    const Camera cam = scene_camera(vs.prepared);
+    renderer.render(cam, vs.prepared.centre, r.spacing * vs.prepared.delta0, vs.prepared.delta0);
+    const Rgba8Image edited_picture = renderer.read_back();
+
+    Scene fresh = scene;
+    fresh.volumes[0].tf = "ct-soft-tissue";
+    PreparedScene direct = prepare_scene(fresh, pool);
+    const HeadlessResult direct_result = render_headless(*ctx, direct, pool);
+    EXPECT_EQ(compare_images(edited_picture, direct_result.picture).max_abs, 0.0)
+        << "the edited TF must show what a scene prepared with it shows";
+    ReferenceImage ref = render_scene_reference(direct, cam, 0.05, pool);
+    ImageDiff d = compare_with_reference(edited_picture, ref);
+    std::cout << "after the edit: PSNR " << d.psnr << " dB against the reference of the new TF\n";
+    EXPECT_GT(d.psnr, 38.0);
+    expect_no_validation_messages(*ctx);
+}
+// The window rule on a 16-bit volume whose TF looks at 1% of its range: the window narrows
+// to the TF's support and its margin, so the 8-bit encodings keep 13x the precision there.
+// Against the reference, r8 and bc4 over the window beat them over the whole range, and r8
+// comes close to r16 (every value exact).
+TEST(ScalarRender, WindowRuleKeepsPrecisionWhereANarrowTfLooks) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    const uint32_t n = 48;
+    Volume v = make_constant_cube({n, n, n}, 0.0f);
+    v.type = VoxelType::U16;
+    for (uint32_t z = 0; z < n; ++z)
+        for (uint32_t y = 0; y < n; ++y)
+            for (uint32_t x = 0; x < n; ++x)  // smooth, 2768 .. 62768
+                v.values[(std::size_t(z) * n + y) * n + x] =
+                    float(std::round(32768 + 30000 * std::sin(0.11 * x) * std::cos(0.07 * y + 0.05 * z)));
+    const std::string tf = write_tf("narrow", R"({"space": "data",
+        "color": [[0, 1, 0.8, 0.6], [65535, 1, 0.8, 0.6]],
+        "opacity": [[0, 0], [30000, 0], [30300, 0.5], [30600, 0], [65535, 0]]})");
+    const ValueRange range = value_range(v);
+    const ScalarWindow w = scalar_window(load_transfer_function(tf), range, 8);
+    std::cout << "window " << w.lo << " .. " << w.hi << " of " << range.min << " .. " << range.max << "\n";
+    EXPECT_EQ(w.lo, 30000 - 6 * 600.0);
+    EXPECT_EQ(w.hi, 30600 + 6 * 600.0);
+    EXPECT_EQ(scalar_window(load_transfer_function(tf), range, 16).lo, double(range.min));  // r16: the whole range
+    std::map<std::pair<Encoding, bool>, double> psnr;
+    for (Encoding e : {Encoding::R16, Encoding::R8, Encoding::Bc4})
+        for (bool whole : {false, true}) {
+            if (e == Encoding::R16 && whole) continue;
+            VolumeSpec spec;
+            spec.tf = tf;
+            spec.encoding = e;
+            RenderSpec r;
+            r.width = r.height = 96;
+            PrepareOptions o;
+            o.whole_range_window = whole;
+            PreparedScene s = scene_of(spec, v, oblique(), r, pool, o);
+            const ScalarWindow expected = e == Encoding::R16 || whole ? ScalarWindow{range.min, range.max} : w;
+            EXPECT_EQ(s.volumes[0].textures.window, expected);
+            const std::string name = std::string("narrow_") + encoding_name(e) + (whole ? "_whole_range" : "_window");
+            psnr[{e, whole}] = against_reference(*ctx, s, 0.05, pool, name).diff.psnr;
+        }
+    // Bounds with what was measured: r16 44.2 dB; r8 45.9 over the window, 33.6 over the
+    // whole range; bc4 34.7 over the window (its blocks hold 8 levels, and this field changes
+    // fast), 29.3 over the whole range.
+    const double r16 = psnr[{Encoding::R16, false}], r8_window = psnr[{Encoding::R8, false}];
+    const double r8_whole = psnr[{Encoding::R8, true}], bc4_window = psnr[{Encoding::Bc4, false}];
+    const double bc4_whole = psnr[{Encoding::Bc4, true}];
+    EXPECT_GT(r8_window, r16 - 2);
+    EXPECT_GT(r8_window, r8_whole + 3);
+    EXPECT_GT(bc4_window, bc4_whole + 1);
+    expect_no_validation_messages(*ctx);
+}
+
+// MIP of a constant cube is its value: window/level 0..1 shows it as that grey, and the
+// rays that miss it show the background.
+TEST(ScalarRender, MipOfTheAnalyticCubeIsItsValue) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    for (Encoding e : {Encoding::R16, Encoding::Bc4}) {
+        VolumeSpec spec;
+        spec.tf = "grayscale";
+        spec.encoding = e;
+        RenderSpec r;
+        r.width = r.height = 33;
+        r.blend = BlendMode::Mip;
+        r.window_level = WindowLevel{0.5, 1.0};
+        r.background = {0.1f, 0.2f, 0.3f};
+        CameraParams cam;
+        cam.azimuth_deg = 20;
+        cam.elevation_deg = 10;
+        cam.zoom = 0.7;
+        PreparedScene s = scene_of(spec, make_constant_cube({24, 24, 24}, 0.7f), cam, r, pool);
+        HeadlessResult res = render_headless(*ctx, s, pool);
+        const uint8_t* centre = &res.picture.rgba[4 * (16 * 33 + 16)];
+        const uint8_t* corner = &res.picture.rgba[0];
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(centre[c], 0.7 * 255, 1.0) << encoding_name(e);
+            EXPECT_NEAR(corner[c], r.background[c] * 255, 0.5) << encoding_name(e);
+        }
+    }
+    expect_no_validation_messages(*ctx);
+}
+
+// MIP and MinIP of a real volume are the reference's largest and smallest value along each
+// ray, through the same window/level.
+TEST(ScalarRender, MipAndMinIpOfARealVolumeMatchTheReference) {
+    VOLTEX_REQUIRE_FILE(shared_data("engine.nii.gz"));
+    auto ctx = make_context();
+    WorkerPool pool;
+    for (BlendMode b : {BlendMode::Mip, BlendMode::MinIp, BlendMode::Average})
+        for (Encoding e : {Encoding::R16, Encoding::Bc4}) {
+            VolumeSpec spec;
+            spec.tf = "grayscale";
+            spec.encoding = e;
+            RenderSpec r;
+            r.width = r.height = 96;
+            r.spacing = 0.5;
+            r.blend = b;
+            r.window_level = WindowLevel{128, 256};
+            PreparedScene s = scene_of(spec, engine_crop(), oblique(), r, pool);
+            const std::string name = std::string(blend_name(b)) + "_" + encoding_name(e);
+            Measured m = against_reference(*ctx, s, 0.1, pool, name);
+            ReferenceImage ref = render_scene_reference(s, m.result.camera, 0.1, pool);
+            ImageDiff d = compare_images(rgb_from_rgba8(m.result.picture), std::vector<float>(ref.rgb.begin(), ref.rgb.end()),
+                                         r.width, r.height, 4.0);
+            const double share = double(d.pixels_over_tolerance) / (r.width * r.height);
+            std::cout << "  " << 100 * share << "% of pixels off by more than 4/255\n";
+            // Bounds: sampling every half voxel against every tenth misses the peak of a thin
+            // bright structure by a few levels (MIP more than MinIP, the average hardly), and
+            // bc4 adds its blocks; the pixels far off are the silhouette, where a ray grazing
+            // the box meets a slice but no reference step or the other way round. Measured:
+            // over 4/255 on 2.8 / 1.8 / 0.2% of the pixels with r16 (MIP / MinIP / average),
+            // 4.1 / 2.6 / 0.4% with bc4; PSNR 35.2 to 35.9 dB.
+            EXPECT_LT(share, e == Encoding::R16 ? 0.04 : 0.055) << name;
+            EXPECT_GT(m.diff.psnr, 34.0) << name;
+        }
+    expect_no_validation_messages(*ctx);
+}
+
+// Pre-integration on a TF with a narrow opacity spike (an iso-surface at the bone's edge):
+// bc4 pre-integrated at spacing 2 is within 1 dB of bc4 post-classified at spacing 0.5,
+// with a quarter of the slices.
+TEST(ScalarRender, PreintegrationAtSpacingTwoMatchesSpacingHalf) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    const std::string spike = write_tf("spike", R"({"space": "data",
+        "color": [[-1000, 1.0, 0.85, 0.7], [3000, 1.0, 0.85, 0.7]],
+        "opacity": [[-1000, 0], [340, 0], [400, 0.6], [460, 0], [3000, 0]]})");
+    Scene scene = default_scene();
+    scene.render.width = scene.render.height = 128;
+    scene.render.shading.enabled = false;
+    scene.volumes[0].tf = spike;
+    scene.volumes[0].encoding = Encoding::Bc4;
+    double psnr[2] = {0, 0};
+    uint32_t planes[2] = {0, 0};
+    for (int pre = 0; pre < 2; ++pre) {
+        Scene sc = scene;
+        sc.render.preintegrated = pre == 1;
+        sc.render.spacing = pre ? 2.0 : 0.5;
+        PreparedScene s = prepare_scene(sc, pool);
+        Measured m = against_reference(*ctx, s, 0.05, pool, pre ? "spike_preint_2" : "spike_post_0.5");
+        psnr[pre] = m.diff.psnr;
+        planes[pre] = m.result.frame.planes;
+    }
+    EXPECT_GE(psnr[1], psnr[0] - 1.0);
+    EXPECT_LE(4 * planes[1], planes[0] + 4);
+    expect_no_validation_messages(*ctx);
+}
+
+// Each entry of the pre-integration table is the slab integral of the TF along a linear
+// ramp of the scalar, here against 10,000 steps of the TF itself (front to back, opacity
+// corrected per step): within 1e-4 per channel.
+TEST(ScalarRender, PreintegrationTableEntriesAreTheSlabIntegral) {
+    const TransferFunction tf = load_transfer_function("ct-bone");
+    const ValueRange data{-1024, 3071};
+    const ScalarWindow w{-1024, 3071};
+    const TfTable table = make_tf_table(tf, w, data);
+    for (double exponent : {0.5, 2.0})
+        for (auto [sf, sb] : std::vector<std::pair<double, double>>{
+                 {0.3, 0.3}, {0.2, 0.4}, {0.4, 0.2}, {0.25, 0.5}, {0.1, 0.9}, {0.9, 0.1}, {0.5, 0.52}}) {
+            const auto got = integrate_slab(table, sf, sb, exponent);
+            double r = 0, g = 0, b = 0, alpha = 0;
+            const int steps = 10000;
+            for (int k = 0; k < steps; ++k) {
+                const double s = sf + (sb - sf) * (k + 0.5) / steps;
+                Rgba c = evaluate_at(tf, w.from_unit(s), data);
+                const double a = 1 - std::pow(1 - double(c.a), exponent / steps);
+                r += (1 - alpha) * c.r * a, g += (1 - alpha) * c.g * a, b += (1 - alpha) * c.b * a;
+                alpha += (1 - alpha) * a;
+            }
+            EXPECT_NEAR(got[0], r, 1e-4) << sf << " -> " << sb;
+            EXPECT_NEAR(got[1], g, 1e-4) << sf << " -> " << sb;
+            EXPECT_NEAR(got[2], b, 1e-4) << sf << " -> " << sb;
+            EXPECT_NEAR(got[3], alpha, 1e-4) << sf << " -> " << sb;
+        }
+}
