@@ -108,7 +108,8 @@ TransferFunction parse_transfer_function(const std::string& json_text,
 }
 
 std::vector<std::string> preset_names() {
-    return {"ct-bone", "ct-soft-tissue", "mri-brain", "grayscale"};
+    // assets/tf/README.md says where each one's control points come from.
+    return {"ct-bone", "ct-soft-tissue", "ct-lung", "ct-angio", "mr-default", "mr-angio", "mri-brain", "grayscale"};
 }
 
 TransferFunction load_transfer_function(const std::string& name_or_path) {
