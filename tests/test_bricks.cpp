@@ -145,7 +145,7 @@ TEST(Bricks, TwoOverlappingVolumesMatchReference) {
     s.volumes.push_back(prepare_volume(b, make_shepp_logan_3d(40), s.scene.render, pool));
     update_bounds(s);
     auto res = render_headless(*ctx, s, pool);
-    ReferenceImage ref = render_scene_reference(s, res.camera, 0.02, pool);
+    ReferenceImage ref = render_scene_reference(s, res.camera, 0.02, pool, ReferenceTruth::Texels);
     std::vector<float> rf(ref.rgb.begin(), ref.rgb.end());
     ImageDiff d = compare_images(rgb_from_rgba8(res.picture), rf, 96, 96);
     std::cout << "two volumes vs reference: PSNR " << d.psnr << " dB, max " << d.max_abs << "\n";
@@ -241,7 +241,7 @@ TEST(Bricks, VolumeOverTheDeviceLimitIsBrickedAndRendered) {
     for (const auto& b : s.volumes[0].textures.plan) EXPECT_LE(b.image_dims[0], limit);
     auto res = render_headless(*ctx, s, pool);
     // Compare with the CPU reference: the middle row.
-    ReferenceImage ref = render_scene_reference(s, res.camera, 0.05, pool);
+    ReferenceImage ref = render_scene_reference(s, res.camera, 0.05, pool, ReferenceTruth::Texels);
     std::vector<float> rf(ref.rgb.begin(), ref.rgb.end());
     ImageDiff d = compare_images(rgb_from_rgba8(res.picture), rf, r.width, r.height);
     EXPECT_GT(d.psnr, 36.0) << "max " << d.max_abs;

@@ -49,7 +49,7 @@ std::string write_tf(const std::string& name, const std::string& json) {
 }
 
 ReferenceImage reference_of(const PreparedScene& s, double step_voxels, WorkerPool& pool) {
-    return render_scene_reference(s, scene_camera(s), step_voxels, pool);
+    return render_scene_reference(s, scene_camera(s), step_voxels, pool, ReferenceTruth::Texels);
 }
 
 std::vector<float> to_float(const ReferenceImage& r) { return {r.rgb.begin(), r.rgb.end()}; }

@@ -148,6 +148,7 @@ ReferenceImage reference_of(const PreparedScene& s, const Camera& cam, double st
             decoded.push_back(decode_texture(b.texture, pool));
             ReferenceVolume rv;
             rv.rgba = &decoded.back();
+            rv.straight = b.texture.encoding == Encoding::Bc3;  // bc3 holds straight colour
             rv.box = b.box;
             boxes.push_back(rv);
         }

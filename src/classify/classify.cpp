@@ -14,61 +14,125 @@ uint8_t to_byte(float v) {
 // evaluation per distinct value instead of one per voxel.
 constexpr double kMaxLutEntries = 1 << 20;
 
+// The TF's coordinate of a value: the value itself, or its place in the range.
+float tf_coordinate(const TransferFunction& tf, float value, ValueRange range) {
+    if (tf.space != TransferFunction::Space::Normalized) return value;
+    const float span = range.max - range.min;
+    if (!std::isfinite(span))  // a range wider than FLT_MAX (e.g. -FLT_MAX..FLT_MAX): inf / inf would be NaN
+        return float((double(value) - range.min) / (double(range.max) - range.min));
+    return span > 0 ? (value - range.min) / span : 0.0f;
+}
+
+// Colour times the opacity as stored (the byte), so that rgb / a is the TF's colour: with
+// the unrounded opacity, skin at opacity 2.6/255 (stored 3) kept colour bytes of 2.6 x
+// its colour, a hue off by up to a fifth where opacity is a few levels. rgb <= a holds.
+std::array<uint8_t, 4> premultiplied_bytes(Rgba c) {
+    const float a = std::round(std::clamp(c.a, 0.0f, 1.0f) * 255.0f) / 255.0f;
+    return {to_byte(c.r * a), to_byte(c.g * a), to_byte(c.b * a), to_byte(c.a)};
+}
+
 }  // namespace
 
 ValueRange normalization_range(const Volume& v) { return value_range(v); }
 
 std::array<uint8_t, 4> classify_value(const TransferFunction& tf, float value, ValueRange range) {
-    float x = value;
-    if (tf.space == TransferFunction::Space::Normalized) {
-        float span = range.max - range.min;
-        if (std::isfinite(span))
-            x = span > 0 ? (value - range.min) / span : 0.0f;
-        else  // a range wider than FLT_MAX (e.g. -FLT_MAX..FLT_MAX): inf / inf would be NaN
-            x = float((double(value) - range.min) / (double(range.max) - range.min));
-    }
-    Rgba c = evaluate(tf, x);
-    // rgb*a rounds to at most round(a): premultiplied bytes always satisfy rgb <= a.
-    return {to_byte(c.r * c.a), to_byte(c.g * c.a), to_byte(c.b * c.a), to_byte(c.a)};
+    return premultiplied_bytes(evaluate(tf, tf_coordinate(tf, value, range)));
 }
 
-RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
-    // Readers reject NaN and Inf; a volume built in memory must not reach the TF lookup with
-    // them either (NaN has no place in it): same error, naming v.source.
+namespace {
+
+// The value of each voxel through a LUT for integer data, the TF for the rest; `entry`
+// turns a TF sample (straight colour) into the stored bytes.
+template <typename Entry>
+RgbaVolume classify_with(const Volume& v, const TransferFunction& tf, WorkerPool& pool, Entry entry) {
     check_finite_values(v);
     RgbaVolume out;
     out.dims = v.dims;
     out.rgba.resize(4 * v.voxel_count());
     ValueRange range = normalization_range(v);
-
     bool integral = v.type != VoxelType::F32 && std::floor(range.min) == range.min &&
                     double(range.max) - double(range.min) < kMaxLutEntries;
+    auto at = [&](float value) { return entry(evaluate(tf, tf_coordinate(tf, value, range))); };
     std::vector<std::array<uint8_t, 4>> lut;
     if (integral) {
         lut.resize(std::size_t(range.max - range.min) + 1);
-        for (std::size_t i = 0; i < lut.size(); ++i)
-            lut[i] = classify_value(tf, range.min + float(i), range);
+        for (std::size_t i = 0; i < lut.size(); ++i) lut[i] = at(range.min + float(i));
     }
-
-    const std::size_t n = v.voxel_count();
-    const std::size_t chunk = 1 << 16;
-    pool.parallel_for(n, chunk, [&](std::size_t begin, std::size_t end) {
+    pool.parallel_for(v.voxel_count(), 1 << 16, [&](std::size_t begin, std::size_t end) {
         uint8_t* dst = out.rgba.data() + 4 * begin;
         for (std::size_t i = begin; i < end; ++i, dst += 4) {
-            float value = v.values[i];
             std::array<uint8_t, 4> c;
             if (integral) {
-                // Readers reject NaN; values outside the range cannot occur for a range
-                // computed from the same volume, but clamp so a bad value never reads past.
-                double k = std::clamp(double(value) - range.min, 0.0, double(lut.size() - 1));
+                double k = std::clamp(double(v.values[i]) - range.min, 0.0, double(lut.size() - 1));
                 c = lut[std::size_t(k)];
             } else {
-                c = classify_value(tf, value, range);
+                c = at(v.values[i]);
             }
             std::copy(c.begin(), c.end(), dst);
         }
     });
     return out;
+}
+
+}  // namespace
+
+RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
+    RgbaVolume out = classify_with(v, tf, pool, [](Rgba c) {
+        return std::array<uint8_t, 4>{to_byte(c.r), to_byte(c.g), to_byte(c.b), to_byte(c.a)};
+    });
+    // Transparent voxels take the mean colour of their visible 26-neighbours, weighted by
+    // opacity squared: the filter between a transparent and a visible voxel then blends toward
+    // a colour that is shown, and the most opaque neighbour (the one that dominates the filtered
+    // opacity) dominates the colour. Squared weights measured 0.1-0.3 dB better than linear
+    // ones on the CT head with ct-bone.
+    const RgbaVolume src = out;
+    const auto [w, h, d] = v.dims;
+    const int W = int(w), H = int(h), D = int(d);
+    pool.parallel_for(std::size_t(h) * d, 16, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t row = begin; row < end; ++row) {
+            const int y = int(row % h), z = int(row / h);
+            for (int x = 0; x < W; ++x) {
+                if (src.texel(uint32_t(x), uint32_t(y), uint32_t(z))[3] != 0) continue;
+                uint64_t sum[3] = {0, 0, 0}, weight = 0;
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            const int nx = x + dx, ny = y + dy, nz = z + dz;
+                            if (nx < 0 || ny < 0 || nz < 0 || nx >= W || ny >= H || nz >= D) continue;
+                            const uint8_t* n = src.texel(uint32_t(nx), uint32_t(ny), uint32_t(nz));
+                            const uint32_t wgt = uint32_t(n[3]) * n[3];
+                            for (int c = 0; c < 3; ++c) sum[c] += uint64_t(n[c]) * wgt;
+                            weight += wgt;
+                        }
+                if (weight == 0) continue;
+                uint8_t* t = &out.rgba[4 * ((std::size_t(z) * h + std::size_t(y)) * w + std::size_t(x))];
+                for (int c = 0; c < 3; ++c) t[c] = uint8_t((sum[c] + weight / 2) / weight);
+            }
+        }
+    });
+    return out;
+}
+
+RgbaVolume premultiply(const RgbaVolume& straight) {
+    RgbaVolume out = straight;
+    for (std::size_t i = 0; i < out.rgba.size(); i += 4)
+        for (int c = 0; c < 3; ++c)
+            out.rgba[i + c] = uint8_t((uint32_t(out.rgba[i + c]) * out.rgba[i + 3] + 127) / 255);
+    return out;
+}
+
+RgbaVolume unpremultiply(const RgbaVolume& premultiplied) {
+    RgbaVolume out = premultiplied;
+    for (std::size_t i = 0; i < out.rgba.size(); i += 4) {
+        const uint32_t a = out.rgba[i + 3];
+        for (int c = 0; c < 3; ++c)
+            out.rgba[i + c] = a ? uint8_t(std::min<uint32_t>(255, (uint32_t(out.rgba[i + c]) * 255 + a / 2) / a)) : 0;
+    }
+    return out;
+}
+
+RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
+    return classify_with(v, tf, pool, premultiplied_bytes);
 }
 
 }  // namespace voltex

@@ -1,6 +1,14 @@
-// Classification: scalar volume -> premultiplied RGBA8 through a transfer function, in the
-// worker pool. Premultiplied (opacity-weighted) colour is what makes trilinear filtering of
-// the texture correct (Wittenbrink et al. 1998).
+// Classification: scalar volume -> RGBA8 through a transfer function, in the worker pool.
+//
+// Premultiplied (opacity-weighted) colour is what makes trilinear filtering of the texture
+// correct (Wittenbrink et al. 1998): the rgba8 encoding and the reference use it. The bc3
+// encoding stores straight colour instead and the shader premultiplies after filtering:
+// premultiplied colour at low opacity is a few levels (skin at alpha 3/255 is 0..3/255),
+// which RGB565's steps of 8/255 round away, darkening and tinting every ray that crosses
+// it; straight colour keeps all 8 bits of hue whatever the opacity. Filtering straight
+// colour is exact where colour is constant across a voxel's neighbours; where a visible voxel
+// borders transparent ones, the transparent ones take their visible neighbours' mean colour
+// (weighted by opacity), so the filter never mixes in a colour that is not shown.
 #pragma once
 #include "classify/transfer_function.h"
 #include "util/worker_pool.h"
@@ -16,5 +24,17 @@ ValueRange normalization_range(const Volume& v);
 std::array<uint8_t, 4> classify_value(const TransferFunction& tf, float value, ValueRange range);
 
 RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& pool);
+
+// Straight colour and opacity (the opacity byte as classify() stores it), transparent voxels
+// next to visible ones coloured as described above.
+RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool);
+
+// Premultiplied texels from straight ones (rgb * a, rounded): what a straight-colour texture
+// shows, for references of decoded textures.
+RgbaVolume premultiply(const RgbaVolume& straight);
+// Straight colour from premultiplied texels (rgb / a, rounded; transparent texels keep 0):
+// only for textures whose TF is gone (a pre-classified KTX2 file), since the low-opacity
+// colours it recovers carry the premultiplied bytes' rounding.
+RgbaVolume unpremultiply(const RgbaVolume& premultiplied);
 
 }  // namespace voltex

@@ -64,8 +64,10 @@ const Format& format_of(Encoding e) {
     static const Format rgba8{kVkFormatRgba8, 1, kDfModelRgbsda, {1, 1}, 4,
                               {{0, 8, 0, 255}, {8, 8, 1, 255}, {16, 8, 2, 255}, {24, 8, 15, 255}}, true};
     // BC3: the alpha half (channel 15) in bits 0-63, the colour half (channel 0) in 64-127.
+    // bc3 holds straight colour (classify/classify.h); files of voltex before that carry
+    // the premultiplied flag, which read_ktx2 reports.
     static const Format bc3{kVkFormatBc3, 1, kDfModelBc3, {4, 4}, 16,
-                            {{0, 64, 15, 0xFFFFFFFFu}, {64, 64, 0, 0xFFFFFFFFu}}, true};
+                            {{0, 64, 15, 0xFFFFFFFFu}, {64, 64, 0, 0xFFFFFFFFu}}, false};
     static const Format bc3_gradient{kVkFormatBc3, 1, kDfModelBc3, {4, 4}, 16,
                                      {{0, 64, 15, 0xFFFFFFFFu}, {64, 64, 0, 0xFFFFFFFFu}}, false};
     static const Format r8{kVkFormatR8, 1, kDfModelRgbsda, {1, 1}, 1, {{0, 8, 0, 255}}, false};
@@ -239,7 +241,8 @@ void read_key_values(const uint8_t* d, uint32_t length, const std::string& path,
 
 }  // namespace
 
-EncodedTexture read_ktx2(const std::string& path, std::map<std::string, std::string>* key_values) {
+EncodedTexture read_ktx2(const std::string& path, std::map<std::string, std::string>* key_values,
+                         bool* premultiplied) {
     const std::vector<uint8_t> file = read_whole_file(path);
     const std::size_t size = file.size();
     const uint8_t* p = file.data();
@@ -294,6 +297,7 @@ EncodedTexture read_ktx2(const std::string& path, std::map<std::string, std::str
     if (type_size != f.type_size)
         throw file_error(path, "typeSize " + std::to_string(type_size) + ", expected " + std::to_string(f.type_size));
     check_dfd(p + dfd_offset, dfd_length, f, path);
+    if (premultiplied) *premultiplied = ((get32(p + dfd_offset + 12) >> 24) & kDfFlagPremultiplied) != 0;
 
     const std::size_t expected = encoded_size(t.encoding, t.dims);
     if (level_length != expected || level_uncompressed != expected)

@@ -18,9 +18,11 @@ namespace voltex {
 void write_ktx2(const EncodedTexture& t, const std::string& path,
                 const std::map<std::string, std::string>& key_values = {});
 
-// A file as write_ktx2 writes it (with any key/value entries). Everything is checked against
-// the file's real length before use; any problem throws voltex::Error("PATH: problem").
-EncodedTexture read_ktx2(const std::string& path,
-                         std::map<std::string, std::string>* key_values = nullptr);
+// A file as write_ktx2 writes it (with any key/value entries, and whether its data format
+// descriptor marks the colour premultiplied: rgba8 always, bc3 in files of voltex before bc3
+// held straight colour). Everything is checked against the file's real length before use;
+// any problem throws voltex::Error("PATH: problem").
+EncodedTexture read_ktx2(const std::string& path, std::map<std::string, std::string>* key_values = nullptr,
+                         bool* premultiplied = nullptr);
 
 }  // namespace voltex

@@ -156,9 +156,22 @@ ReferenceImage render_reference(const std::vector<ReferenceVolume>& volumes, con
                         if (v.rgba) {
                             glm::dvec4 s = sample_trilinear(*v.rgba, tex);
                             if (s.a <= 0) continue;
+                            if (v.straight) s = glm::dvec4(glm::dvec3(s) * s.a, s.a);
                             glm::dvec3 rgb = glm::min(glm::dvec3(s), glm::dvec3(s.a));
                             double a = 1.0 - std::pow(1.0 - std::min(s.a, 1.0), exponent);
                             color += (1.0 - alpha) * rgb * (a / s.a);
+                            alpha += (1.0 - alpha) * a;
+                            continue;
+                        }
+                        if (v.classify_at_voxels) {
+                            glm::dvec4 s(0.0);
+                            for_corners(trilinear_at(v.scalars->dims, tex), [&](uint32_t x, uint32_t y, uint32_t z, double w) {
+                                Rgba c = evaluate_at(*v.tf, v.scalars->at(x, y, z), v.range);
+                                s += w * glm::dvec4(double(c.r) * c.a, double(c.g) * c.a, double(c.b) * c.a, c.a);
+                            });
+                            if (s.a <= 0) continue;
+                            double a = 1.0 - std::pow(1.0 - std::min(s.a, 1.0), exponent);
+                            color += (1.0 - alpha) * glm::dvec3(s) * (a / s.a);
                             alpha += (1.0 - alpha) * a;
                             continue;
                         }

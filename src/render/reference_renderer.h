@@ -5,8 +5,12 @@
 // precision by ray marching with a fine step, trilinear interpolation with texel centres at
 // (i + 1/2) / n and clamp-to-edge (as the GPU sampler), composited front to back, background
 // last. A volume is either
-//  - pre-classified: premultiplied RGBA texels, the clamp rgb <= a, opacity corrected for
-//    the step (the truth of rgba8 and bc3: the classified voxels before encoding); or
+//  - pre-classified: the voxels classified in double precision (the truth of rgba8 and bc3:
+//    classification at the voxels, before any 8-bit rounding: at opacity 3/255 the
+//    premultiplied bytes of skin (0.9, 0.55, 0.45) are (3, 2, 1), a hue off by a quarter),
+//    or texels as stored, premultiplied, or straight colour premultiplied after filtering
+//    (what a decoded bc3 texture shows), with the clamp rgb <= a, opacity corrected for the
+//    step; or
 //  - scalar: the scalars as read, interpolated, then classified by the TF itself at each
 //    sample (post-classification, the truth of every scalar encoding, pre-integrated or
 //    not: the values the window and quantisation would change are not used), shaded with
@@ -28,8 +32,13 @@ namespace voltex {
 
 struct ReferenceVolume {
     const RgbaVolume* rgba = nullptr;      // pre-classified texels of the box...
+    bool straight = false;                 // ...straight colour, premultiplied after filtering (bc3)
     const Volume* scalars = nullptr;       // ...or the scalars of the whole volume
     const TransferFunction* tf = nullptr;  // scalar volumes
+    // With scalars: classify at the voxels, in double precision, and interpolate the
+    // premultiplied colour (the truth of pre-classified encodings) instead of classifying the
+    // interpolated scalar.
+    bool classify_at_voxels = false;
     ValueRange range;                      // of the scalars: what a normalized TF spans
     ScalarWindow window;                   // the projections' display clamps to it
     SliceBox box;

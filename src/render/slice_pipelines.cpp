@@ -13,7 +13,7 @@ SliceMode slice_mode(Encoding e, BlendMode blend, const Shading& shading, bool p
     SliceMode m;
     switch (e) {
     case Encoding::Rgba8: m.source = 0; break;
-    case Encoding::Bc3: m.source = 0; break;
+    case Encoding::Bc3: m.source = 1; break;  // straight colour (classify/classify.h)
     case Encoding::R8:
     case Encoding::R16:
     case Encoding::Bc4: m.source = 2; break;

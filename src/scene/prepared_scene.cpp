@@ -58,21 +58,24 @@ std::string cache_key(const PreparedVolume& v, const TextureRequest& req, const 
     std::snprintf(win, sizeof win, "%.17g,%.17g", w.lo, w.hi);
     const std::string decides = is_scalar(req.encoding) ? std::string("window ") + win : transfer_function_to_json(req.tf);
     // The version prefix changes whenever texels of a key change meaning.
-    return hash_hex("v2|" + v.identity + "|" + decides + "|" + encoding_name(req.encoding) + "|" +
+    return hash_hex("v3|" + v.identity + "|" + decides + "|" + encoding_name(req.encoding) + "|" +
                     quality_name(req.quality) + "|" +
                     dims_text(std::array<int64_t, 3>{p.image_origin[0], p.image_origin[1], p.image_origin[2]}) + "|" +
                     dims_text(p.image_dims));
 }
 
-// One brick's texture from the volume's scalars or classified texels.
-std::optional<EncodedTexture> encode_brick(const PreparedVolume& v, const VolumeTextures& t, const BrickPlan& p,
-                                           bool whole, WorkerPool& pool, const CancelToken* cancel,
-                                           const ProgressFn& progress) {
+// One brick's texture from the volume's scalars or classified texels (`straight`: the
+// straight-colour texels bc3 encodes).
+std::optional<EncodedTexture> encode_brick(const PreparedVolume& v, const VolumeTextures& t, const RgbaVolume* straight,
+                                           const BrickPlan& p, bool whole, WorkerPool& pool,
+                                           const CancelToken* cancel, const ProgressFn& progress) {
     switch (t.encoding) {
     case Encoding::Rgba8:
-    case Encoding::Bc3:
-        return whole ? encode_texture(t.rgba, t.encoding, t.quality, pool, cancel, progress)
-                     : encode_texture(extract_brick(t.rgba, p), t.encoding, t.quality, pool, cancel, progress);
+    case Encoding::Bc3: {
+        const RgbaVolume& texels = t.encoding == Encoding::Bc3 ? *straight : t.rgba;
+        return whole ? encode_texture(texels, t.encoding, t.quality, pool, cancel, progress)
+                     : encode_texture(extract_brick(texels, p), t.encoding, t.quality, pool, cancel, progress);
+    }
     case Encoding::Bc3Gradient:
         return encode_texture(gradient_texels(v.scalars, image_region(p), t.window, v.range, t.gradient_scale, pool),
                               t.encoding, t.quality, pool, cancel, progress);
@@ -88,8 +91,8 @@ std::optional<EncodedTexture> encode_brick(const PreparedVolume& v, const Volume
 int texel_bits(Encoding e) { return e == Encoding::R16 ? 16 : 8; }
 
 // Encodes the non-empty bricks of `t.plan` (or loads them from the cache).
-bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequest& req, WorkerPool& pool,
-                   const CancelToken* cancel, const StageProgress& progress) {
+bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequest& req, const RgbaVolume* straight,
+                   WorkerPool& pool, const CancelToken* cancel, const StageProgress& progress) {
     const bool whole = t.plan.size() == 1;
     std::size_t total = 0, done = 0;
     for (const BrickPlan& p : t.plan) total += p.empty ? 0 : 1;
@@ -116,7 +119,7 @@ bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequ
             on_chunk = [&](std::size_t d, std::size_t n) {
                 progress("encoding", (double(done) + (n ? double(d) / double(n) : 1.0)) / double(total));
             };
-        std::optional<EncodedTexture> tex = encode_brick(v, t, plan, whole, pool, cancel, on_chunk);
+        std::optional<EncodedTexture> tex = encode_brick(v, t, straight, plan, whole, pool, cancel, on_chunk);
         if (!tex || (cancel && cancel->is_cancelled())) return false;
         b.texture = std::move(*tex);
         if (!key.empty()) cache_store(v.cache_dir, key, b.texture);
@@ -164,12 +167,18 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
         if (cancelled()) return std::nullopt;
         mark_empty_bricks(t.plan, t.rgba);
     }
+    // bc3 encodes straight colour, classified from the scalars here and dropped once encoded.
+    RgbaVolume straight;
+    if (req.encoding == Encoding::Bc3 && options.encode) {
+        straight = classify_straight(v.scalars, req.tf, pool);
+        if (cancelled()) return std::nullopt;
+    }
     if (!options.skip_empty)
         for (BrickPlan& p : t.plan) p.empty = false;
     t.classify_ms = ms_since(t0);
     if (!options.encode) return t;
     t0 = std::chrono::steady_clock::now();
-    if (!encode_bricks(v, t, req, pool, cancel, progress)) return std::nullopt;
+    if (!encode_bricks(v, t, req, &straight, pool, cancel, progress)) return std::nullopt;
     t.encode_ms = ms_since(t0);
     return t;
 }
@@ -193,7 +202,8 @@ void reencode(PreparedVolume& v, Encoding e, Bc3Quality q, WorkerPool& pool) {
         t.encoding = e, t.quality = q;
         t.bricks.clear();
         t.cache_hits = 0;
-        encode_bricks(v, t, {e, q, t.tf}, pool, nullptr, {});
+        const RgbaVolume straight = e == Encoding::Bc3 ? unpremultiply(t.rgba) : RgbaVolume{};
+        encode_bricks(v, t, {e, q, t.tf}, &straight, pool, nullptr, {});
         t.encode_ms = ms_since(t0);
         v.times.encode_ms = t.encode_ms;
         return;
@@ -284,7 +294,8 @@ bool parse_pair(const std::map<std::string, std::string>& kv, const char* key, d
 // scene's TF applies to it.
 PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, const PrepareOptions& options) {
     std::map<std::string, std::string> kv;
-    EncodedTexture tex = read_ktx2(spec.path, &kv);
+    bool premultiplied = false;
+    EncodedTexture tex = read_ktx2(spec.path, &kv, &premultiplied);
     PreparedVolume pv;
     pv.spec = spec;
     pv.dims = tex.dims;
@@ -327,14 +338,19 @@ PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, con
         return pv;
     }
     t.tf.name = kv.count("voltex.tf") ? kv["voltex.tf"] : "(baked into " + spec.path + ")";
-    t.rgba = decode_texture(tex, pool);
+    // The truth of a pre-classified texture is premultiplied; bc3 holds straight colour,
+    // except in files of older voltex versions, which are encoded again.
+    const bool straight_bc3 = tex.encoding == Encoding::Bc3 && !premultiplied;
+    t.rgba = straight_bc3 ? voltex::premultiply(decode_texture(tex, pool)) : decode_texture(tex, pool);
     mark_empty_bricks(t.plan, t.rgba);
     if (!options.encode) return pv;
-    if (t.plan.size() == 1 && (wanted || !spec.encoding)) {
+    const bool usable = tex.encoding != Encoding::Bc3 || straight_bc3;
+    if (usable && t.plan.size() == 1 && (wanted || !spec.encoding)) {
         if (!t.plan[0].empty)
             t.bricks.push_back({t.plan[0], std::move(tex), brick_box(pv.box.unit_to_world, pv.dims, t.plan[0])});
     } else {
-        std::cerr << "voltex: " << spec.path << ": re-encoding the decoded texture (bricks or another encoding)\n";
+        std::cerr << "voltex: " << spec.path << ": re-encoding the decoded texture ("
+                  << (usable ? "bricks or another encoding" : "premultiplied BC3 of an older voltex") << ")\n";
         reencode(pv, spec.encoding.value_or(tex.encoding), spec.quality, pool);
     }
     return pv;

@@ -2,14 +2,19 @@
 
 namespace voltex {
 
-std::vector<ReferenceVolume> reference_volumes(const PreparedScene& scene) {
+std::vector<ReferenceVolume> reference_volumes(const PreparedScene& scene, ReferenceTruth truth) {
     std::vector<ReferenceVolume> out;
     for (const PreparedVolume& v : scene.volumes) {
         ReferenceVolume r;
         r.box = v.box;
         const VolumeTextures& t = v.textures;
-        if (!is_scalar(t.encoding)) {
-            r.rgba = &t.rgba;
+        if (!is_scalar(t.encoding) && (truth == ReferenceTruth::Texels || !v.editable())) {
+            r.rgba = &t.rgba;  // (a KTX2 texture: its classified texels are all there is)
+        } else if (!is_scalar(t.encoding)) {
+            r.scalars = &v.scalars;
+            r.tf = &t.tf;
+            r.range = v.range;
+            r.classify_at_voxels = true;
         } else {
             if (!v.editable())
                 throw Error(v.spec.path + ": no reference for a scalar KTX2 texture (its scalars are not kept)");
@@ -24,7 +29,7 @@ std::vector<ReferenceVolume> reference_volumes(const PreparedScene& scene) {
 }
 
 ReferenceImage render_scene_reference(const PreparedScene& scene, const Camera& cam, double step_voxels,
-                                      WorkerPool& pool) {
+                                      WorkerPool& pool, ReferenceTruth truth) {
     const RenderSpec& r = scene.scene.render;
     ReferenceSettings s;
     s.step = step_voxels * scene.delta0;
@@ -33,7 +38,7 @@ ReferenceImage render_scene_reference(const PreparedScene& scene, const Camera& 
     s.blend = r.blend;
     s.shading = r.shading;
     s.window_level = r.window_level;
-    return render_reference(reference_volumes(scene), cam, s, pool);
+    return render_reference(reference_volumes(scene, truth), cam, s, pool);
 }
 
 ImageDiff compare_with_reference(const Rgba8Image& picture, const ReferenceImage& ref) {
