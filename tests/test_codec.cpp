@@ -187,17 +187,20 @@ TEST(Bc3Encode, TransparentBlockIsAllZero) {
 
 // The single-colour tables reach the nearest value any endpoint pair can give with one index
 // shared by the texels: at most 1 away for every 8-bit value (5- and 6-bit channels alike).
+// A constant block's colour is the 1/3 interpolant of a pair of codes, which decoders round
+// to nearest or truncate: the pair must be the best for both together (least summed squared
+// error of the two decodes, by brute force over all pairs), and within 1 of the value under
+// either decoder.
 TEST(Bc3Encode, ConstantBlocksUseOptimalSingleColourEndpoints) {
     auto expand5 = [](int v) { return (v << 3) | (v >> 2); };
     auto expand6 = [](int v) { return (v << 2) | (v >> 4); };
-    auto best_reachable = [](int v, int bits, auto expand) {
-        int best = 256;
+    auto best_score = [](int v, int bits, auto expand) {
+        int best = 1 << 30;
         for (int a = 0; a < (1 << bits); ++a)
-            for (int b = 0; b < (1 << bits); ++b)
-                for (int k = 0; k < 2; ++k) {  // endpoint itself or the 1/3 interpolant
-                    int x = k ? (2 * expand(a) + expand(b) + 1) / 3 : expand(a);
-                    best = std::min(best, std::abs(x - v));
-                }
+            for (int b = 0; b < (1 << bits); ++b) {
+                const int n = (2 * expand(a) + expand(b) + 1) / 3 - v, t = (2 * expand(a) + expand(b)) / 3 - v;
+                best = std::min(best, n * n + t * t);
+            }
         return best;
     };
     int worst = 0;
@@ -207,18 +210,20 @@ TEST(Bc3Encode, ConstantBlocksUseOptimalSingleColourEndpoints) {
             b[4 * i] = uint8_t(v), b[4 * i + 1] = uint8_t(255 - v), b[4 * i + 2] = uint8_t(v / 2);
             b[4 * i + 3] = uint8_t(255 - v / 3);
         }
+        const int want[3] = {v, 255 - v, v / 2};
+        const int best[3] = {best_score(v, 5, expand5), best_score(255 - v, 6, expand6), best_score(v / 2, 5, expand5)};
         for (Bc3Quality q : kQualities) {
             uint8_t c[16];
             EXPECT_EQ(encode_bc3_block_kind(b.data(), c, q), Bc3BlockKind::Constant);
-            Block out;
-            decode_bc3_block(c, out.data());
-            for (int i = 0; i < 16; ++i) {
-                EXPECT_EQ(std::abs(out[4 * i] - v), best_reachable(v, 5, expand5)) << v;
-                EXPECT_EQ(std::abs(out[4 * i + 1] - (255 - v)), best_reachable(255 - v, 6, expand6)) << v;
-                EXPECT_EQ(std::abs(out[4 * i + 2] - v / 2), best_reachable(v / 2, 5, expand5)) << v;
-                EXPECT_EQ(out[4 * i + 3], b[3]) << "alpha must be exact";
+            Block nearest, truncated;
+            decode_bc3_block(c, nearest.data(), bc::Rounding::Nearest);
+            decode_bc3_block(c, truncated.data(), bc::Rounding::Truncate);
+            for (int ch = 0; ch < 3; ++ch) {
+                const int n = nearest[ch] - want[ch], t = truncated[ch] - want[ch];
+                EXPECT_EQ(n * n + t * t, best[ch]) << "value " << want[ch] << ", channel " << ch;
             }
-            worst = std::max(worst, max_abs_error(b, out));
+            for (int i = 0; i < 16; ++i) EXPECT_EQ(nearest[4 * i + 3], b[3]) << "alpha must be exact";
+            worst = std::max({worst, max_abs_error(b, nearest), max_abs_error(b, truncated)});
         }
     }
     EXPECT_LE(worst, 1);
@@ -325,7 +330,8 @@ TEST(Bc3Encode, AntiCorrelatedChannelsFindTheirDiagonal) {
 
 // Fast keeps the main diagonal for boxes up to 32 levels wide. The worst case for that, red
 // and blue crossing over the full 32 levels, is off by half the width plus the 565 rounding
-// (bound 22, measured 21); the other levels still find the diagonal.
+// (bound 22, measured 21); the other levels still find the diagonal (bound 7: one level more
+// than the squared-error fit alone since the codes also serve truncating decoders).
 TEST(Bc3Encode, NarrowAntiCorrelatedBoxesStayWithinTwoThirdsOfTheirWidth) {
     Block b;
     for (int i = 0; i < 16; ++i) {
@@ -333,8 +339,8 @@ TEST(Bc3Encode, NarrowAntiCorrelatedBoxesStayWithinTwoThirdsOfTheirWidth) {
         p[0] = uint8_t(100 + 2 * i), p[1] = 80, p[2] = uint8_t(132 - 2 * i), p[3] = 200;
     }
     EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Fast)), 22);
-    EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Balanced)), 6);
-    EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Best)), 6);
+    EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Balanced)), 7);
+    EXPECT_LE(max_abs_error(b, round_trip(b, Bc3Quality::Best)), 7);
 }
 
 struct SetError {

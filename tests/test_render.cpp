@@ -6,14 +6,17 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include <gtest/gtest.h>
 
 #include "app/regress_suite.h"
 #include "classify/classify.h"
+#include "render/blend_probe.h"
 #include "scene/gpu_scene.h"
 #include "scene/prepared_scene.h"
 #include "scene/scene_reference.h"
+#include "scene_support.h"
 #include "test_support.h"
 #include "util/image_compare.h"
 #include "util/image_verdict.h"
@@ -26,27 +29,6 @@ using namespace voltex;
 using namespace voltex::test;
 
 namespace {
-
-// A scene around volumes already in memory, as prepare_scene would make from files.
-PreparedScene scene_of(std::vector<std::pair<VolumeSpec, Volume>> vols, const CameraParams& cam,
-                       const RenderSpec& render, WorkerPool& pool) {
-    PreparedScene s;
-    s.scene.camera = cam;
-    s.scene.render = render;
-    s.scene.source = "test scene";
-    for (auto& [spec, vol] : vols) {
-        s.scene.volumes.push_back(spec);
-        s.volumes.push_back(prepare_volume(spec, std::move(vol), render, pool));
-    }
-    update_bounds(s);
-    return s;
-}
-
-std::string write_tf(const std::string& name, const std::string& json) {
-    std::string path = output_dir() + "/" + name + ".json";
-    std::ofstream(path) << json;
-    return path;
-}
 
 ReferenceImage reference_of(const PreparedScene& s, double step_voxels, WorkerPool& pool) {
     return render_scene_reference(s, scene_camera(s), step_voxels, pool, ReferenceTruth::Texels);
@@ -63,10 +45,12 @@ void save_pair(const std::string& name, const Rgba8Image& gpu, const ReferenceIm
 }  // namespace
 
 // A constant-density cube seen along an axis: the centre pixel must equal the analytic
-// 1 - (1 - a)^(L / D0) at every slice spacing. Bound: 1/255 with an RGBA32F target. With
-// RGBA16F, lavapipe (Mesa 22.3) rounds each blend result toward zero when it stores half
-// floats, a bias that grows with the slice count (measured -1.2/255 at 32 slices, -3.2/255
-// at 128), so that target is held to 4/255; GPUs that round to nearest do better.
+// 1 - (1 - a)^(L / D0) at every slice spacing. Bound: 1/255 with an RGBA32F target, and with
+// the default (--framebuffer auto, rgba8 and bc3): on lavapipe the blend probe finds half
+// floats rounded toward zero and picks RGBA32F. With RGBA16F, lavapipe (Mesa 22.3) rounds
+// each blend result toward zero when it stores half floats, a bias that grows with the
+// slice count (measured -1.2/255 at 32 slices, -3.2/255 at 128, 152/255 for 158.3 at
+// spacing 0.25), so that target is held to 4/255; GPUs that round to nearest do better.
 TEST(Render, OpacityCorrectionMatchesAnalyticAtEverySpacing) {
     auto ctx = make_context();
     WorkerPool pool(2);
@@ -75,11 +59,21 @@ TEST(Render, OpacityCorrectionMatchesAnalyticAtEverySpacing) {
     const uint32_t n = 32;
     const double a = std::round(0.05 * 255) / 255;  // what the RGBA8 texel holds
     const double expected = 1 - std::pow(1 - a, double(n));
-    for (auto [fb, tolerance] : {std::pair{FramebufferFormat::Rgba32f, 1.0}, std::pair{FramebufferFormat::Rgba16f, 4.0}})
+    const bool lavapipe = ctx->device_name().find("llvmpipe") != std::string::npos;
+    struct Case {
+        std::optional<FramebufferFormat> framebuffer;
+        Encoding encoding;
+        double tolerance;
+    };
+    const Case cases[] = {{std::nullopt, Encoding::Rgba8, 1.0},
+                          {std::nullopt, Encoding::Bc3, 1.0},
+                          {FramebufferFormat::Rgba32f, Encoding::Rgba8, 1.0},
+                          {FramebufferFormat::Rgba16f, Encoding::Rgba8, 4.0}};
+    for (const Case& c : cases)
         for (double spacing : {1.0, 0.5, 0.25}) {
             VolumeSpec spec;
             spec.tf = tf;
-            spec.encoding = Encoding::Rgba8;
+            spec.encoding = c.encoding;
             CameraParams cam;
             cam.azimuth_deg = 0;
             cam.elevation_deg = 0;
@@ -87,14 +81,19 @@ TEST(Render, OpacityCorrectionMatchesAnalyticAtEverySpacing) {
             RenderSpec r;
             r.width = r.height = 33;
             r.spacing = spacing;
-            r.framebuffer = fb;
+            r.framebuffer = c.framebuffer;
             PreparedScene s = scene_of({{spec, make_constant_cube({n, n, n}, 1.0f)}}, cam, r, pool);
+            const std::string name = std::string(c.framebuffer ? framebuffer_name(*c.framebuffer) : "auto") + ", " +
+                                     encoding_name(c.encoding) + ", spacing " + std::to_string(spacing);
+            if (!c.framebuffer && lavapipe) {
+                EXPECT_EQ(probe_half_blend_rounding(*ctx), HalfBlendRounding::TowardZero);
+                EXPECT_EQ(target_format(*ctx, s).format, FramebufferFormat::Rgba32f) << name;
+            }
             HeadlessResult res = render_headless(*ctx, s, pool);
             EXPECT_EQ(res.frame.planes, uint32_t(std::lround(n / spacing)));
             const uint8_t* centre = &res.picture.rgba[4 * (16 * 33 + 16)];
-            for (int c = 0; c < 3; ++c)
-                EXPECT_NEAR(centre[c] / 255.0, expected, tolerance / 255)
-                    << framebuffer_name(fb) << ", spacing " << spacing << ", channel " << c;
+            for (int ch = 0; ch < 3; ++ch)
+                EXPECT_NEAR(centre[ch] / 255.0, expected, c.tolerance / 255) << name << ", channel " << ch;
         }
     expect_no_validation_messages(*ctx);
 }

@@ -12,6 +12,7 @@
 #include "classify/tf_tables.h"
 #include "scene/gpu_scene.h"
 #include "scene/scene_reference.h"
+#include "scene_support.h"
 #include "test_support.h"
 #include "util/image_compare.h"
 #include "util/png_io.h"
@@ -24,24 +25,6 @@ using namespace voltex;
 using namespace voltex::test;
 
 namespace {
-
-std::string write_tf(const std::string& name, const std::string& json) {
-    std::string path = output_dir() + "/" + name + ".json";
-    std::ofstream(path) << json;
-    return path;
-}
-
-PreparedScene scene_of(const VolumeSpec& spec, Volume vol, const CameraParams& cam, const RenderSpec& r,
-                       WorkerPool& pool, const PrepareOptions& options = {}) {
-    PreparedScene s;
-    s.scene.camera = cam;
-    s.scene.render = r;
-    s.scene.source = "scalar render test";
-    s.scene.volumes = {spec};
-    s.volumes.push_back(prepare_volume(spec, std::move(vol), r, pool, options));
-    update_bounds(s);
-    return s;
-}
 
 struct Measured {
     ImageDiff diff;

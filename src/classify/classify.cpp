@@ -77,34 +77,38 @@ RgbaVolume classify_with(const Volume& v, const TransferFunction& tf, WorkerPool
 }  // namespace
 
 RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
-    RgbaVolume out = classify_with(v, tf, pool, [](Rgba c) {
+    const RgbaVolume exact = classify_with(v, tf, pool, [](Rgba c) {
         return std::array<uint8_t, 4>{to_byte(c.r), to_byte(c.g), to_byte(c.b), to_byte(c.a)};
     });
-    // Transparent voxels take the mean colour of their visible 26-neighbours, weighted by
-    // opacity squared: the filter between a transparent and a visible voxel then blends toward
-    // a colour that is shown, and the most opaque neighbour (the one that dominates the filtered
-    // opacity) dominates the colour. Squared weights measured 0.1-0.3 dB better than linear
-    // ones on the CT head with ct-bone.
-    const RgbaVolume src = out;
+    // The GPU filters colour and opacity apart and multiplies them, where the truth filters
+    // their product: between skin at opacity 3/255 and bone at 200/255 the filtered straight
+    // colour is half skin's, the truth's almost all bone's. So each voxel stores the
+    // opacity-weighted mean colour of its 3x3x3 neighbourhood, its own colour weighted
+    // kSelfWeight times a neighbour's: a voxel much fainter than its neighbours takes their
+    // colour (and a transparent one, weight 0, takes it wholly), a voxel among peers of its
+    // opacity keeps its own. Measured on the CT head (rgba8 straight against the classification
+    // in double precision, CPU reference): ct-bone 36.5 -> 48.7 dB, grayscale 45.8 -> 51.0,
+    // ct-soft-tissue 34.1 -> 43.8; the weight peaks between 48 and 64 on all three.
+    constexpr uint32_t kSelfWeight = 48;
+    RgbaVolume out = exact;
     const auto [w, h, d] = v.dims;
     const int W = int(w), H = int(h), D = int(d);
     pool.parallel_for(std::size_t(h) * d, 16, [&](std::size_t begin, std::size_t end) {
         for (std::size_t row = begin; row < end; ++row) {
             const int y = int(row % h), z = int(row / h);
             for (int x = 0; x < W; ++x) {
-                if (src.texel(uint32_t(x), uint32_t(y), uint32_t(z))[3] != 0) continue;
                 uint64_t sum[3] = {0, 0, 0}, weight = 0;
                 for (int dz = -1; dz <= 1; ++dz)
                     for (int dy = -1; dy <= 1; ++dy)
                         for (int dx = -1; dx <= 1; ++dx) {
                             const int nx = x + dx, ny = y + dy, nz = z + dz;
                             if (nx < 0 || ny < 0 || nz < 0 || nx >= W || ny >= H || nz >= D) continue;
-                            const uint8_t* n = src.texel(uint32_t(nx), uint32_t(ny), uint32_t(nz));
-                            const uint32_t wgt = uint32_t(n[3]) * n[3];
+                            const uint8_t* n = exact.texel(uint32_t(nx), uint32_t(ny), uint32_t(nz));
+                            const uint32_t wgt = n[3] * ((dx | dy | dz) ? 1u : kSelfWeight);
                             for (int c = 0; c < 3; ++c) sum[c] += uint64_t(n[c]) * wgt;
                             weight += wgt;
                         }
-                if (weight == 0) continue;
+                if (weight == 0) continue;  // nothing visible near: the colour is never seen
                 uint8_t* t = &out.rgba[4 * ((std::size_t(z) * h + std::size_t(y)) * w + std::size_t(x))];
                 for (int c = 0; c < 3; ++c) t[c] = uint8_t((sum[c] + weight / 2) / weight);
             }

@@ -5,10 +5,9 @@
 // encoding stores straight colour instead and the shader premultiplies after filtering:
 // premultiplied colour at low opacity is a few levels (skin at alpha 3/255 is 0..3/255),
 // which RGB565's steps of 8/255 round away, darkening and tinting every ray that crosses
-// it; straight colour keeps all 8 bits of hue whatever the opacity. Filtering straight
-// colour is exact where colour is constant across a voxel's neighbours; where a visible voxel
-// borders transparent ones, the transparent ones take their visible neighbours' mean colour
-// (weighted by opacity), so the filter never mixes in a colour that is not shown.
+// it; straight colour keeps all 8 bits of hue whatever the opacity. The filter of straight
+// colour times the filter of opacity is not the filter of their product, so the stored colour
+// is an opacity-weighted local mean (classify_straight) that makes it close.
 #pragma once
 #include "classify/transfer_function.h"
 #include "util/worker_pool.h"
@@ -25,8 +24,8 @@ std::array<uint8_t, 4> classify_value(const TransferFunction& tf, float value, V
 
 RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& pool);
 
-// Straight colour and opacity (the opacity byte as classify() stores it), transparent voxels
-// next to visible ones coloured as described above.
+// Straight colour, opacity-weighted over each voxel's neighbourhood, and opacity (the byte
+// classify() stores).
 RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool);
 
 // Premultiplied texels from straight ones (rgb * a, rounded): what a straight-colour texture

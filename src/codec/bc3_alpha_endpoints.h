@@ -84,8 +84,57 @@ inline void descend_alpha(const uint8_t a[16], AlphaFit& best) {
     }
 }
 
+// Squared error of the indices `ix` for endpoints a0, a1 under both roundings of the
+// interpolants (bc_format.h): the error a block has on the decoders users have.
+inline uint32_t alpha_error_both_roundings(const uint8_t a[16], int a0, int a1, const Indices& ix) {
+    uint8_t pn[8], pt[8];
+    alpha_palette(a0, a1, pn, Rounding::Nearest);
+    alpha_palette(a0, a1, pt, Rounding::Truncate);
+    uint32_t e = 0;
+    for (int i = 0; i < 16; ++i) {
+        const int dn = pn[ix.k[i]] - a[i], dt = pt[ix.k[i]] - a[i];
+        e += uint32_t(dn * dn + dt * dt);
+    }
+    return e;
+}
+
+// An 8-value range that is a multiple of 7 has whole-number interpolants, which every decoder
+// decodes alike. The fit above is against a decoder that rounds to nearest; one that truncates
+// (lavapipe) takes a level off the interpolants whose fraction is a half or more, and opacity
+// a third of a level low on average is a darker picture. So the nearest ranges of whole steps
+// (7k and 7k + 7 for a range of 7k + r, centred on the fit) compete with the fit, all scored
+// under both roundings together.
+inline void prefer_whole_steps(const uint8_t a[16], AlphaFit& best) {
+    if (best.a0 <= best.a1) return;  // 6-value mode: its 0 and 255 are exact already
+    const int lo = best.a1, d = best.a0 - best.a1;
+    if (d % 7 == 0) return;
+    uint32_t err = alpha_error_both_roundings(a, best.a0, best.a1, best.ix);
+    for (int k = std::max(d / 7, 1); k <= d / 7 + 1 && 7 * k <= 255; ++k) {
+        const int w = 7 * k;
+        const int l = std::clamp(lo + (d - w) / 2, 0, 255 - w);
+        Indices ix;
+        const uint32_t e = 2 * simd::fit_alpha<false>(a, l, l + w, ix);
+        if (e < err) err = e, best.a0 = l + w, best.a1 = l, best.ix = ix;
+    }
+}
+
+// A range of at most 7 fits an 8-value palette of whole steps, base..base+7: every texel
+// exact, and exact in every decoder, since the interpolants are integers that neither
+// rounding moves. Where opacity is a few levels (skin at 1-3/255 in a CT), a decoder that
+// truncates (lavapipe does) would otherwise lose a level on the interpolated texels, a
+// third of skin's opacity.
+inline bool encode_alpha_small_range(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
+    if (hi - lo > 7) return false;
+    const int base = std::min(lo, 248);
+    Indices ix;
+    simd::fit_alpha<false, false>(a, base, base + 7, ix);
+    write_alpha(out, base + 7, base, simd::pack3(ix));
+    return true;
+}
+
 template <Bc3Quality Q>
 inline void encode_alpha(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
+    if (encode_alpha_small_range(a, lo, hi, out)) return;
     // 6-value mode can only pay where exact 0 or 255 meet other values.
     const bool extremes = lo == 0 || hi == 255;
     int lo6 = 0, hi6 = 0;
@@ -118,6 +167,7 @@ inline void encode_alpha(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
         refine_alpha(a, best, 3);
         descend_alpha(a, best);
     }
+    prefer_whole_steps(a, best);
     write_alpha(out, best.a0, best.a1, simd::pack3(best.ix));
 }
 

@@ -279,6 +279,94 @@ inline void encode_colour(const Block& blk, uint8_t out[8]) {
     else encode_colour_best(blk, out);
 }
 
+// Decoders round the 1/3 interpolants to nearest or truncate (bc_format.h), and the fits
+// above score the first only: on a truncating decoder (lavapipe) the interpolated texels
+// come out a third of a level low on average, a darker picture. For the fit's indices the
+// error of a channel depends on its two codes alone (see search_colour_window), so each
+// channel takes the codes in a +-1 window that minimise the error under both roundings
+// together, from the index counts and sums; the indices stay.
+inline void codes_for_both_roundings(const Block& blk, uint8_t colour[8]) {
+    const uint64_t half = get64(colour);
+    uint16_t c0 = uint16_t(half), c1 = uint16_t(half >> 16);
+    const uint32_t idx = uint32_t(half >> 32);
+    const int16_t* plane[3] = {blk.r, blk.g, blk.b};
+    int n[4] = {0, 0, 0, 0}, s[3][4] = {};
+    for (int i = 0; i < 16; ++i) {
+        const int k = (idx >> (2 * i)) & 3;
+        n[k] += 1;
+        for (int c = 0; c < 3; ++c) s[c][k] += plane[c][i];
+    }
+    auto cost = [&](int c, int p0, int p1) {
+        int e = p0 * (n[0] * p0 - 2 * s[c][0]) + p1 * (n[1] * p1 - 2 * s[c][1]);
+        for (Rounding r : {Rounding::Nearest, Rounding::Truncate}) {
+            const int p2 = third(p0, p1, r), p3 = third(p1, p0, r);
+            e += p2 * (n[2] * p2 - 2 * s[c][2]) + p3 * (n[3] * p3 - 2 * s[c][3]);
+        }
+        return e + p0 * (n[0] * p0 - 2 * s[c][0]) + p1 * (n[1] * p1 - 2 * s[c][1]);
+    };
+    const uint16_t in0 = c0, in1 = c1;
+    for (int c = 0; c < 3; ++c) {
+        const int top = kMask565[c];
+        const int q0 = code_of(in0, c), q1 = code_of(in1, c);
+        auto expand = [c](int q) { return c == 1 ? expand6(q) : expand5(q); };
+        int best = cost(c, expand(q0), expand(q1)), b0 = q0, b1 = q1;
+        for (int x = std::max(0, q0 - 1); x <= std::min(top, q0 + 1); ++x)
+            for (int y = std::max(0, q1 - 1); y <= std::min(top, q1 + 1); ++y) {
+                const int e = cost(c, expand(x), expand(y));
+                if (e < best) best = e, b0 = x, b1 = y;
+            }
+        c0 = with_code(c0, c, b0), c1 = with_code(c1, c, b1);
+    }
+    write_colour(colour, c0, c1, idx);
+}
+
+// Is every texel gray (r = g = b)?
+inline bool is_gray(const Block& blk) {
+    int diff = 0;
+    for (int i = 0; i < 16; ++i) diff |= (blk.r[i] ^ blk.g[i]) | (blk.r[i] ^ blk.b[i]);
+    return diff == 0;
+}
+
+// Gray in, gray out. 565 gives green a sixth bit, so a fit of a gray block by squared error
+// decodes green on its own grid and red and blue on theirs: each block is a little green or
+// magenta, and where the rounding leans one way over a region the picture takes a cast. This
+// keeps the fit's red codes and indices, gives blue the red codes (a fit may leave them a
+// code apart, a tint of its own), and picks each endpoint's green code among the three
+// nearest red's expansion: the pair whose decoded green sums over the block closest to the
+// decoded red (then the closest texel by texel). The block's mean green then equals its mean
+// red to within about a level (the 6-bit grid does not hold every 5-bit value), and over
+// many blocks the differences cancel. BC3 decodes four colours whatever the endpoint order,
+// so changing one channel's codes changes nothing else.
+inline void keep_gray(uint8_t colour[8]) {
+    const uint64_t half = get64(colour);
+    const uint16_t c0 = uint16_t(half), c1 = uint16_t(half >> 16);
+    const uint32_t idx = uint32_t(half >> 32);
+    int count[4] = {0, 0, 0, 0};
+    for (int i = 0; i < 16; ++i) ++count[(idx >> (2 * i)) & 3];
+    const ColourPalette red = colour_palette(c0, c1);
+    auto green_for = [](int r5) { return std::clamp(int(std::lround(expand5(r5) * 63.0 / 255.0)), 0, 63); };
+    const int g0 = green_for(code_of(c0, 0)), g1 = green_for(code_of(c1, 0));
+    uint16_t best0 = c0, best1 = c1;
+    long best_sum = -1, best_abs = 0;
+    for (int d0 = -1; d0 <= 1; ++d0)
+        for (int d1 = -1; d1 <= 1; ++d1) {
+            const int x = g0 + d0, y = g1 + d1;
+            if (x < 0 || x > 63 || y < 0 || y > 63) continue;
+            const uint16_t n0 = with_code(with_code(c0, 1, x), 2, code_of(c0, 0));
+            const uint16_t n1 = with_code(with_code(c1, 1, y), 2, code_of(c1, 0));
+            const ColourPalette p = colour_palette(n0, n1);
+            long sum = 0, abs_sum = 0;
+            for (int k = 0; k < 4; ++k) {
+                sum += long(count[k]) * (p.g[k] - red.r[k]);
+                abs_sum += long(count[k]) * std::abs(p.g[k] - red.r[k]);
+            }
+            sum = std::abs(sum);
+            if (best_sum < 0 || sum < best_sum || (sum == best_sum && abs_sum < best_abs))
+                best_sum = sum, best_abs = abs_sum, best0 = n0, best1 = n1;
+        }
+    write_colour(colour, best0, best1, idx);
+}
+
 // A block of one colour: the single-colour tables, index 2 everywhere.
 inline void encode_colour_single(int r, int g, int b, uint8_t out[8]) {
     const Tables& t = kTables;

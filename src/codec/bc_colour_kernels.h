@@ -442,30 +442,32 @@ inline void box_codes(const Block& blk, int flips, uint16_t& c0, uint16_t& c1, E
         int inset = (blk.hi[k] - blk.lo[k]) >> 4;
         e0[k] = blk.hi[k] - inset, e1[k] = blk.lo[k] + inset;
     }
+    const Tables& t = kTables;  // the upper corner rounds ties down, the lower one up
+    int q0[3] = {t.quant5[e0[0]], t.quant6[e0[1]], t.quant5[e0[2]]};
+    int q1[3] = {t.quant5_up[e1[0]], t.quant6_up[e1[1]], t.quant5_up[e1[2]]};
     for (int k = 0; k < 3; ++k)
-        if (flips >> k & 1) std::swap(e0[k], e1[k]);
-    const Tables& t = kTables;
-    c0 = pack565(t.quant5[e0[0]], t.quant6[e0[1]], t.quant5[e0[2]]);
-    c1 = pack565(t.quant5[e1[0]], t.quant6[e1[1]], t.quant5[e1[2]]);
+        if (flips >> k & 1) std::swap(q0[k], q1[k]);
+    c0 = pack565(q0[0], q0[1], q0[2]);
+    c1 = pack565(q1[0], q1[1], q1[2]);
     ep = endpoints_of(c0, c1);
 }
 }  // namespace scalar
 #if VOLTEX_BC_SSE2
 namespace sse2 {
 inline void box_codes(const Block& blk, int flips, uint16_t& c0, uint16_t& c1, Endpoints& ep) {
-    // Box, inset, diagonal, nearest codes and their expansion in one register:
+    // Box, inset, nearest codes, diagonal and their expansion in one register:
     // q5 = (31x + 131) >> 8 and q6 = (63x + 129) >> 8 are the nearest codes after
-    // expansion for every 8-bit x: the same as the tables the scalar version reads.
+    // expansion for every 8-bit x with ties down, (31x + 155) >> 8 and (63x + 189) >> 8
+    // with ties up: the same as the tables the scalar version reads.
     const __m128i zero = _mm_setzero_si128();
     __m128i lh = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(blk.lo)), zero);
     __m128i L = _mm_unpacklo_epi64(lh, lh), H = _mm_unpackhi_epi64(lh, lh);
     __m128i I = _mm_srli_epi16(_mm_sub_epi16(H, L), 4);
     __m128i E = _mm_unpacklo_epi64(_mm_sub_epi16(H, I), _mm_add_epi16(L, I));
-    __m128i m = load(kFlipMasks.m[flips]);
-    E = _mm_or_si128(_mm_and_si128(m, _mm_shuffle_epi32(E, _MM_SHUFFLE(1, 0, 3, 2))),
-                     _mm_andnot_si128(m, E));
     __m128i Q = _mm_srli_epi16(_mm_add_epi16(_mm_mullo_epi16(E, _mm_set_epi16(0, 31, 63, 31, 0, 31, 63, 31)),
-                                             _mm_set_epi16(0, 131, 129, 131, 0, 131, 129, 131)), 8);
+                                             _mm_set_epi16(0, 155, 189, 155, 0, 131, 129, 131)), 8);
+    __m128i m = load(kFlipMasks.m[flips]);
+    Q = _mm_or_si128(_mm_and_si128(m, _mm_shuffle_epi32(Q, _MM_SHUFFLE(1, 0, 3, 2))), _mm_andnot_si128(m, Q));
     __m128i X = _mm_or_si128(_mm_mullo_epi16(Q, _mm_set_epi16(0, 8, 4, 8, 0, 8, 4, 8)),
                              _mm_mulhi_epu16(Q, _mm_set_epi16(0, 16384, 4096, 16384, 0, 16384, 4096, 16384)));
     store(ep.x, X);

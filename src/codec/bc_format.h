@@ -12,8 +12,10 @@
 //                uses the 4-colour interpretation, whatever the order of c0 and c1)
 //
 // The specification defines the interpolants as exact rationals. Decoders round them
-// differently: lavapipe, and this decoder by default, to the nearest integer; libsquish and
-// some GPUs truncate. Rounding::Nearest and Rounding::Truncate model the two.
+// differently: this decoder by default to the nearest integer; libsquish, some GPUs and
+// lavapipe (Mesa 22.3: of the CT head's BC3 texels, 99.9% of colour and 99.8% of alpha values
+// match truncation, 86-90% rounding to nearest) truncate. Rounding::Nearest and
+// Rounding::Truncate model the two; the encoder scores its final choices under both.
 #pragma once
 #include <cstdint>
 #include <cstring>

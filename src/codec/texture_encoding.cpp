@@ -160,7 +160,7 @@ std::optional<EncodedTexture> encode_scalar_texture(const ScalarTexels& src, Enc
     return t;
 }
 
-RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool) {
+RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool, bc::Rounding rounding) {
     check_size(t);
     RgbaVolume v;
     v.dims = t.dims;
@@ -170,7 +170,7 @@ RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool) {
     }
     v.rgba.resize(4 * v.voxel_count());
     if (t.encoding == Encoding::R8 || t.encoding == Encoding::R16 || t.encoding == Encoding::Bc4) {
-        ScalarTexels s = decode_scalar_texture(t, pool);
+        ScalarTexels s = decode_scalar_texture(t, pool, rounding);
         for (std::size_t i = 0; i < s.values.size(); ++i)
             std::memset(&v.rgba[4 * i], to_unorm8(s.values[i]), 4);
         return v;
@@ -184,7 +184,7 @@ RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool) {
         for (std::size_t r = begin; r < end; ++r) {
             uint32_t z = uint32_t(r / bh), by = uint32_t(r % bh);
             for (uint32_t bx = 0; bx < bw; ++bx) {
-                decode_bc3_block(t.bytes.data() + (r * bw + bx) * 16, texels);
+                decode_bc3_block(t.bytes.data() + (r * bw + bx) * 16, texels, rounding);
                 uint32_t nx = std::min(4u, w - 4 * bx), ny = std::min(4u, h - 4 * by);
                 for (uint32_t y = 0; y < ny; ++y) {
                     uint8_t* dst = v.rgba.data() + 4 * ((std::size_t(z) * h + 4 * by + y) * w + 4 * bx);
@@ -196,7 +196,7 @@ RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool) {
     return v;
 }
 
-ScalarTexels decode_scalar_texture(const EncodedTexture& t, WorkerPool& pool) {
+ScalarTexels decode_scalar_texture(const EncodedTexture& t, WorkerPool& pool, bc::Rounding rounding) {
     check_size(t);
     ScalarTexels s;
     s.dims = t.dims;
@@ -225,7 +225,7 @@ ScalarTexels decode_scalar_texture(const EncodedTexture& t, WorkerPool& pool) {
         for (std::size_t r = begin; r < end; ++r) {
             uint32_t z = uint32_t(r / bh), by = uint32_t(r % bh);
             for (uint32_t bx = 0; bx < bw; ++bx) {
-                bc::decode_alpha_half(t.bytes.data() + (r * bw + bx) * block_bytes, values);
+                bc::decode_alpha_half(t.bytes.data() + (r * bw + bx) * block_bytes, values, rounding);
                 uint32_t nx = std::min(4u, w - 4 * bx), ny = std::min(4u, h - 4 * by);
                 for (uint32_t y = 0; y < ny; ++y)
                     for (uint32_t x = 0; x < nx; ++x)

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/bc_format.h"
 #include "util/worker_pool.h"
 #include "volume/rgba_volume.h"
 #include "volume/scalar_texels.h"
@@ -88,11 +89,13 @@ std::optional<EncodedTexture> encode_scalar_texture(const ScalarTexels& src, Enc
                                                     const ProgressFn& progress = {});
 
 // Inverse of encode_texture: what a GPU samples with nearest filtering, as RGBA8 (scalar
-// encodings: the scalar's top byte in every channel; bc3-gradient: as stored).
-RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool);
+// encodings: the scalar's top byte in every channel; bc3-gradient: as stored), on a decoder
+// that rounds block interpolants as `rounding` says (bc_format.h).
+RgbaVolume decode_texture(const EncodedTexture& t, WorkerPool& pool, bc::Rounding rounding = bc::Rounding::Nearest);
 
 // Inverse of encode_scalar_texture for r8, r16 and bc4 (8-bit values times 257), and the
 // alpha (scalar) of bc3-gradient.
-ScalarTexels decode_scalar_texture(const EncodedTexture& t, WorkerPool& pool);
+ScalarTexels decode_scalar_texture(const EncodedTexture& t, WorkerPool& pool,
+                                   bc::Rounding rounding = bc::Rounding::Nearest);
 
 }  // namespace voltex
