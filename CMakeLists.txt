@@ -79,7 +79,7 @@ target_include_directories(voltex_core PUBLIC ${CMAKE_SOURCE_DIR}/src
                            ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(voltex_core PRIVATE ${VOLTEX_WARNINGS})
 target_compile_definitions(voltex_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS
-  VOLTEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" VOLTEX_VERSION="${PROJECT_VERSION}")
+  VOLTEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" VOLTEX_BINARY_DIR="${CMAKE_BINARY_DIR}" VOLTEX_VERSION="${PROJECT_VERSION}")
 # Benchmarks print how they were built.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" VOLTEX_BUILD_TYPE_UPPER)
 target_compile_definitions(voltex_core PRIVATE
@@ -98,6 +98,20 @@ if(VOLTEX_PEERS)
   else()
     message(STATUS "stb_dxt or libsquish not found: 'bench compress --peers' disabled")
   endif()
+endif()
+
+# Real data from Debian packages where they are installed (third_party_notes/data.md). The
+# InVesalius example CT comes inside a project archive (a gzipped tar of a plist and the
+# voxels, int16 little-endian 256x256x108): its voxels are extracted once, here, into the
+# build tree, for benchmarks and tests. Nothing is downloaded.
+set(VOLTEX_INVESALIUS_CRANIUM /usr/share/doc/invesalius-examples/examples/Cranium.inv3)
+set(VOLTEX_CRANIUM_RAW ${CMAKE_BINARY_DIR}/data/invesalius_cranium_256x256x108_int16le.raw)
+if(EXISTS ${VOLTEX_INVESALIUS_CRANIUM} AND NOT EXISTS ${VOLTEX_CRANIUM_RAW})
+  file(ARCHIVE_EXTRACT INPUT ${VOLTEX_INVESALIUS_CRANIUM} DESTINATION ${CMAKE_BINARY_DIR}/data/cranium
+       PATTERNS "*/matrix.dat")
+  file(GLOB VOLTEX_CRANIUM_MATRIX ${CMAKE_BINARY_DIR}/data/cranium/*/matrix.dat)
+  file(RENAME ${VOLTEX_CRANIUM_MATRIX} ${VOLTEX_CRANIUM_RAW})
+  file(REMOVE_RECURSE ${CMAKE_BINARY_DIR}/data/cranium)
 endif()
 
 add_executable(voltex src/app/main.cpp)

@@ -170,7 +170,7 @@ TEST(Bc3Fidelity, SmallOpacityRangesAreExactForEveryDecoder) {
 // TF's colour; a transparent voxel next to visible ones takes their colour (so filtering
 // toward it mixes in no colour that is not shown); a faint voxel next to opaque ones takes
 // mostly theirs (the filtered product of colour and opacity is then close to the filtered
-// premultiplied colour).
+// premultiplied colour); one with nothing visible near is zero.
 TEST(Bc3Fidelity, StraightColourIsDefinedWhereTheFilterReachesIt) {
     WorkerPool pool(2);
     // Values 0 (transparent), 1 (faint red), 2 (opaque blue) in a 6x1x1 row: 0 0 1 2 2 2.
@@ -197,8 +197,10 @@ TEST(Bc3Fidelity, StraightColourIsDefinedWhereTheFilterReachesIt) {
     EXPECT_EQ(px(2)[3], 3);
     EXPECT_GT(px(2)[2], 128);
     EXPECT_LT(px(2)[0], 128);
-    // Transparent with nothing visible near: the TF's own colour, never seen.
-    EXPECT_EQ(px(0)[1], 255);
+    // Transparent with nothing visible near: zero (never seen; empty space stays zero blocks).
+    EXPECT_EQ(px(0)[0], 0);
+    EXPECT_EQ(px(0)[1], 0);
+    EXPECT_EQ(px(0)[2], 0);
 }
 
 namespace {

@@ -108,9 +108,10 @@ RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, Worker
                             for (int c = 0; c < 3; ++c) sum[c] += uint64_t(n[c]) * wgt;
                             weight += wgt;
                         }
-                if (weight == 0) continue;  // nothing visible near: the colour is never seen
                 uint8_t* t = &out.rgba[4 * ((std::size_t(z) * h + std::size_t(y)) * w + std::size_t(x))];
-                for (int c = 0; c < 3; ++c) t[c] = uint8_t((sum[c] + weight / 2) / weight);
+                // Nothing visible near: the colour is never seen, and zero keeps empty space
+                // all-zero blocks, which the encoders pass over.
+                for (int c = 0; c < 3; ++c) t[c] = weight ? uint8_t((sum[c] + weight / 2) / weight) : 0;
             }
         }
     });

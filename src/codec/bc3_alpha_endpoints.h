@@ -98,6 +98,35 @@ inline uint32_t alpha_error_both_roundings(const uint8_t a[16], int a0, int a1, 
     return e;
 }
 
+// Signed error sum of `fit` (a decoder rounding to nearest).
+inline int alpha_error_sum(const uint8_t a[16], const AlphaFit& fit) {
+    uint8_t p[8];
+    alpha_palette(fit.a0, fit.a1, p);
+    int sum = 0;
+    for (int i = 0; i < 16; ++i) sum += p[fit.ix.k[i]] - a[i];
+    return sum;
+}
+
+// The block's mean opacity is what the rays crossing it sum. A nearest-entry fit of min/max
+// endpoints is biased where the values are skewed inside the palette's gaps: a classified
+// volume has many more faint texels than dense ones, most of a gap's texels sit near its
+// lower entry and round down, and the picture comes out dark. Shifting both endpoints by the
+// mean error (a least-squares intercept) removes that at no cost in squared error when it
+// fits; it is kept where the squared error under both roundings does not grow.
+inline void centre_alpha(const uint8_t a[16], AlphaFit& best) {
+    const int sum = alpha_error_sum(a, best);
+    if (sum > -8 && sum < 8) return;  // mean within half a level
+    const int shift = -(sum >= 0 ? (sum + 8) / 16 : -((-sum + 8) / 16));
+    const bool six = best.a0 <= best.a1;
+    const int lo = std::min(best.a0, best.a1) + shift, hi = std::max(best.a0, best.a1) + shift;
+    if (lo < 0 || hi > 255 || (!six && lo == hi)) return;
+    AlphaFit moved;
+    try_alpha(a, lo, hi, six, moved);
+    if (alpha_error_both_roundings(a, moved.a0, moved.a1, moved.ix) <=
+        alpha_error_both_roundings(a, best.a0, best.a1, best.ix))
+        best = moved;
+}
+
 // An 8-value range that is a multiple of 7 has whole-number interpolants, which every decoder
 // decodes alike. The fit above is against a decoder that rounds to nearest; one that truncates
 // (lavapipe) takes a level off the interpolants whose fraction is a half or more, and opacity
@@ -167,6 +196,7 @@ inline void encode_alpha(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
         refine_alpha(a, best, 3);
         descend_alpha(a, best);
     }
+    centre_alpha(a, best);
     prefer_whole_steps(a, best);
     write_alpha(out, best.a0, best.a1, simd::pack3(best.ix));
 }

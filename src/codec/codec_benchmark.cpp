@@ -99,6 +99,10 @@ CodecMeasurement measure_codec(const RgbaVolume& src, std::variant<Bc3Quality, P
     m.psnr_rgba = psnr(e.rgb + e.alpha, 4.0 * double(e.voxels));
     m.psnr_rgba_nonconst = psnr(e.nonconst, 4.0 * double(e.nonconst_voxels));
     m.max_error = e.max_error;
+    const Errors t = compare(src, decode_texture(result, pool, bc::Rounding::Truncate));
+    m.psnr_rgba_truncate = psnr(t.rgb + t.alpha, 4.0 * double(t.voxels));
+    m.psnr_rgba_nonconst_truncate = psnr(t.nonconst, 4.0 * double(t.nonconst_voxels));
+    m.texture = std::move(result);
     if (std::holds_alternative<Bc3Quality>(encoder) && stats.blocks > 0)
         m.fast_path_share = double(stats.transparent_blocks + stats.constant_blocks) / double(stats.blocks);
     return m;

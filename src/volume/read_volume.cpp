@@ -100,9 +100,12 @@ Volume read_volume(const std::string& path, const ReadOptions& options) {
             case Kind::Tiff: return read_tiff_stack(path, stack_spacing(options));
             case Kind::Unknown: break;
         }
+        // Any other file described by --raw-dims is raw samples after --raw-offset bytes of
+        // header (VolPack's .den, InVesalius's matrix.dat, a .vol, a .bin).
+        if (options.raw && options.raw->dims != std::array<int64_t, 3>{0, 0, 0}) return read_raw(path, *options.raw);
     }
     throw file_error(path, "unknown volume format; voltex reads .nii, .nii.gz, .nrrd, .nhdr, "
-                           ".raw, .raw.gz, DICOM series and TIFF stacks (a folder, or a file "
+                           ".raw, .raw.gz (or any file with --raw-dims), DICOM series and TIFF stacks (a folder, or a file "
                            "of one)");
 }
 
