@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package voltex needs to build, run, test and benchmark.
 # Run as root (or with sudo). Safe to run again: apt-get skips what is installed.
+# mricron-data, invesalius-examples and libvolpack1-dev are for their real volumes (MRI
+# brain, head CT, MRI head: third_party_notes/data.md), used by tests and benchmarks.
 set -euo pipefail
 
 packages=(
@@ -11,7 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   libstb-dev libsquish-dev
   clang-14 llvm-14 libclang-rt-14-dev
-  mricron-data
+  mricron-data invesalius-examples libvolpack1-dev
   xvfb xauth
 )
 

@@ -36,7 +36,7 @@ TEST(JunitXml, CountsComeFromTheCases) {
 
 // Whatever goes in, Python's parser reads back the same text and the right counts.
 TEST(JunitXml, PythonReadsHostileNamesBack) {
-    if (!have_python()) GTEST_SKIP() << "no " << kPython;
+    VOLTEX_REQUIRE(have_python(), kPython);
     JunitSuite s{"suite <&> \"x\"", "2024-01-02T03:04:05", 1.5, {}};
     JunitCase pass{"plain", "voltex.regress.x", 0.5, JunitCase::Outcome::Passed, "", "", "out ]]> & <tag>"};
     JunitCase fail{"a<b & \"c\" 'd'", "voltex.regress.x", 1, JunitCase::Outcome::Failed, "msg <&>\n\"two\"", "body\n<x/>", ""};

@@ -92,7 +92,7 @@ TEST(RegressCli, RepositorySuitePassesAndTheReportParses) {
     EXPECT_EQ(r.status, 0) << r.out;
     EXPECT_NE(r.out.find("voltex regress: PASS default_scene: "), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("1 case(s), 1 passed, 0 failed, 0 error(s)"), std::string::npos) << r.out;
-    if (!have_python()) GTEST_SKIP() << "no " << kPython;
+    VOLTEX_REQUIRE(have_python(), kPython);
     CommandRun x = read_junit_with_python(junit);
     EXPECT_EQ(x.status, 0) << x.out;
     EXPECT_EQ(x.out, "tests=1 failures=0 errors=0 cases=1\n");
@@ -148,7 +148,7 @@ TEST(RegressCli, AlteredGoldenFailsAndTheReportSaysSo) {
     EXPECT_FALSE(marked(10, 10));
     EXPECT_TRUE(fs::exists(diffs + "/default_scene.actual.png"));
 
-    if (!have_python()) GTEST_SKIP() << "no " << kPython;
+    VOLTEX_REQUIRE(have_python(), kPython);
     CommandRun x = read_junit_with_python(junit);
     EXPECT_EQ(x.status, 0) << x.out;
     EXPECT_EQ(x.out.rfind("tests=2 failures=1 errors=1 cases=2\nfailure: default_scene | ", 0), 0u) << x.out;

@@ -17,7 +17,7 @@
 //    it predicts the -4.82/255 measured below exactly), and any contribution below half an
 //    ulp of the running sum is lost even with round-to-nearest, so per-sample opacities
 //    ~1e-4 stall once the sum passes ~0.1-0.25.
-//  - RGBA8 target: any per-slice contribution below 0.5/255 is lost (DESIGN.md section 5).
+//  - RGBA8 target: any per-slice contribution below 0.5/255 is lost (docs/architecture.md, section 6).
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -36,6 +36,7 @@
 #include "codec/texture_encoding.h"
 #include "render/reference_renderer.h"
 #include "render/slice_geometry.h"
+#include "render/blend_probe.h"
 #include "scene/gpu_scene.h"
 #include "scene/prepared_scene.h"
 #include "test_support.h"
@@ -370,7 +371,10 @@ TEST(Stability, TenThousandSlicesMatchAnalytic) {
         }
     }
     EXPECT_LE(err32, 0.25 / 255);
+    // Half floats cannot hold the sum whatever the driver's rounding (with rounding to nearest
+    // it stalls at 0.25, 112/255 short), so the default must not pick them for 10^4 slices.
     EXPECT_GT(err16, 50.0 / 255) << "RGBA16F now holds 10^4 contributions of 1e-4: update the comment and docs";
+    EXPECT_EQ(choose_framebuffer(*ctx, 10000).format, FramebufferFormat::Rgba32f);
     expect_no_validation_messages(*ctx);
 }
 

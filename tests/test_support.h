@@ -3,6 +3,7 @@
 #pragma once
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -35,6 +36,24 @@ inline std::string output_dir() {
     std::filesystem::create_directories(dir);
     return dir;
 }
+
+// Under CI (the CI variable set and not "0" or "false"), where the data, python3 and xvfb
+// are there by contract.
+inline bool under_ci() {
+    const char* c = std::getenv("CI");
+    return c && *c && std::string(c) != "0" && std::string(c) != "false";
+}
+
+// A test that needs something the machine may lack (real data, python3, a display): skipped
+// where it is missing, except under CI, where a missing prerequisite fails the test instead
+// of hiding it as a skip.
+#define VOLTEX_REQUIRE(condition, what)                                                     \
+    do {                                                                                    \
+        if (!(condition)) {                                                                 \
+            if (::voltex::test::under_ci()) FAIL() << "missing under CI: " << what;         \
+            GTEST_SKIP() << "missing: " << what;                                            \
+        }                                                                                   \
+    } while (0)
 
 // A context with the validation layer on (VOLTEX_VALIDATION is set by ctest too).
 inline std::unique_ptr<VulkanContext> make_context() {

@@ -45,7 +45,7 @@ std::optional<std::string> display_prefix() {
 
 #define VOLTEX_REQUIRE_DISPLAY()                                                         \
     do {                                                                                 \
-        if (!display_prefix()) GTEST_SKIP() << "no xvfb-run and no DISPLAY: viewer not run"; \
+        VOLTEX_REQUIRE(display_prefix(), "xvfb-run or a DISPLAY (the viewer is not run)"); \
     } while (0)
 
 std::string out_path(const std::string& name) { return output_dir() + "/viewer_" + name; }

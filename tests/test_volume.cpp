@@ -197,7 +197,7 @@ void expect_same_volume(const Volume& a, const Volume& b) {
 // ---- real files ---------------------------------------------------------------------------
 
 TEST(RealFiles, Ch2BetterNifti) {
-    if (!fs::exists(kCh2Better)) GTEST_SKIP() << kCh2Better << " missing (package mricron-data)";
+    VOLTEX_REQUIRE(fs::exists(kCh2Better), kCh2Better << " (package mricron-data)");
     const Volume v = read_volume(kCh2Better, nullptr);
     EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{301, 370, 316}));
     EXPECT_EQ(v.type, VoxelType::U8);
@@ -214,7 +214,7 @@ TEST(RealFiles, Ch2BetterNifti) {
 
 TEST(RealFiles, EngineNifti) {
     const std::string path = kSharedData + "/engine.nii.gz";
-    if (!fs::exists(path)) GTEST_SKIP() << path << " missing";
+    VOLTEX_REQUIRE(fs::exists(path), path);
     const Volume v = read_volume(path, nullptr);
     EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{256, 256, 128}));
     EXPECT_EQ(v.type, VoxelType::U8);
@@ -237,7 +237,7 @@ TEST(RealFiles, EngineNifti) {
 
 TEST(RealFiles, CTheadRawBigEndian) {
     const std::string path = kSharedData + "/CThead_256x256x113_int16be.raw.gz";
-    if (!fs::exists(path)) GTEST_SKIP() << path << " missing";
+    VOLTEX_REQUIRE(fs::exists(path), path);
     RawOptions o;
     o.dims = {256, 256, 113};
     o.type = VoxelType::I16;

@@ -36,9 +36,7 @@ int bench_render(const CommandArgs& argv) {
     std::string out = args.value("-o").value_or("bench_render.png");
     auto csv = args.value("--csv");
     auto plot = args.value("--plot");
-    ContextOptions co;
-    co.validation = args.flag("--validation");
-    co.device = scene.render.device;
+    const ContextOptions co = context_options(args, scene);
     args.finish();
 
     VulkanContext ctx(co);

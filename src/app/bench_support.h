@@ -1,4 +1,4 @@
-// What every benchmark table states about how it was measured (DESIGN.md section 7), and
+// What every benchmark table states about how it was measured (docs/architecture.md, section 7), and
 // small helpers the bench commands share.
 #pragma once
 #include <string>

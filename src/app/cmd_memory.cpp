@@ -32,9 +32,7 @@ int cmd_memory(const CommandArgs& all_args) {
     bool as_json = args.flag("--json"), per_image = args.flag("--images");
     auto csv = args.value("--csv");
     auto plot = args.value("--plot");
-    ContextOptions co;
-    co.validation = args.flag("--validation");
-    co.device = scene.render.device;
+    const ContextOptions co = context_options(args, scene);
     args.finish();
 
     VulkanContext ctx(co);

@@ -49,9 +49,7 @@ int cmd_tradeoff(const CommandArgs& argv) {
         if (*r <= 0) throw Error("--reference-step: must be positive");
         so.reference_step = *r;
     }
-    ContextOptions co;
-    co.validation = args.flag("--validation");
-    co.device = options_scene.render.device;
+    const ContextOptions co = context_options(args, options_scene);
     bool size_given = false;
     for (auto& a : argv) size_given = size_given || a == "--width" || a == "--height";
     args.finish();

@@ -206,4 +206,11 @@ std::string shared_options_help() {
 )";
 }
 
+ContextOptions context_options(Args& args, const Scene& scene) {
+    ContextOptions co;
+    co.validation = args.flag("--validation");
+    co.device = scene.render.device;
+    return co;
+}
+
 }  // namespace voltex

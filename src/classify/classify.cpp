@@ -76,6 +76,48 @@ RgbaVolume classify_with(const Volume& v, const TransferFunction& tf, WorkerPool
 
 }  // namespace
 
+namespace {
+
+// The colour of a voxel that is transparent with nothing visible near is never seen: it is
+// the encoder's to choose. In a 4x4 tile of a slice (a BC3 block of a volume encoded whole)
+// that holds seen voxels too, such voxels take the tile's mean seen colour, so that they pull
+// no endpoint away from the colours that are shown (zeros among straight colours cost fast's
+// box fit 3 dB on the MRI brain); tiles with nothing seen stay zero, all-zero blocks the
+// encoders pass over.
+void fill_unseen_colour(RgbaVolume& out, const std::vector<uint8_t>& unseen, WorkerPool& pool) {
+    const auto [w, h, d] = out.dims;
+    const uint32_t tiles_y = (h + 3) / 4;
+    pool.parallel_for(std::size_t(tiles_y) * d, 16, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t row = begin; row < end; ++row) {
+            const uint32_t z = uint32_t(row / tiles_y), y0 = 4 * uint32_t(row % tiles_y);
+            const uint32_t y1 = std::min(y0 + 4, h);
+            for (uint32_t x0 = 0; x0 < w; x0 += 4) {
+                const uint32_t x1 = std::min(x0 + 4, w);
+                uint32_t sum[3] = {0, 0, 0}, seen = 0, hidden = 0;
+                for (uint32_t y = y0; y < y1; ++y)
+                    for (uint32_t x = x0; x < x1; ++x) {
+                        const std::size_t i = (std::size_t(z) * h + y) * w + x;
+                        if (unseen[i]) {
+                            ++hidden;
+                            continue;
+                        }
+                        for (int c = 0; c < 3; ++c) sum[c] += out.rgba[4 * i + c];
+                        ++seen;
+                    }
+                if (!seen || !hidden) continue;
+                for (uint32_t y = y0; y < y1; ++y)
+                    for (uint32_t x = x0; x < x1; ++x) {
+                        const std::size_t i = (std::size_t(z) * h + y) * w + x;
+                        if (unseen[i])
+                            for (int c = 0; c < 3; ++c) out.rgba[4 * i + c] = uint8_t((sum[c] + seen / 2) / seen);
+                    }
+            }
+        }
+    });
+}
+
+}  // namespace
+
 RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
     const RgbaVolume exact = classify_with(v, tf, pool, [](Rgba c) {
         return std::array<uint8_t, 4>{to_byte(c.r), to_byte(c.g), to_byte(c.b), to_byte(c.a)};
@@ -91,6 +133,7 @@ RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, Worker
     // ct-soft-tissue 34.1 -> 43.8; the weight peaks between 48 and 64 on all three.
     constexpr uint32_t kSelfWeight = 48;
     RgbaVolume out = exact;
+    std::vector<uint8_t> unseen(v.voxel_count());  // transparent with nothing visible near
     const auto [w, h, d] = v.dims;
     const int W = int(w), H = int(h), D = int(d);
     pool.parallel_for(std::size_t(h) * d, 16, [&](std::size_t begin, std::size_t end) {
@@ -108,13 +151,14 @@ RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, Worker
                             for (int c = 0; c < 3; ++c) sum[c] += uint64_t(n[c]) * wgt;
                             weight += wgt;
                         }
-                uint8_t* t = &out.rgba[4 * ((std::size_t(z) * h + std::size_t(y)) * w + std::size_t(x))];
-                // Nothing visible near: the colour is never seen, and zero keeps empty space
-                // all-zero blocks, which the encoders pass over.
+                const std::size_t i = (std::size_t(z) * h + std::size_t(y)) * w + std::size_t(x);
+                uint8_t* t = &out.rgba[4 * i];
                 for (int c = 0; c < 3; ++c) t[c] = weight ? uint8_t((sum[c] + weight / 2) / weight) : 0;
+                unseen[i] = weight == 0;
             }
         }
     });
+    fill_unseen_colour(out, unseen, pool);
     return out;
 }
 

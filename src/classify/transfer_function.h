@@ -1,5 +1,5 @@
 // Transfer functions: piecewise-linear colour and opacity over the scalar value
-// (DESIGN.md section 4). Opacity is per unit distance of one voxel of the finest volume in
+// (docs/architecture.md, section 4). Opacity is per unit distance of one voxel of the finest volume in
 // the scene (Δ0); the renderer corrects it for the real slice spacing.
 #pragma once
 #include <array>

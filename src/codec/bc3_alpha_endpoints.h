@@ -132,11 +132,12 @@ inline void centre_alpha(const uint8_t a[16], AlphaFit& best) {
 // (lavapipe) takes a level off the interpolants whose fraction is a half or more, and opacity
 // a third of a level low on average is a darker picture. So the nearest ranges of whole steps
 // (7k and 7k + 7 for a range of 7k + r, centred on the fit) compete with the fit, all scored
-// under both roundings together.
+// under both roundings together. Only ranges under 36 are tried: above, a level is a small
+// part of a step, and the search cost balanced 17% of its time on the MRI brain.
 inline void prefer_whole_steps(const uint8_t a[16], AlphaFit& best) {
     if (best.a0 <= best.a1) return;  // 6-value mode: its 0 and 255 are exact already
     const int lo = best.a1, d = best.a0 - best.a1;
-    if (d % 7 == 0) return;
+    if (d % 7 == 0 || d >= 36) return;
     uint32_t err = alpha_error_both_roundings(a, best.a0, best.a1, best.ix);
     for (int k = std::max(d / 7, 1); k <= d / 7 + 1 && 7 * k <= 255; ++k) {
         const int w = 7 * k;

@@ -74,9 +74,10 @@ inline void encode_colour_fast(const Block& blk, uint8_t out[8]) {
         write_colour(out, c0, c1, 0xAAAAAAAAu);
         return;
     }
-    // Boxes up to 32 levels wide keep the main diagonal: premultiplied colours rise and fall
-    // with alpha together, so a flip almost never pays there (no change in PSNR on the
-    // classified MRI brain and CT engine; 10% of the fast time). A wrong diagonal in a box
+    // Boxes up to 32 levels wide keep the main diagonal: a block's colours mostly rise and
+    // fall together (premultiplied ones with alpha, straight ones along the TF's colour map),
+    // so a flip almost never pays there (no change in PSNR on the classified MRI brain and CT
+    // engine, premultiplied and straight; 10% of the fast time). A wrong diagonal in a box
     // that narrow costs about half its width plus the 565 rounding (21 levels at worst, in
     // tests/test_codec.cpp).
     Indices ix;
@@ -277,47 +278,6 @@ inline void encode_colour(const Block& blk, uint8_t out[8]) {
     if constexpr (Q == Bc3Quality::Fast) encode_colour_fast(blk, out);
     else if constexpr (Q == Bc3Quality::Balanced) encode_colour_balanced(blk, out);
     else encode_colour_best(blk, out);
-}
-
-// Decoders round the 1/3 interpolants to nearest or truncate (bc_format.h), and the fits
-// above score the first only: on a truncating decoder (lavapipe) the interpolated texels
-// come out a third of a level low on average, a darker picture. For the fit's indices the
-// error of a channel depends on its two codes alone (see search_colour_window), so each
-// channel takes the codes in a +-1 window that minimise the error under both roundings
-// together, from the index counts and sums; the indices stay.
-inline void codes_for_both_roundings(const Block& blk, uint8_t colour[8]) {
-    const uint64_t half = get64(colour);
-    uint16_t c0 = uint16_t(half), c1 = uint16_t(half >> 16);
-    const uint32_t idx = uint32_t(half >> 32);
-    const int16_t* plane[3] = {blk.r, blk.g, blk.b};
-    int n[4] = {0, 0, 0, 0}, s[3][4] = {};
-    for (int i = 0; i < 16; ++i) {
-        const int k = (idx >> (2 * i)) & 3;
-        n[k] += 1;
-        for (int c = 0; c < 3; ++c) s[c][k] += plane[c][i];
-    }
-    auto cost = [&](int c, int p0, int p1) {
-        int e = p0 * (n[0] * p0 - 2 * s[c][0]) + p1 * (n[1] * p1 - 2 * s[c][1]);
-        for (Rounding r : {Rounding::Nearest, Rounding::Truncate}) {
-            const int p2 = third(p0, p1, r), p3 = third(p1, p0, r);
-            e += p2 * (n[2] * p2 - 2 * s[c][2]) + p3 * (n[3] * p3 - 2 * s[c][3]);
-        }
-        return e + p0 * (n[0] * p0 - 2 * s[c][0]) + p1 * (n[1] * p1 - 2 * s[c][1]);
-    };
-    const uint16_t in0 = c0, in1 = c1;
-    for (int c = 0; c < 3; ++c) {
-        const int top = kMask565[c];
-        const int q0 = code_of(in0, c), q1 = code_of(in1, c);
-        auto expand = [c](int q) { return c == 1 ? expand6(q) : expand5(q); };
-        int best = cost(c, expand(q0), expand(q1)), b0 = q0, b1 = q1;
-        for (int x = std::max(0, q0 - 1); x <= std::min(top, q0 + 1); ++x)
-            for (int y = std::max(0, q1 - 1); y <= std::min(top, q1 + 1); ++y) {
-                const int e = cost(c, expand(x), expand(y));
-                if (e < best) best = e, b0 = x, b1 = y;
-            }
-        c0 = with_code(c0, c, b0), c1 = with_code(c1, c, b1);
-    }
-    write_colour(colour, c0, c1, idx);
 }
 
 // Is every texel gray (r = g = b)?

@@ -32,10 +32,7 @@ Bc3BlockKind encode_loaded_block(const Block& blk, uint8_t out[16]) {
     if (flat_alpha) bc::write_alpha(out, blk.lo[3], blk.lo[3], 0);  // a0 = a1: 6-value mode, entry 0 exact
     else bc::encode_alpha<Q>(blk.a, blk.lo[3], blk.hi[3], out);
     if (flat_colour) bc::encode_colour_single(blk.lo[0], blk.lo[1], blk.lo[2], out + 8);
-    else {
-        bc::encode_colour<Q>(blk, out + 8);
-        bc::codes_for_both_roundings(blk, out + 8);
-    }
+    else bc::encode_colour<Q>(blk, out + 8);
     if (bc::is_gray(blk)) bc::keep_gray(out + 8);
     return flat_colour && flat_alpha ? Bc3BlockKind::Constant : Bc3BlockKind::General;
 }

@@ -75,7 +75,7 @@ public:
     // Largest 3D image extent per axis for volume textures (RGBA8 and BC3 alike).
     uint32_t max_image_dim_3d() const;
     // Whether a 3D image of this format can be sampled with linear filtering and filled by
-    // transfers (DESIGN.md section 5: textureCompressionBC alone does not promise 3D).
+    // transfers (docs/architecture.md, section 6: textureCompressionBC alone does not promise 3D).
     bool supports_sampled_3d(VkFormat format, VkExtent3D extent) const;
 
     // Allocates memory for `req` with the given properties and records it in the ledger.

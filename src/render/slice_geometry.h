@@ -1,4 +1,4 @@
-// View-aligned proxy slices (DESIGN.md section 5, "Slice geometry").
+// View-aligned proxy slices (docs/architecture.md, section 6, "Slice geometry").
 //
 // Every box (a volume, or one brick of it) is cut by one shared family of planes
 // perpendicular to the view direction, spaced `step` apart in world units and anchored at

@@ -15,6 +15,7 @@
 #include "volume/dicom_slice.h"
 #include "volume/dicom_structure.h"
 #include "volume/file_bytes.h"
+#include "volume/folder_files.h"
 
 namespace fs = std::filesystem;
 
@@ -50,15 +51,10 @@ std::string name_of(const std::string& path) { return fs::path(path).filename().
 // The regular files of `folder` that start like DICOM Part 10 files, sorted by name.
 std::vector<std::string> dicom_files(const std::string& folder) {
     std::vector<std::string> files;
-    std::error_code ec;
-    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
-        std::error_code type_ec;
-        if (!it->is_regular_file(type_ec)) continue;
-        const std::string path = it->path().string();
+    for (const std::string& path : regular_files(folder)) {
         const BytesPrefix head = read_file_prefix(path, 132, Gunzip::Never);
         if (has_dicom_magic(head.bytes)) files.push_back(path);
     }
-    if (ec) throw file_error(folder, "cannot list the folder: " + ec.message());
     std::sort(files.begin(), files.end());
     return files;
 }

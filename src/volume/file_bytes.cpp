@@ -236,4 +236,16 @@ std::vector<uint8_t> read_file_bytes(const std::string& path, std::size_t max_by
     return std::move(p.bytes);
 }
 
+BytesPrefix read_exact_content(const std::string& path, std::size_t total, Gunzip mode, uint64_t start,
+                               const std::string& what, const std::string& holder, const std::string& longer) {
+    BytesPrefix content = read_file_prefix(path, total, mode, start);
+    if (content.bytes.size() < total)
+        throw file_error(path, "truncated data: " + what + " need " + std::to_string(total) + " bytes, the " + holder +
+                                   " holds only " + std::to_string(content.bytes.size()));
+    if (content.more_follows)
+        throw file_error(path, "the " + holder + " holds more than the " + std::to_string(total) + " bytes that " +
+                                   what + " need; " + longer);
+    return content;
+}
+
 }  // namespace voltex

@@ -30,6 +30,13 @@ struct BytesPrefix {
 BytesPrefix read_file_prefix(const std::string& path, std::size_t max_bytes,
                              Gunzip mode = Gunzip::Auto, uint64_t start = 0);
 
+// Exactly the `total` bytes a header describes, no fewer (a truncated file) and no more (a
+// header or options that do not match the file): `what` says what needs them ("vox_offset
+// 352 + dims 256x256x128 of uint8"), `holder` what holds them ("file", "data"), `longer` what a
+// longer content means. Throws voltex::Error naming `path` otherwise.
+BytesPrefix read_exact_content(const std::string& path, std::size_t total, Gunzip mode, uint64_t start,
+                               const std::string& what, const std::string& holder, const std::string& longer);
+
 // The whole content; throws if it is longer than `max_bytes`.
 std::vector<uint8_t> read_file_bytes(const std::string& path, std::size_t max_bytes,
                                      Gunzip mode = Gunzip::Auto);

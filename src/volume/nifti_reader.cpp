@@ -161,17 +161,8 @@ Volume read_nifti(const std::string& path) {
     const std::string what = "vox_offset " + std::to_string(offset) + " + dims " +
                              dims_text(dims) + " of " + datatype_name(datatype);
 
-    const BytesPrefix content = read_file_prefix(path, total, Gunzip::Auto);
-    if (content.bytes.size() < total) {
-        throw file_error(path, "truncated data: " + what + " need " + std::to_string(total) +
-                                   " bytes, the file holds only " +
-                                   std::to_string(content.bytes.size()));
-    }
-    if (content.more_follows) {
-        throw file_error(path, "the file holds more than the " + std::to_string(total) +
-                                   " bytes that " + what +
-                                   " need; the header lies about the size");
-    }
+    const BytesPrefix content =
+        read_exact_content(path, total, Gunzip::Auto, 0, what, "file", "the header lies about the size");
 
     Volume v;
     v.dims = {uint32_t(dims[0]), uint32_t(dims[1]), uint32_t(dims[2])};

@@ -324,18 +324,9 @@ std::vector<uint8_t> read_data(const NrrdHeader& h, const std::string& data_path
         throw file_error(data_path, "byte skip " + std::to_string(skip) + " is too large");
     }
     const std::size_t total = static_cast<std::size_t>(skip) + needed;
-    BytesPrefix data = read_file_prefix(data_path, total, mode, file_start);
-    if (data.bytes.size() < total) {
-        throw file_error(data_path, "truncated data: byte skip " + std::to_string(skip) + " + " +
-                                        what + " need " + std::to_string(total) +
-                                        " bytes, the data holds only " +
-                                        std::to_string(data.bytes.size()));
-    }
-    if (data.more_follows) {
-        throw file_error(data_path, "the data holds more than the " + std::to_string(total) +
-                                        " bytes that byte skip + " + what +
-                                        " need; the header lies about the size");
-    }
+    BytesPrefix data = read_exact_content(data_path, total, mode, file_start,
+                                          "byte skip " + std::to_string(skip) + " + " + what, "data",
+                                          "the header lies about the size");
     data.bytes.erase(data.bytes.begin(), data.bytes.begin() + static_cast<std::ptrdiff_t>(skip));
     return std::move(data.bytes);
 }

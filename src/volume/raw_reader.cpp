@@ -88,17 +88,8 @@ Volume read_raw(const std::string& path, const RawOptions& options) {
 
     // Only a .gz name means gzip: raw u8 data may well start with the bytes 1f 8b.
     const Gunzip mode = has_gz_suffix(path) ? Gunzip::Required : Gunzip::Never;
-    const BytesPrefix content = read_file_prefix(path, total, mode);
-    if (content.bytes.size() < total) {
-        throw file_error(path, "truncated data: " + what + " need " + std::to_string(total) +
-                                   " bytes, the file holds only " +
-                                   std::to_string(content.bytes.size()));
-    }
-    if (content.more_follows) {
-        throw file_error(path, "the file holds more than the " + std::to_string(total) +
-                                   " bytes that " + what +
-                                   " need; the dims, type or offset do not match the file");
-    }
+    const BytesPrefix content =
+        read_exact_content(path, total, mode, 0, what, "file", "the dims, type or offset do not match the file");
 
     Volume v;
     v.dims = {uint32_t(options.dims[0]), uint32_t(options.dims[1]), uint32_t(options.dims[2])};

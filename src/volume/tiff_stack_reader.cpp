@@ -17,6 +17,7 @@
 #include "util/error.h"
 #include "volume/decode_limits.h"
 #include "volume/file_bytes.h"
+#include "volume/folder_files.h"
 
 namespace fs = std::filesystem;
 
@@ -253,11 +254,7 @@ bool has_tiff_name(const std::string& path) {
 
 std::vector<std::string> tiff_files(const std::string& folder) {
     std::vector<std::string> files;
-    std::error_code ec;
-    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
-        std::error_code type_ec;
-        if (!it->is_regular_file(type_ec)) continue;
-        const std::string path = it->path().string();
+    for (const std::string& path : regular_files(folder)) {
         const BytesPrefix head = read_file_prefix(path, 4, Gunzip::Never);
         if (has_tiff_magic(head.bytes)) {
             files.push_back(path);
@@ -266,7 +263,6 @@ std::vector<std::string> tiff_files(const std::string& folder) {
             throw file_error(path, "is named like a TIFF slice but is not a TIFF file");
         }
     }
-    if (ec) throw file_error(folder, "cannot list the folder: " + ec.message());
     std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
         return natural_less(fs::path(a).filename().string(), fs::path(b).filename().string());
     });
