@@ -85,7 +85,7 @@ namespace {
 // box fit 3 dB on the MRI brain); tiles with nothing seen stay zero, all-zero blocks the
 // encoders pass over.
 void fill_unseen_colour(RgbaVolume& out, const std::vector<uint8_t>& unseen, WorkerPool& pool) {
-    const auto [w, h, d] = out.dims;
+    const uint32_t w = out.dims[0], h = out.dims[1], d = out.dims[2];
     const uint32_t tiles_y = (h + 3) / 4;
     pool.parallel_for(std::size_t(tiles_y) * d, 16, [&](std::size_t begin, std::size_t end) {
         for (std::size_t row = begin; row < end; ++row) {
@@ -134,7 +134,7 @@ RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, Worker
     constexpr uint32_t kSelfWeight = 48;
     RgbaVolume out = exact;
     std::vector<uint8_t> unseen(v.voxel_count());  // transparent with nothing visible near
-    const auto [w, h, d] = v.dims;
+    const uint32_t w = v.dims[0], h = v.dims[1], d = v.dims[2];
     const int W = int(w), H = int(h), D = int(d);
     pool.parallel_for(std::size_t(h) * d, 16, [&](std::size_t begin, std::size_t end) {
         for (std::size_t row = begin; row < end; ++row) {

@@ -86,7 +86,7 @@ std::vector<float> fetch_texels(VulkanContext& ctx, const GpuImage& image) {
     w[1].pBufferInfo = &bi;
     vkUpdateDescriptorSets(dev, 2, w, 0, nullptr);
 
-    ctx.submit_and_wait([&](VkCommandBuffer cb) {
+    ctx.submit_and_wait("the texel probe", [&](VkCommandBuffer cb) {
         vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
         vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, nullptr);
         int32_t dims[4] = {int32_t(e.width), int32_t(e.height), int32_t(e.depth), 0};

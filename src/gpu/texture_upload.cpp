@@ -46,8 +46,9 @@ GpuImage upload_volume_texture(VulkanContext& ctx, const EncodedTexture& tex, st
 
     for (uint32_t z0 = 0; z0 < tex.dims[2]; z0 += slab) {
         const uint32_t nz = std::min(slab, tex.dims[2] - z0);
+        ctx.begin_upload(slice_bytes * nz, purpose);
         std::memcpy(staging.mapped(), tex.bytes.data() + slice_bytes * z0, slice_bytes * nz);
-        ctx.submit_and_wait([&](VkCommandBuffer cb) {
+        ctx.submit_and_wait("the upload to " + purpose, [&](VkCommandBuffer cb) {
             VkImageLayout from = z0 == 0 ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
             transition_image(cb, img.image, from, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                              VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,

@@ -2,6 +2,11 @@
 // memory ledger every allocation goes through. Headless rendering and the viewer share it;
 // the viewer passes the instance extensions its window system needs.
 //
+// Its parts live in rooms of their own, the way Filament's Vulkan backend splits them: the
+// instance and messenger (vulkan_instance), device choice (device_choice), allocation
+// (device_memory), submission and uploads (submission.cpp), the validation log
+// (validation_log) and the fault hook tests use (fault_injection). This file ties them.
+//
 // Validation: with ContextOptions::validation (or VOLTEX_VALIDATION=1 in the environment)
 // the Khronos validation layer is enabled and every warning or error it reports is counted
 // and kept, so tests can fail on any message.
@@ -9,13 +14,15 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include <vulkan/vulkan.h>
 
+#include "gpu/device_memory.h"
+#include "gpu/fault_injection.h"
 #include "gpu/memory_ledger.h"
+#include "gpu/validation_log.h"
 #include "gpu/vk_handles.h"
 
 namespace voltex {
@@ -26,31 +33,11 @@ struct ContextOptions {
     std::vector<std::string> instance_extensions;  // e.g. from glfwGetRequiredInstanceExtensions
     bool swapchain = false;                // enable VK_KHR_swapchain on the device
     bool quiet = false;                    // do not print validation messages to stderr
-};
-
-class VulkanContext;
-
-// Device memory, freed and struck from the ledger when it goes out of scope.
-class DeviceMemory {
-public:
-    DeviceMemory() = default;
-    DeviceMemory(VulkanContext* ctx, VkDeviceMemory mem, uint64_t ledger_id, void* mapped)
-        : ctx_(ctx), memory_(mem), ledger_id_(ledger_id), mapped_(mapped) {}
-    ~DeviceMemory() { reset(); }
-    DeviceMemory(DeviceMemory&& o) noexcept { *this = std::move(o); }
-    DeviceMemory& operator=(DeviceMemory&& o) noexcept;
-    DeviceMemory(const DeviceMemory&) = delete;
-    DeviceMemory& operator=(const DeviceMemory&) = delete;
-
-    VkDeviceMemory get() const { return memory_; }
-    void* mapped() const { return mapped_; }
-    void reset();
-
-private:
-    VulkanContext* ctx_ = nullptr;
-    VkDeviceMemory memory_ = VK_NULL_HANDLE;
-    uint64_t ledger_id_ = 0;
-    void* mapped_ = nullptr;
+    // Where validation messages go; a fresh log when null. A test that keeps the pointer
+    // reads what was reported at vkDestroyDevice (objects left alive) after the context dies.
+    std::shared_ptr<ValidationLog> validation_log;
+    // Calls made to fail (tests); merged with VOLTEX_FAULT, the environment winning per point.
+    FaultPlan faults;
 };
 
 class VulkanContext {
@@ -82,19 +69,21 @@ public:
     DeviceMemory allocate(const VkMemoryRequirements& req, VkMemoryPropertyFlags props,
                           std::string purpose, MemoryKind kind, bool map = false);
 
-    // Records commands into a one-time command buffer, submits it and waits.
-    void submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
+    // Records commands into a one-time command buffer, submits it and waits. `what` names the
+    // work in errors ("the upload to volume 0 brick 2 ...").
+    void submit_and_wait(const std::string& what, const std::function<void(VkCommandBuffer)>& record);
+    // Called before each staging copy of `bytes` to `purpose`: where fault injection fails
+    // an upload. Throws voltex::Error naming both.
+    void begin_upload(VkDeviceSize bytes, const std::string& purpose);
+    // How many allocations, uploads and submissions this context has made (tests).
+    const FaultInjector& fault_counts() const { return faults_; }
 
     // Validation messages (warnings and errors) seen so far.
-    std::size_t validation_message_count() const;
-    std::vector<std::string> validation_messages() const;
+    std::size_t validation_message_count() const { return log_->count(); }
+    std::vector<std::string> validation_messages() const { return log_->messages(); }
     bool validation_enabled() const { return validation_; }
 
-    // For the debug callback only.
-    void report_validation(const std::string& message);
-
 private:
-    friend class DeviceMemory;
     uint32_t find_memory_type(uint32_t bits, VkMemoryPropertyFlags props) const;
     void destroy();  // releases whatever exists; safe to call twice
 
@@ -109,12 +98,8 @@ private:
     VkPhysicalDeviceMemoryProperties memory_properties_{};
     MemoryLedger ledger_;
     bool validation_ = false;
-    bool quiet_ = false;
-    mutable std::mutex messages_mutex_;
-    std::vector<std::string> messages_;
+    std::shared_ptr<ValidationLog> log_;
+    FaultInjector faults_;
 };
-
-// Names and indices of the Vulkan devices present, for `--device` errors and `voltex info`.
-std::vector<std::string> list_vulkan_devices();
 
 }  // namespace voltex

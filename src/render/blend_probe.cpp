@@ -65,7 +65,7 @@ HalfBlendRounding run_probe(VulkanContext& ctx) {
     d.blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
                              VK_COLOR_COMPONENT_A_BIT;
     UniquePipeline pipeline = make_pipeline(dev, d);
-    ctx.submit_and_wait([&](VkCommandBuffer cb) {
+    ctx.submit_and_wait("the blend probe", [&](VkCommandBuffer cb) {
         VkClearValue clear{};
         VkRenderPassBeginInfo rb{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
         rb.renderPass = t.pass;

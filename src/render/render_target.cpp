@@ -90,7 +90,7 @@ std::vector<float> read_back_float(VulkanContext& ctx, const RenderTarget& t, Fr
     const uint32_t w = t.width, h = t.height, tb = texel_bytes(format);
     GpuBuffer buf = create_buffer(ctx, VkDeviceSize(w) * h * tb, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "readback",
                                   MemoryKind::Readback);
-    ctx.submit_and_wait([&](VkCommandBuffer cb) {
+    ctx.submit_and_wait("the readback", [&](VkCommandBuffer cb) {
         VkBufferImageCopy region{};
         region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         region.imageExtent = {w, h, 1};

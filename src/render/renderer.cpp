@@ -247,7 +247,7 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
 FrameInfo Renderer::render(const Camera& cam, glm::dvec3 scene_centre, double step, double delta0) {
     FrameInfo info;
     auto t0 = std::chrono::steady_clock::now();
-    impl_->ctx.submit_and_wait([&](VkCommandBuffer cb) { info = record(cb, cam, scene_centre, step, delta0); });
+    impl_->ctx.submit_and_wait("the frame", [&](VkCommandBuffer cb) { info = record(cb, cam, scene_centre, step, delta0); });
     info.gpu_ms = ms_since(t0) - info.geometry_ms;
     return info;
 }

@@ -51,8 +51,9 @@ TfTextures create_tf_textures(VulkanContext& ctx, const std::string& purpose) {
                               "TF staging of " + purpose, MemoryKind::Staging);
     std::memset(t.uniforms.mapped(), 0, sizeof(VolumeUniforms));
     // Both images defined from the start (zeros), so every descriptor is valid to sample.
+    ctx.begin_upload(kTableBytes + kPreintBytes, "TF tables of " + purpose);
     std::memset(t.staging.mapped(), 0, kTableBytes + kPreintBytes);
-    ctx.submit_and_wait([&](VkCommandBuffer cb) {
+    ctx.submit_and_wait("the TF tables' upload", [&](VkCommandBuffer cb) {
         copy_to_image(cb, t.staging.buffer, 0, t.table, true);
         copy_to_image(cb, t.staging.buffer, kTableBytes, t.preint, true);
     });
@@ -60,10 +61,11 @@ TfTextures create_tf_textures(VulkanContext& ctx, const std::string& purpose) {
 }
 
 void write_tf_tables(VulkanContext& ctx, TfTextures& t, const TfTable& table, const PreintegrationTable* preint) {
+    ctx.begin_upload(preint ? kTableBytes + kPreintBytes : kTableBytes, "TF tables");
     uint8_t* staged = static_cast<uint8_t*>(t.staging.mapped());
     to_half(table.entries, staged);
     if (preint) to_half(preint->entries, staged + kTableBytes);
-    ctx.submit_and_wait([&](VkCommandBuffer cb) {
+    ctx.submit_and_wait("the TF tables' upload", [&](VkCommandBuffer cb) {
         copy_to_image(cb, t.staging.buffer, 0, t.table, false);
         if (preint) copy_to_image(cb, t.staging.buffer, kTableBytes, t.preint, false);
     });

@@ -45,10 +45,15 @@ void write_file_atomically(const std::string& path,
         {
             std::ofstream out(temp, std::ios::binary | std::ios::trunc);
             if (!out) throw file_error(path, "cannot open temporary file " + temp);
+            errno = 0;
             writer(out);
             out.flush();
             out.close();
-            if (out.fail()) throw file_error(path, "write failed (disk full or no permission?)");
+            // The stream keeps no reason; errno still holds the failed write's (ENOSPC on
+            // a full disk, EFBIG past a file-size limit).
+            if (out.fail())
+                throw file_error(path, std::string("write failed: ") +
+                                           (errno ? std::generic_category().message(errno) : "disk full or no permission?"));
         }
         std::error_code ec;
         std::filesystem::rename(temp, path, ec);

@@ -55,7 +55,7 @@ ImGuiLayer::ImGuiLayer(VulkanContext& ctx, GLFWwindow* window, const Presenter& 
         info.CheckVkResultFn = check_imgui_vk;
         vulkan_ready_ = ImGui_ImplVulkan_Init(&info, presenter.overlay_pass());
         if (!vulkan_ready_) throw Error("view: ImGui's Vulkan backend failed to start");
-        ctx.submit_and_wait([](VkCommandBuffer cb) { ImGui_ImplVulkan_CreateFontsTexture(cb); });
+        ctx.submit_and_wait("the font upload", [](VkCommandBuffer cb) { ImGui_ImplVulkan_CreateFontsTexture(cb); });
         ImGui_ImplVulkan_DestroyFontUploadObjects();
     } catch (...) {
         shutdown();
