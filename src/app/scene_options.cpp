@@ -104,10 +104,13 @@ Scene scene_from_args(Args& args) {
         }
     }
     auto tf = args.value("--tf");
+    std::optional<CropBox> crop;
+    if (auto c = args.value("--crop")) crop = parse_crop(*c, "--crop");
     auto enc = args.value("--encoding");
     auto quality = args.value("--quality");
     for (auto& v : scene.volumes) {
         if (tf) v.tf = *tf;
+        if (crop) v.crop = crop;
         if (brick_size) v.bricking.image_size = {*brick_size, *brick_size, *brick_size};
         if (division) v.bricking.division = parts;
         if (enc) {
@@ -166,6 +169,12 @@ Scene scene_from_args(Args& args) {
             throw Error("--window: expected CENTRE,WIDTH in data units with WIDTH > 0, got '" + *w + "'");
         r.window_level = WindowLevel{c, width};
     }
+    const auto planes = args.values("--clip-plane");
+    if (!planes.empty()) {
+        if (planes.size() > kMaxClipPlanes) throw Error("--clip-plane: at most 6 clip planes");
+        r.clip_planes.clear();  // the command line's planes replace the scene's
+        for (const auto& p : planes) r.clip_planes.push_back(parse_clip_plane(p, "--clip-plane"));
+    }
     if (auto b = args.value("--budget")) r.budget = parse_size(*b, "--budget");
     if (auto d = args.value("--device")) r.device = *d;
     if (auto c = args.value("--cache")) r.cache_dir = *c;
@@ -180,7 +189,8 @@ std::string shared_options_help() {
   --raw-dims X,Y,Z --raw-type u8|i16|u16|f32 --raw-endian little|big
   --raw-spacing X,Y,Z --raw-offset N        how to read raw files (--raw-spacing alone:
                           voxel size of a TIFF stack)
-  --tf NAME|FILE          ct-bone, ct-soft-tissue, mri-brain, grayscale, or a JSON file
+  --tf NAME|FILE          a preset (ct-bone, ct-soft-tissue, ct-angio, ct-lung, mri-brain,
+                          mr-default, mr-angio, grayscale) or a JSON file
   --encoding E            texture encoding: auto (default: bc4, or bc3-gradient with shading),
                           rgba8 and bc3 (classified on the CPU), r8, r16, bc4, bc3-gradient
                           (scalars, TF in the shader)
@@ -189,6 +199,10 @@ std::string shared_options_help() {
   --preintegrated on|off  pre-integrated classification of scalar encodings (default on)
   --blend composite|mip|minip|average        how samples along a ray combine (default composite)
   --window C,W            MIP/MinIP/average: grayscale window centre and width (data units)
+  --crop X0:X1,Y0:Y1,Z0:Z1   keep these voxel ranges of every volume (end excluded; ':' keeps
+                          an axis); the box stays where it lay in the volume
+  --clip-plane NX,NY,NZ,D keep world points with n.p + d >= 0; repeatable, at most 6 (with
+                          centred placement the first volume's centre is the origin)
   --threads N             worker threads (default: hardware concurrency)
   --width W --height H    image size (default 512x512)
   --azimuth D --elevation D --zoom F --fov D --orthographic    camera

@@ -26,7 +26,8 @@ Rgba evaluate(const TransferFunction& tf, float x);
 // Parses the JSON text; `source` names it in error messages. Throws voltex::Error.
 TransferFunction parse_transfer_function(const std::string& json_text, const std::string& source);
 
-// A preset name (ct-bone, ct-soft-tissue, mri-brain, grayscale) or a JSON file path.
+// A preset name (assets/tf: ct-bone, ct-soft-tissue, ct-angio, ct-lung, mri-brain, mr-default,
+// mr-angio, grayscale) or a JSON file path.
 TransferFunction load_transfer_function(const std::string& name_or_path);
 
 std::vector<std::string> preset_names();

@@ -148,6 +148,7 @@ ReferenceImage render_reference(const std::vector<ReferenceVolume>& volumes, con
                 const ReferenceVolume* projected = nullptr;
                 for (double t = lo + step / 2; t < hi && alpha < 1.0 - 1e-7; t += step) {
                     glm::dvec3 p = ray.origin + t * ray.dir;
+                    if (!inside_clip_planes(settings.clip_planes, p)) continue;
                     for (const auto& b : prepared) {
                         glm::dvec3 u(b.world_to_unit * glm::dvec4(p, 1.0));
                         if (u.x < 0 || u.y < 0 || u.z < 0 || u.x > 1 || u.y > 1 || u.z > 1) continue;

@@ -51,6 +51,7 @@ struct ReferenceSettings {
     BlendMode blend = BlendMode::Composite;
     Shading shading;
     std::optional<WindowLevel> window_level;
+    std::vector<ClipPlane> clip_planes;  // samples outside any of them are skipped
 };
 
 struct ReferenceImage {

@@ -3,6 +3,9 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
 
 namespace voltex {
 
@@ -27,5 +30,17 @@ struct WindowLevel {
     double centre = 0, width = 1;
     bool operator==(const WindowLevel&) const = default;
 };
+
+// A world-space clip plane (a, b, c, d): what has a*x + b*y + c*z + d >= 0 is kept. Applied
+// to the proxy slices (polygons are clipped, no fragment is discarded) and to the reference.
+using ClipPlane = glm::dvec4;
+inline constexpr std::size_t kMaxClipPlanes = 6;
+
+// Whether `p` lies on the kept side of every plane.
+inline bool inside_clip_planes(const std::vector<ClipPlane>& planes, const glm::dvec3& p) {
+    for (const ClipPlane& c : planes)
+        if (c.x * p.x + c.y * p.y + c.z * p.z + c.w < 0) return false;
+    return true;
+}
 
 }  // namespace voltex

@@ -48,6 +48,7 @@ struct RenderModes {
     Shading shading;
     bool preintegrated = true;
     std::optional<WindowLevel> window_level;  // projection modes: grayscale instead of the TF
+    std::vector<ClipPlane> clip_planes;       // world space, applied to the slice polygons
 };
 
 struct FrameInfo {

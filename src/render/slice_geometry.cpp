@@ -83,17 +83,47 @@ SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d) {
     return out;
 }
 
+void clip_polygon(SlicePolygon& poly, const ClipPlane& plane) {
+    if (poly.count == 0) return;
+    auto dist = [&](const SliceVertex& v) {
+        return plane.x * v.pos[0] + plane.y * v.pos[1] + plane.z * v.pos[2] + plane.w;
+    };
+    SlicePolygon out;
+    for (uint32_t i = 0; i < poly.count; ++i) {
+        const SliceVertex& a = poly.v[i];
+        const SliceVertex& b = poly.v[(i + 1) % poly.count];
+        const double da = dist(a), db = dist(b);
+        if (da >= 0) out.v[out.count++] = a;
+        // Strictly opposite sides only: a vertex on the plane is kept once, as itself.
+        if (((da > 0 && db < 0) || (da < 0 && db > 0)) && out.count < out.v.size()) {
+            const float t = float(da / (da - db));
+            SliceVertex m{};
+            for (int k = 0; k < 3; ++k) {
+                m.pos[k] = a.pos[k] + t * (b.pos[k] - a.pos[k]);
+                m.tex[k] = a.tex[k] + t * (b.tex[k] - a.tex[k]);
+                m.half_slab[k] = a.half_slab[k] + t * (b.half_slab[k] - a.half_slab[k]);
+            }
+            out.v[out.count++] = m;
+        }
+    }
+    poly = out.count >= 3 ? out : SlicePolygon{};
+}
+
 std::vector<SliceVertex> slice_polygon(const SliceBox& box, glm::dvec3 normal, double d) {
     SlicePolygon p = cut_box(box, normal, d);
     return {p.v.begin(), p.v.begin() + p.count};
 }
 
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
-                                   glm::dvec3 scene_centre, double step) {
+                                   glm::dvec3 scene_centre, double step,
+                                   const std::vector<ClipPlane>& clip_planes) {
     SliceGeometry g;
     if (boxes.empty()) return g;
     if (!(step > 0) || !std::isfinite(step))
         throw Error("--spacing: slice spacing must be a positive number");
+    if (clip_planes.size() > kMaxClipPlanes)
+        throw Error("--clip-plane: at most " + std::to_string(kMaxClipPlanes) + " clip planes, not " +
+                    std::to_string(clip_planes.size()));
     const glm::dvec3 n = cam.forward;
     const double eye_d = glm::dot(n, cam.eye);
 
@@ -136,6 +166,7 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
         bool cut = false;
         for (uint32_t b = 0; b < boxes.size(); ++b) {
             SlicePolygon poly = cut_box(boxes[b], n, d);
+            for (const ClipPlane& c : clip_planes) clip_polygon(poly, c);
             if (poly.count == 0) continue;
             cut = true;
             ++g.polygons;

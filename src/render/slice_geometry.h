@@ -13,6 +13,7 @@
 #include <glm/glm.hpp>
 
 #include "render/camera.h"
+#include "render/render_modes.h"
 
 namespace voltex {
 
@@ -33,11 +34,16 @@ struct SliceVertex {
     float half_slab[3];
 };
 
-// A convex cut of a box: 0 or 3..6 vertices in order around their centroid.
+// A convex cut of a box: 0 or 3..6 vertices in order around their centroid, and one more
+// for each clip plane that cuts it.
 struct SlicePolygon {
-    std::array<SliceVertex, 6> v{};
+    std::array<SliceVertex, 6 + kMaxClipPlanes> v{};
     uint32_t count = 0;
 };
+
+// Keeps the part of `poly` on the kept side of `plane` (Sutherland-Hodgman on one convex
+// polygon; texture coordinates are affine in position, so they interpolate exactly).
+void clip_polygon(SlicePolygon& poly, const ClipPlane& plane);
 
 // The polygon where the plane dot(normal, p) = d cuts the box (half_slab left zero).
 SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d);
@@ -61,10 +67,12 @@ struct SliceGeometry {
 constexpr uint32_t kMaxSlicePlanes = 200000;
 
 // Slices all boxes for the camera. `step` is the plane spacing in world units; planes at or
-// in front of the near plane are left out. Each vertex also gets its half-slab texture
-// offset along its viewing ray (the slab's ends may lie outside the box). Throws
-// voltex::Error if more than kMaxSlicePlanes planes would be needed.
+// in front of the near plane are left out, and every polygon is clipped by `clip_planes`
+// (at most kMaxClipPlanes). Each vertex also gets its half-slab texture offset along its
+// viewing ray (the slab's ends may lie outside the box). Throws voltex::Error if more than
+// kMaxSlicePlanes planes would be needed.
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
-                                   glm::dvec3 scene_centre, double step);
+                                   glm::dvec3 scene_centre, double step,
+                                   const std::vector<ClipPlane>& clip_planes = {});
 
 }  // namespace voltex

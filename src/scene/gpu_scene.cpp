@@ -125,7 +125,9 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
     return out;
 }
 
-RenderModes render_modes(const RenderSpec& r) { return {r.blend, r.shading, r.preintegrated, r.window_level}; }
+RenderModes render_modes(const RenderSpec& r) {
+    return {r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes};
+}
 
 Camera scene_camera(const PreparedScene& scene) {
     const RenderSpec& r = scene.scene.render;

@@ -132,13 +132,14 @@ bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequ
 }  // namespace
 
 glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_t, 3>& dims,
-                                const std::array<double, 3>& spacing) {
+                                const std::array<double, 3>& spacing, glm::dvec3 crop_offset) {
     glm::dvec3 size(dims[0] * spacing[0], dims[1] * spacing[1], dims[2] * spacing[2]);
     glm::dmat4 m(1.0);
     m = glm::translate(m, spec.translate);
     if (spec.rotate_deg != 0)
         m = glm::rotate(m, glm::radians(spec.rotate_deg), glm::normalize(spec.rotate_axis));
     m = glm::scale(m, spec.scale);
+    m = glm::translate(m, crop_offset);
     m = glm::scale(m, size);
     m = glm::translate(m, glm::dvec3(-0.5));
     return m;
@@ -233,19 +234,39 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
                               const PrepareOptions& options) {
     PreparedVolume pv;
     pv.spec = spec;
+    // The crop, in the file's grid, comes before any resampling; the box it keeps stays
+    // where it lay in the whole volume: its centre moves off the volume's by crop_offset.
+    glm::dvec3 crop_offset(0.0);
+    if (spec.crop) {
+        std::array<uint32_t, 3> begin{}, size{};
+        for (int a = 0; a < 3; ++a) {
+            const uint32_t end = spec.crop->end[a] == UINT32_MAX ? vol.dims[a] : spec.crop->end[a];  // open: to the end
+            if (spec.crop->begin[a] >= end || end > vol.dims[a])
+                throw file_error(vol.source.empty() ? spec.path : vol.source,
+                                 "crop " + std::to_string(spec.crop->begin[a]) + ":" + std::to_string(end) +
+                                     " on axis " + "xyz"[a] + " is outside the volume's " + std::to_string(vol.dims[a]) +
+                                     " voxels (dims " + dims_text(vol.dims) + ")");
+            begin[a] = spec.crop->begin[a];
+            size[a] = end - begin[a];
+            crop_offset[a] = (begin[a] + size[a] / 2.0 - vol.dims[a] / 2.0) * vol.spacing[a];
+        }
+        vol = crop(vol, begin, size);
+    }
+    if (spec.resample) vol = resample_trilinear(vol, *spec.resample);
     apply_rescale(vol, spec.rescale_slope, spec.rescale_intercept);
     check_finite_values(vol);
     pv.dims = vol.dims;
     pv.spacing = vol.spacing;
     pv.type = vol.type;
     pv.range = value_range(vol);
-    pv.box.unit_to_world = volume_unit_to_world(spec, vol.dims, vol.spacing);
+    pv.box.unit_to_world = volume_unit_to_world(spec, vol.dims, vol.spacing, crop_offset);
     pv.cache_dir = options.cache_dir;
     TransferFunction tf = load_transfer_function(spec.tf.empty() ? default_tf_for(vol.type) : spec.tf);
     if (!vol.source.empty())
         pv.identity = file_identity(vol.source) + "|" + std::to_string(spec.rescale_slope) + "|" +
                       std::to_string(spec.rescale_intercept) + "|" +
-                      (spec.resample ? dims_text(*spec.resample) : "-") + "|" + dims_text(vol.dims);
+                      (spec.resample ? dims_text(*spec.resample) : "-") + "|" + dims_text(vol.dims) + "|" +
+                      (spec.crop ? dims_text(spec.crop->begin) + "-" + dims_text(spec.crop->end) : "-");
     pv.scalars = std::move(vol);
     // A projection shows every value, transparent under the TF or not: no brick is empty.
     PrepareOptions o = options;
@@ -295,6 +316,8 @@ bool parse_pair(const std::map<std::string, std::string>& kv, const char* key, d
 PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, const PrepareOptions& options) {
     std::map<std::string, std::string> kv;
     bool premultiplied = false;
+    if (spec.crop || spec.resample)
+        throw file_error(spec.path, "a KTX2 texture is used as encoded: crop and resample need the volume file");
     EncodedTexture tex = read_ktx2(spec.path, &kv, &premultiplied);
     PreparedVolume pv;
     pv.spec = spec;
@@ -371,7 +394,6 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareO
             continue;
         }
         Volume vol = read_volume(spec.path, ReadOptions{spec.raw, spec.series, {}});
-        if (spec.resample) vol = resample_trilinear(vol, *spec.resample);
         double read_ms = ms_since(t0);
         PreparedVolume pv = prepare_volume(spec, std::move(vol), scene.render, pool, options);
         pv.times.read_ms = read_ms;

@@ -76,9 +76,11 @@ struct PreparedScene {
     StageTimes times;      // summed over volumes
 };
 
-// The world placement of a volume of these dims and spacing under the spec's transform.
+// The world placement of a volume of these dims and spacing under the spec's transform; a
+// cropped volume's centre lies `crop_offset` (in the volume's own axes and units, before the
+// spec's scale) from the centre of the whole.
 glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_t, 3>& dims,
-                                const std::array<double, 3>& spacing);
+                                const std::array<double, 3>& spacing, glm::dvec3 crop_offset = glm::dvec3(0.0));
 
 struct PrepareOptions {
     uint32_t max_image_dim = 2048;  // largest 3D image extent of the device; bricks split to fit

@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -103,7 +104,7 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
 
 VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where, const std::string& base) {
     r.only_keys(j, where, {"path", "series", "tf", "encoding", "quality", "rescale", "raw", "translate",
-                           "rotate", "scale", "visible", "label", "bricks", "resample"});
+                           "rotate", "scale", "visible", "label", "bricks", "resample", "crop"});
     VolumeSpec v;
     if (!j.contains("path")) throw r.fail(where + ".path", "missing");
     v.path = resolve(base, r.string(j["path"], where + ".path"));
@@ -176,6 +177,19 @@ VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where
         if (rot.contains("degrees")) v.rotate_deg = r.number(rot["degrees"], where + ".rotate.degrees");
         if (glm::length(v.rotate_axis) == 0) throw r.fail(where + ".rotate.axis", "must not be zero");
     }
+    if (j.contains("crop")) {
+        const json& c = j["crop"];
+        const std::string f = where + ".crop";
+        if (!c.is_array() || c.size() != 3) throw r.fail(f, "must be [[x0, x1], [y0, y1], [z0, z1]] (voxels, end excluded)");
+        CropBox box;
+        for (int a = 0; a < 3; ++a) {
+            if (!c[a].is_array() || c[a].size() != 2) throw r.fail(f, "must be [[x0, x1], [y0, y1], [z0, z1]] (voxels, end excluded)");
+            box.begin[a] = uint32_t(r.whole(c[a][0], f, 0, 65535));
+            box.end[a] = uint32_t(r.whole(c[a][1], f, 1, 65536));
+            if (box.end[a] <= box.begin[a]) throw r.fail(f, "each range must end after it begins");
+        }
+        v.crop = box;
+    }
     if (j.contains("resample")) {
         glm::dvec3 d = r.vec3(j["resample"], where + ".resample");
         std::array<uint32_t, 3> dims{};
@@ -216,7 +230,56 @@ VolumeSpec parse_volume(const Reader& r, const json& j, const std::string& where
     return v;
 }
 
+// A clip plane with a non-zero, finite normal, scaled to unit length.
+ClipPlane unit_clip_plane(glm::dvec4 p, const std::string& source) {
+    const double len = glm::length(glm::dvec3(p));
+    if (!std::isfinite(len) || !std::isfinite(p.w) || len == 0)
+        throw Error(source + ": a clip plane needs a non-zero normal and finite numbers");
+    return p / len;
+}
+
 }  // namespace
+
+CropBox parse_crop(const std::string& text, const std::string& source) {
+    CropBox box;
+    std::size_t begin = 0;
+    int axis = 0;
+    auto bad = [&] { return Error(source + ": expected X0:X1,Y0:Y1,Z0:Z1 (voxel ranges, end excluded), got '" + text + "'"); };
+    for (; axis < 3; ++axis) {
+        std::size_t end = text.find(',', begin);
+        if ((end == std::string::npos) != (axis == 2)) throw bad();
+        const std::string part = text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+        const std::size_t colon = part.find(':');
+        if (colon == std::string::npos) throw bad();
+        auto bound = [&](const std::string& s, uint32_t fallback) -> uint32_t {
+            if (s.empty()) return fallback;
+            uint32_t v = 0;
+            auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+            if (ec != std::errc() || ptr != s.data() + s.size()) throw bad();
+            return v;
+        };
+        box.begin[axis] = bound(part.substr(0, colon), 0);
+        box.end[axis] = bound(part.substr(colon + 1), UINT32_MAX);
+        if (box.end[axis] <= box.begin[axis]) throw Error(source + ": each range must end after it begins, got '" + text + "'");
+        begin = end + 1;
+    }
+    return box;
+}
+
+ClipPlane parse_clip_plane(const std::string& text, const std::string& source) {
+    double v[4];
+    std::size_t begin = 0;
+    for (int i = 0; i < 4; ++i) {
+        std::size_t end = text.find(',', begin);
+        if ((end == std::string::npos) != (i == 3)) throw Error(source + ": expected NX,NY,NZ,D, got '" + text + "'");
+        const std::string part = text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+        auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v[i]);
+        if (part.empty() || ec != std::errc() || ptr != part.data() + part.size())
+            throw Error(source + ": expected NX,NY,NZ,D, got '" + text + "'");
+        begin = end + 1;
+    }
+    return unit_clip_plane({v[0], v[1], v[2], v[3]}, source);
+}
 
 Scene parse_scene(const std::string& text, const std::string& source, const std::string& base_dir) {
     json j;
@@ -258,7 +321,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (j.contains("render")) {
         const json& rd = j["render"];
         r.only_keys(rd, "render", {"spacing", "framebuffer", "threads", "budget", "device", "shading",
-                                   "preintegrated", "blend", "window"});
+                                   "preintegrated", "blend", "window", "clip_planes"});
         if (rd.contains("spacing")) {
             s.render.spacing = r.number(rd["spacing"], "render.spacing");
             if (s.render.spacing <= 0) throw r.fail("render.spacing", "must be positive");
@@ -282,6 +345,17 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
             auto b = parse_blend(r.string(rd["blend"], "render.blend"));
             if (!b) throw r.fail("render.blend", "must be \"composite\", \"mip\", \"minip\" or \"average\"");
             s.render.blend = *b;
+        }
+        if (rd.contains("clip_planes")) {
+            const json& cp = rd["clip_planes"];
+            if (!cp.is_array() || cp.size() > kMaxClipPlanes)
+                throw r.fail("render.clip_planes", "must be a list of at most 6 planes [nx, ny, nz, d]");
+            for (const json& p : cp) {
+                if (!p.is_array() || p.size() != 4) throw r.fail("render.clip_planes", "each plane must be [nx, ny, nz, d]");
+                glm::dvec4 v4;
+                for (int i = 0; i < 4; ++i) v4[i] = r.number(p[i], "render.clip_planes");
+                s.render.clip_planes.push_back(unit_clip_plane(v4, source + ": render.clip_planes"));
+            }
         }
         if (rd.contains("window")) {
             const json& w = rd["window"];

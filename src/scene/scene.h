@@ -19,6 +19,21 @@
 
 namespace voltex {
 
+// Voxel index ranges [begin, end) of the file's grid on each axis. Only the box is classified,
+// encoded and drawn, and it stays where it lay in the whole volume (it is not re-centred).
+struct CropBox {
+    std::array<uint32_t, 3> begin{0, 0, 0}, end{0, 0, 0};
+    bool operator==(const CropBox&) const = default;
+};
+
+// "X0:X1,Y0:Y1,Z0:Z1" (an empty bound: the axis's start or end, so ":" keeps the whole axis).
+// Bounds are checked against a volume's dims when it is read. Throws voltex::Error naming
+// `source`.
+CropBox parse_crop(const std::string& text, const std::string& source);
+
+// "NX,NY,NZ,D": keep n.p + d >= 0; normalised so that d is in world units. Throws naming `source`.
+ClipPlane parse_clip_plane(const std::string& text, const std::string& source);
+
 struct VolumeSpec {
     std::string path;                  // absolute, or relative to the working directory
     std::optional<RawOptions> raw;     // how to read a .raw / .raw.gz file (TIFF stacks: spacing)
@@ -31,6 +46,7 @@ struct VolumeSpec {
     glm::dvec3 rotate_axis{0, 0, 1};
     double rotate_deg = 0;
     glm::dvec3 scale{1.0};
+    std::optional<CropBox> crop;       // applied to the file's grid, before resampling
     std::optional<std::array<uint32_t, 3>> resample;  // resample to these dims after reading
     BrickingSpec bricking;             // default: one brick unless the device needs more
     bool visible = true;
@@ -49,6 +65,7 @@ struct RenderSpec {
     std::optional<uint64_t> budget;    // device-memory budget in bytes
     std::string device;                // Vulkan device index or name substring
     std::string cache_dir;             // encoded-texture cache (--cache DIR); empty: none
+    std::vector<ClipPlane> clip_planes;  // world space (render/render_modes.h); at most 6
 };
 
 struct Scene {

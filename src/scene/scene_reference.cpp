@@ -38,6 +38,7 @@ ReferenceImage render_scene_reference(const PreparedScene& scene, const Camera& 
     s.blend = r.blend;
     s.shading = r.shading;
     s.window_level = r.window_level;
+    s.clip_planes = r.clip_planes;
     return render_reference(reference_volumes(scene, truth), cam, s, pool);
 }
 
