@@ -170,6 +170,17 @@ TEST(Dicom, OrdersAlongTheSliceNormal) {
     const Volume v = read_volume(dir.str(), quiet());
     expect_same_voxels(v, src);
     EXPECT_NEAR(v.spacing[2], 3.0, 1e-9);
+    // The patient frame: columns along the row direction, the column direction and the normal,
+    // scaled by the spacings, from the first slice's position.
+    ASSERT_TRUE(v.index_to_patient);
+    const glm::dmat4& m = *v.index_to_patient;
+    const glm::dvec3 r(1, 0, 0), c(0, 0, -1), n(0, 1, 0), p0(0, -20, 100);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(m[0][k], r[k] * v.spacing[0], 1e-9);
+        EXPECT_NEAR(m[1][k], c[k] * v.spacing[1], 1e-9);
+        EXPECT_NEAR(m[2][k], n[k] * 3.0, 1e-9);
+        EXPECT_NEAR(m[3][k], p0[k], 1e-9);
+    }
 }
 
 TEST(Dicom, SignedDataWithRescaleGivesHounsfieldUnits) {

@@ -133,6 +133,7 @@ struct NiftiSpec {
     float scl_inter = 0;
     int16_t qform_code = 0;
     int16_t sform_code = 0;
+    std::array<float, 3> quatern{0, 0, 0};  // b, c, d
     std::array<float, 3> qoffset{0, 0, 0};
     std::array<float, 12> srow{};
     std::string magic = std::string("n+1\0", 4);
@@ -154,7 +155,7 @@ std::vector<uint8_t> nifti_header(const NiftiSpec& s) {
     p.bytes.resize(252, 0);
     p.i16(s.qform_code);
     p.i16(s.sform_code);
-    p.bytes.resize(268, 0);
+    for (float x : s.quatern) p.f32(x);
     for (float x : s.qoffset) p.f32(x);
     for (float x : s.srow) p.f32(x);
     p.bytes.resize(344, 0);
@@ -523,6 +524,12 @@ TEST(Nrrd, DetachedBigEndianWithSpaceDirections) {
         EXPECT_NEAR(v.origin[0], 0.5, 1e-12);
         EXPECT_NEAR(v.origin[1], 1.5, 1e-12);
         EXPECT_NEAR(v.origin[2], 1.75, 1e-12);
+        // The patient frame: right-anterior-superior turned to LPS (x and y change sign).
+        ASSERT_TRUE(v.index_to_patient);
+        const glm::dmat4& m = *v.index_to_patient;
+        const double expect[3][4] = {{-0.6, 0.8, 0, -1}, {-0.8, -0.6, 0, -2}, {0, 0, 2.5, 3}};
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 4; ++col) EXPECT_NEAR(m[col][row], expect[row][col], 1e-12) << row << "," << col;
         ASSERT_EQ(v.values.size(), 24u);
         for (int i = 0; i < 24; ++i) EXPECT_EQ(v.values[i], float(i * 1000 - 12000));
     }
@@ -785,6 +792,56 @@ TEST(Nifti, SformOriginWhenNoQform) {
     EXPECT_DOUBLE_EQ(v.origin[0], -90.5);
     EXPECT_DOUBLE_EQ(v.origin[1], -125.5);
     EXPECT_DOUBLE_EQ(v.origin[2], -71.5);
+}
+
+// The patient frame (LPS) from the sform, else the qform; RAS rows change sign. A rotation
+// of 30 degrees about z with spacing 0.5, 0.75, 2 and an offset, written both ways.
+TEST(Nifti, PatientFrameFromSformElseQform) {
+    TempDir dir;
+    const double a = 30.0 * 3.14159265358979323846 / 180.0, c = std::cos(a), sn = std::sin(a);
+    const std::array<double, 3> sp{0.5, 0.75, 2.0}, off{10, 20, 30};
+    auto write = [&](const std::string& name, const std::function<void(NiftiSpec&)>& f) {
+        NiftiSpec s;
+        s.dim = {3, 2, 2, 2, 1, 1, 1, 1};
+        s.pixdim = {1, float(sp[0]), float(sp[1]), float(sp[2]), 1, 1, 1, 1};
+        f(s);
+        std::vector<uint8_t> bytes = nifti_header(s);
+        bytes.resize(bytes.size() + 8, 7);
+        write_bytes(dir.file(name), bytes);
+        return read_nifti(dir.file(name));
+    };
+    const Volume by_sform = write("s.nii", [&](NiftiSpec& s) {
+        s.sform_code = 2;
+        s.srow = {float(c * sp[0]), float(-sn * sp[1]), 0, float(off[0]),
+                  float(sn * sp[0]), float(c * sp[1]), 0, float(off[1]),
+                  0, 0, float(sp[2]), float(off[2])};
+        s.qform_code = 1;  // a different qform: the sform wins
+        s.quatern = {0, 0, 1};
+    });
+    const Volume by_qform = write("q.nii", [&](NiftiSpec& s) {
+        s.qform_code = 1;
+        s.quatern = {0, 0, float(std::sin(a / 2))};
+        s.qoffset = {float(off[0]), float(off[1]), float(off[2])};
+    });
+    const Volume flipped = write("f.nii", [&](NiftiSpec& s) {
+        s.qform_code = 1;
+        s.pixdim[0] = -1;  // qfac: the third axis reversed
+        s.quatern = {0, 0, float(std::sin(a / 2))};
+    });
+    const Volume none = write("n.nii", [](NiftiSpec&) {});
+    ASSERT_TRUE(by_sform.index_to_patient && by_qform.index_to_patient && flipped.index_to_patient);
+    EXPECT_FALSE(none.index_to_patient) << "pixdim alone is no world frame";
+    const glm::dmat4& m = *by_sform.index_to_patient;
+    // LPS = diag(-1, -1, 1) * RAS.
+    const double expect[3][4] = {{-c * sp[0], sn * sp[1], 0, -off[0]}, {-sn * sp[0], -c * sp[1], 0, -off[1]},
+                                 {0, 0, sp[2], off[2]}};
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 4; ++col) {
+            EXPECT_NEAR(m[col][row], expect[row][col], 1e-6) << "sform row " << row << " col " << col;
+            EXPECT_NEAR((*by_qform.index_to_patient)[col][row], expect[row][col], 1e-6) << "qform row " << row << " col " << col;
+        }
+    for (int row = 0; row < 3; ++row)
+        EXPECT_NEAR((*flipped.index_to_patient)[2][row], -(*by_qform.index_to_patient)[2][row], 1e-6);
 }
 
 TEST(Nifti, MalformedFiles) {
@@ -1115,7 +1172,8 @@ TEST(VolumeInfo, HistogramAndDescription) {
     const std::string text = describe_volume(v, 4);
     for (const char* part : {"file:          tiny.nrrd", "dims:          2 x 3 x 4 (24 voxels)",
                              "type:          u8", "spacing:       0.5 x 0.5 x 2",
-                             "physical size: 1 x 1.5 x 8", "value range:   0 .. 100",
+                             "physical size: 1 x 1.5 x 8",
+                             "patient frame: none in the header", "value range:   0 .. 100",
                              "mean:          8.32917", "at minimum:    87.5% of voxels",
                              "histogram (4 bins over 0 .. 100):"}) {
         EXPECT_NE(text.find(part), std::string::npos) << "'" << part << "' not in:\n" << text;
@@ -1124,7 +1182,7 @@ TEST(VolumeInfo, HistogramAndDescription) {
     EXPECT_NE(text.find(std::string(40, '#')), std::string::npos) << text;
     std::size_t lines = 0;
     for (char c : text) lines += c == '\n';
-    EXPECT_EQ(lines, 10u + 4u);
+    EXPECT_EQ(lines, 11u + 4u);
 }
 
 }  // namespace

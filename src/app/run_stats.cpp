@@ -23,6 +23,11 @@ nlohmann::json scene_settings_json(const PreparedScene& scene) {
     j["delta0_world"] = scene.delta0;
     j["framebuffer_asked"] = s.render.framebuffer ? framebuffer_name(*s.render.framebuffer) : "auto";
     j["blend"] = blend_name(s.render.blend);
+    if (!s.render.clip_planes.empty()) {
+        nlohmann::json planes = nlohmann::json::array();
+        for (const ClipPlane& p : s.render.clip_planes) planes.push_back({p.x, p.y, p.z, p.w});
+        j["clip_planes"] = planes;
+    }
     j["preintegrated"] = s.render.preintegrated;
     j["shading"] = s.render.shading.enabled
                        ? nlohmann::json{{"ambient", s.render.shading.ambient}, {"diffuse", s.render.shading.diffuse},
@@ -43,6 +48,8 @@ nlohmann::json scene_settings_json(const PreparedScene& scene) {
                         {"encoding", encoding_name(t.encoding)},
                         {"encoding_asked", v.spec.encoding ? encoding_name(*v.spec.encoding) : "auto"},
                         {"quality", quality_name(t.quality)},
+                        {"placement", placement_name(v.spec.placement == Placement::Auto ? Placement::Centre
+                                                                                          : v.spec.placement)},
                         {"texture_bytes", texture_bytes(v)},
                         {"bricks_total", t.plan.size()},
                         {"bricks_skipped_empty", t.plan.size() - t.bricks.size()},
@@ -52,6 +59,9 @@ nlohmann::json scene_settings_json(const PreparedScene& scene) {
                         {"read_ms", v.times.read_ms},
                         {"classify_ms", v.times.classify_ms},
                         {"encode_ms", v.times.encode_ms}};
+        if (v.spec.crop)
+            jv["crop"] = {{v.spec.crop->begin[0], v.spec.crop->end[0]}, {v.spec.crop->begin[1], v.spec.crop->end[1]},
+                          {v.spec.crop->begin[2], v.spec.crop->end[2]}};
         if (is_scalar(t.encoding)) {
             jv["window"] = {t.window.lo, t.window.hi};
             jv["window_rule"] = window_text(t.window, v.range);

@@ -124,6 +124,11 @@ Scene scene_from_args(Args& args) {
             v.quality = *q;
         }
     }
+    if (auto p = args.value("--placement")) {
+        auto pl = parse_placement(*p);
+        if (!pl) throw Error("--placement: must be auto, centre or file, got '" + *p + "'");
+        scene.placement = *pl;
+    }
     RenderSpec& r = scene.render;
     if (auto t = args.count("--threads", 1, 1024)) r.threads = *t;
     if (auto w = args.count("--width", 1, 16384)) r.width = *w;
@@ -199,6 +204,10 @@ std::string shared_options_help() {
   --preintegrated on|off  pre-integrated classification of scalar encodings (default on)
   --blend composite|mip|minip|average        how samples along a ray combine (default composite)
   --window C,W            MIP/MinIP/average: grayscale window centre and width (data units)
+  --placement auto|centre|file   where volumes sit: centre (each at its translate, the
+                          file's orientation unused), file (where the header puts it: NIfTI
+                          sform/qform, NRRD space directions, DICOM orientation; LPS mm), auto
+                          (default: file for several volumes that all carry a world frame)
   --crop X0:X1,Y0:Y1,Z0:Z1   keep these voxel ranges of every volume (end excluded; ':' keeps
                           an axis); the box stays where it lay in the volume
   --clip-plane NX,NY,NZ,D keep world points with n.p + d >= 0; repeatable, at most 6 (with

@@ -132,13 +132,23 @@ bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequ
 }  // namespace
 
 glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_t, 3>& dims,
-                                const std::array<double, 3>& spacing, glm::dvec3 crop_offset) {
+                                const std::array<double, 3>& spacing, glm::dvec3 crop_offset,
+                                const std::optional<glm::dmat4>& index_to_patient, const std::string& source) {
     glm::dvec3 size(dims[0] * spacing[0], dims[1] * spacing[1], dims[2] * spacing[2]);
     glm::dmat4 m(1.0);
     m = glm::translate(m, spec.translate);
     if (spec.rotate_deg != 0)
         m = glm::rotate(m, glm::radians(spec.rotate_deg), glm::normalize(spec.rotate_axis));
     m = glm::scale(m, spec.scale);
+    if (spec.placement == Placement::File) {
+        if (!index_to_patient)
+            throw file_error(source.empty() ? spec.path : source,
+                             "placement \"file\": the file carries no world frame (no NIfTI sform or qform, NRRD "
+                             "space directions or DICOM orientation); use placement \"centre\"");
+        // Unit cube -> voxel index (voxel i's centre at index i) -> patient space.
+        return m * *index_to_patient * glm::translate(glm::dmat4(1.0), glm::dvec3(-0.5)) *
+               glm::scale(glm::dmat4(1.0), glm::dvec3(dims[0], dims[1], dims[2]));
+    }
     m = glm::translate(m, crop_offset);
     m = glm::scale(m, size);
     m = glm::translate(m, glm::dvec3(-0.5));
@@ -248,6 +258,7 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
                                      " voxels (dims " + dims_text(vol.dims) + ")");
             begin[a] = spec.crop->begin[a];
             size[a] = end - begin[a];
+            pv.spec.crop->end[a] = end;  // an open end resolved, for --stats
             crop_offset[a] = (begin[a] + size[a] / 2.0 - vol.dims[a] / 2.0) * vol.spacing[a];
         }
         vol = crop(vol, begin, size);
@@ -259,7 +270,8 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     pv.spacing = vol.spacing;
     pv.type = vol.type;
     pv.range = value_range(vol);
-    pv.box.unit_to_world = volume_unit_to_world(spec, vol.dims, vol.spacing, crop_offset);
+    pv.box.unit_to_world =
+        volume_unit_to_world(spec, vol.dims, vol.spacing, crop_offset, vol.index_to_patient, vol.source);
     pv.cache_dir = options.cache_dir;
     TransferFunction tf = load_transfer_function(spec.tf.empty() ? default_tf_for(vol.type) : spec.tf);
     if (!vol.source.empty())
@@ -384,19 +396,41 @@ PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, con
 PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareOptions& options) {
     PreparedScene out;
     out.scene = scene;
+    // Every volume is read before any is prepared: placement auto needs to know whether all
+    // of them carry a world frame.
+    struct Read {
+        VolumeSpec spec;
+        std::optional<Volume> volume;  // empty: a KTX2 texture
+        double read_ms = 0;
+    };
+    std::vector<Read> reads;
     for (const VolumeSpec& spec : scene.volumes) {
         if (!spec.visible) continue;  // nothing is read or encoded that the scene cannot show
         auto t0 = std::chrono::steady_clock::now();
-        if (ends_with(spec.path, ".ktx2")) {
-            PreparedVolume pv = prepare_ktx2_volume(spec, pool, options);
-            pv.times.read_ms = ms_since(t0);
+        Read r{spec, std::nullopt, 0};
+        if (!ends_with(spec.path, ".ktx2")) r.volume = read_volume(spec.path, ReadOptions{spec.raw, spec.series, {}});
+        r.read_ms = ms_since(t0);
+        reads.push_back(std::move(r));
+    }
+    Placement placement = scene.placement;
+    if (placement == Placement::Auto) {
+        const bool all_framed = std::all_of(reads.begin(), reads.end(),
+                                            [](const Read& r) { return r.volume && r.volume->index_to_patient; });
+        placement = reads.size() >= 2 && all_framed ? Placement::File : Placement::Centre;
+    }
+    for (Read& r : reads) {
+        r.spec.placement = placement;
+        if (!r.volume) {
+            if (placement == Placement::File)
+                throw file_error(r.spec.path, "placement \"file\": a KTX2 texture carries no world frame");
+            auto t0 = std::chrono::steady_clock::now();
+            PreparedVolume pv = prepare_ktx2_volume(r.spec, pool, options);
+            pv.times.read_ms = r.read_ms + ms_since(t0);
             out.volumes.push_back(std::move(pv));
             continue;
         }
-        Volume vol = read_volume(spec.path, ReadOptions{spec.raw, spec.series, {}});
-        double read_ms = ms_since(t0);
-        PreparedVolume pv = prepare_volume(spec, std::move(vol), scene.render, pool, options);
-        pv.times.read_ms = read_ms;
+        PreparedVolume pv = prepare_volume(r.spec, std::move(*r.volume), scene.render, pool, options);
+        pv.times.read_ms = r.read_ms;
         out.volumes.push_back(std::move(pv));
     }
     update_bounds(out);

@@ -79,8 +79,13 @@ struct PreparedScene {
 // The world placement of a volume of these dims and spacing under the spec's transform; a
 // cropped volume's centre lies `crop_offset` (in the volume's own axes and units, before the
 // spec's scale) from the centre of the whole.
+// With spec.placement File the header's `index_to_patient` places it instead (crop and
+// resampling have already moved that matrix), and the spec's transform moves it from there;
+// throws voltex::Error naming `source` when the file has no world frame.
 glm::dmat4 volume_unit_to_world(const VolumeSpec& spec, const std::array<uint32_t, 3>& dims,
-                                const std::array<double, 3>& spacing, glm::dvec3 crop_offset = glm::dvec3(0.0));
+                                const std::array<double, 3>& spacing, glm::dvec3 crop_offset = glm::dvec3(0.0),
+                                const std::optional<glm::dmat4>& index_to_patient = std::nullopt,
+                                const std::string& source = "");
 
 struct PrepareOptions {
     uint32_t max_image_dim = 2048;  // largest 3D image extent of the device; bricks split to fit

@@ -240,6 +240,21 @@ ClipPlane unit_clip_plane(glm::dvec4 p, const std::string& source) {
 
 }  // namespace
 
+const char* placement_name(Placement p) {
+    switch (p) {
+    case Placement::Auto: return "auto";
+    case Placement::Centre: return "centre";
+    case Placement::File: return "file";
+    }
+    return "?";
+}
+
+std::optional<Placement> parse_placement(const std::string& s) {
+    for (Placement p : {Placement::Auto, Placement::Centre, Placement::File})
+        if (s == placement_name(p)) return p;
+    return std::nullopt;
+}
+
 CropBox parse_crop(const std::string& text, const std::string& source) {
     CropBox box;
     std::size_t begin = 0;
@@ -289,9 +304,14 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
         throw file_error(source, std::string("not valid JSON: ") + e.what());
     }
     Reader r{source};
-    r.only_keys(j, "(top level)", {"volumes", "camera", "image", "render", "description"});
+    r.only_keys(j, "(top level)", {"volumes", "camera", "image", "render", "description", "placement"});
     Scene s;
     s.source = source;
+    if (j.contains("placement")) {
+        auto p = parse_placement(r.string(j["placement"], "placement"));
+        if (!p) throw r.fail("placement", "must be \"auto\", \"centre\" or \"file\"");
+        s.placement = *p;
+    }
     if (!j.contains("volumes") || !j["volumes"].is_array() || j["volumes"].empty())
         throw r.fail("volumes", "must be a non-empty array");
     for (std::size_t i = 0; i < j["volumes"].size(); ++i)

@@ -34,6 +34,15 @@ CropBox parse_crop(const std::string& text, const std::string& source);
 // "NX,NY,NZ,D": keep n.p + d >= 0; normalised so that d is in world units. Throws naming `source`.
 ClipPlane parse_clip_plane(const std::string& text, const std::string& source);
 
+// Where volumes sit in the world. centre: each volume's centre at its `translate`, its axes
+// the world's (the file's orientation unused). file: where the file's header puts it
+// (Volume::index_to_patient, patient space LPS in mm), then moved by translate/rotate/scale.
+// auto: file when the scene has several volumes and every one carries a world frame, else
+// centre.
+enum class Placement { Auto, Centre, File };
+const char* placement_name(Placement p);  // "auto", "centre", "file"
+std::optional<Placement> parse_placement(const std::string& s);
+
 struct VolumeSpec {
     std::string path;                  // absolute, or relative to the working directory
     std::optional<RawOptions> raw;     // how to read a .raw / .raw.gz file (TIFF stacks: spacing)
@@ -50,6 +59,8 @@ struct VolumeSpec {
     std::optional<std::array<uint32_t, 3>> resample;  // resample to these dims after reading
     BrickingSpec bricking;             // default: one brick unless the device needs more
     bool visible = true;
+    // Centre or File once prepare_scene has resolved the scene's placement (Auto: centre).
+    Placement placement = Placement::Auto;
 };
 
 struct RenderSpec {
@@ -70,6 +81,7 @@ struct RenderSpec {
 
 struct Scene {
     std::vector<VolumeSpec> volumes;
+    Placement placement = Placement::Auto;
     CameraParams camera;
     RenderSpec render;
     std::string source = "<built-in default scene>";

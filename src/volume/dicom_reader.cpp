@@ -179,7 +179,21 @@ struct Geometry {
     std::array<double, 3> origin{0, 0, 0};
     std::vector<std::array<double, 2>> shift;  // per ordered slice: (columns, rows) in pixels
     bool resample = false;
+    std::optional<glm::dmat4> index_to_patient;  // DICOM's patient space is LPS already
 };
+
+// Columns: the row direction times the column spacing, the column direction times the row
+// spacing, the slice normal times the slice gap; the first voxel's centre.
+glm::dmat4 patient_frame(const Vec3& r, const Vec3& c, const Vec3& n, const Vec3& p0, const std::array<double, 3>& spacing) {
+    glm::dmat4 m(1.0);
+    for (int row = 0; row < 3; ++row) {
+        m[0][row] = r[row] * spacing[0];
+        m[1][row] = c[row] * spacing[1];
+        m[2][row] = n[row] * spacing[2];
+        m[3][row] = p0[row];
+    }
+    return m;
+}
 
 Vec3 row_direction(const DicomSlice& s) { return {(*s.orientation)[0], (*s.orientation)[1], (*s.orientation)[2]}; }
 Vec3 column_direction(const DicomSlice& s) { return {(*s.orientation)[3], (*s.orientation)[4], (*s.orientation)[5]}; }
@@ -202,6 +216,7 @@ Geometry geometry(const std::vector<DicomSlice>& slices, const std::string& sour
             const Vec3 r = row_direction(first), c = column_direction(first);
             g.origin = {dot(p, r) - 0.5 * g.spacing[0], dot(p, c) - 0.5 * g.spacing[1],
                         dot(p, cross(r, c)) - 0.5 * g.spacing[2]};
+            g.index_to_patient = patient_frame(r, c, cross(r, c), p, g.spacing);
         }
         return g;
     }
@@ -292,6 +307,7 @@ Geometry geometry(const std::vector<DicomSlice>& slices, const std::string& sour
     }
     g.origin = {dot(p0, r) - 0.5 * g.spacing[0], dot(p0, c) - 0.5 * g.spacing[1],
                 along[g.order[0]] - 0.5 * g.spacing[2]};
+    g.index_to_patient = patient_frame(r, c, n, p0, g.spacing);
     return g;
 }
 
@@ -376,6 +392,7 @@ Volume read_dicom_series(const std::string& path, const std::string& series, con
     v.dims = {first.columns, first.rows, uint32_t(slices.size())};
     v.spacing = g.spacing;
     v.origin = g.origin;
+    v.index_to_patient = g.index_to_patient;
     v.source = path;
     const std::size_t per_slice = std::size_t(first.columns) * first.rows;
     v.values.resize(per_slice * slices.size());

@@ -24,6 +24,7 @@ constexpr std::size_t kSclSlope = 112;   // float
 constexpr std::size_t kSclInter = 116;   // float
 constexpr std::size_t kQformCode = 252;  // int16
 constexpr std::size_t kSformCode = 254;  // int16
+constexpr std::size_t kQuatern = 256;    // float[3]: b, c, d
 constexpr std::size_t kQoffset = 268;    // float[3]
 constexpr std::size_t kSrowX = 280;      // float[4] each, x, y, z rows
 constexpr std::size_t kMagic = 344;      // char[4]
@@ -89,6 +90,37 @@ StoredType stored_type(int code, const std::string& path) {
                                        ") is not supported (uint8, int16, uint16, float32, "
                                        "int8, int32)");
     }
+}
+
+// The grid's place in patient space: the sform when its code is set, else the qform, else none
+// (pixdim alone is no world frame). NIfTI's world is RAS; voltex's patient space is LPS, so
+// the first two rows change sign. Non-finite or singular matrices count as none.
+std::optional<glm::dmat4> nifti_index_to_patient(const HeaderView& h, const std::array<double, 3>& spacing) {
+    glm::dmat4 m(1.0);  // column-major: m[column][row]
+    if (h.i16(kSformCode) > 0) {
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 4; ++col) m[col][row] = h.f32(kSrowX + 16 * std::size_t(row) + 4 * std::size_t(col));
+    } else if (h.i16(kQformCode) > 0) {
+        const double b = h.f32(kQuatern), c = h.f32(kQuatern + 4), d = h.f32(kQuatern + 8);
+        const double a = std::sqrt(std::max(0.0, 1.0 - (b * b + c * c + d * d)));
+        const double qfac = h.f32(kPixdim) < 0 ? -1.0 : 1.0;
+        const double r[3][3] = {{a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c)},
+                                {2 * (b * c + a * d), a * a + c * c - b * b - d * d, 2 * (c * d - a * b)},
+                                {2 * (b * d - a * c), 2 * (c * d + a * b), a * a + d * d - c * c - b * b}};
+        const double scale[3] = {spacing[0], spacing[1], qfac * spacing[2]};
+        for (int row = 0; row < 3; ++row) {
+            for (int col = 0; col < 3; ++col) m[col][row] = r[row][col] * scale[col];
+            m[3][row] = h.f32(kQoffset + 4 * std::size_t(row));
+        }
+    } else {
+        return std::nullopt;
+    }
+    for (int col = 0; col < 4; ++col) m[col][0] = -m[col][0], m[col][1] = -m[col][1];  // RAS -> LPS
+    for (int col = 0; col < 4; ++col)
+        for (int row = 0; row < 3; ++row)
+            if (!std::isfinite(m[col][row])) return std::nullopt;
+    if (std::abs(glm::determinant(glm::dmat3(m))) < 1e-12) return std::nullopt;
+    return m;
 }
 
 double spacing_from(float pixdim) {
@@ -202,6 +234,7 @@ Volume read_nifti(const std::string& path) {
     for (int i = 0; i < 3; ++i) {
         v.origin[i] = std::isfinite(centre[i]) ? centre[i] - 0.5 * v.spacing[i] : 0.0;
     }
+    v.index_to_patient = nifti_index_to_patient(h, v.spacing);
     check_finite_values(v);
     return v;
 }

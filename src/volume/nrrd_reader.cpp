@@ -34,6 +34,9 @@ struct NrrdHeader {
     std::optional<Vec3> spacings;
     std::optional<std::array<std::optional<Vec3>, 3>> directions;  // nullopt axis: "none"
     std::optional<Vec3> space_origin;
+    // "space": the signs that turn its axes into LPS (RAS: -1, -1, 1); empty for spaces with no
+    // patient frame (scanner-xyz, 3D-right-handed, ...) or none given.
+    std::optional<Vec3> to_lps;
     int64_t byte_skip = 0;
     std::string data_file;     // empty: data attached after the header
     std::size_t data_start = 0;  // attached data: first byte after the blank line
@@ -198,6 +201,11 @@ void apply_field(NrrdHeader& h, const std::string& path, const std::string& fiel
         h.spacings = s;
     } else if (field == "space directions") {
         h.directions = directions_field(path, value);
+    } else if (field == "space") {
+        const std::string s(value);
+        if (s == "left-posterior-superior" || s == "LPS") h.to_lps = Vec3{1, 1, 1};
+        else if (s == "right-anterior-superior" || s == "RAS") h.to_lps = Vec3{-1, -1, 1};
+        else if (s == "left-anterior-superior" || s == "LAS") h.to_lps = Vec3{1, -1, 1};
     } else if (field == "space origin") {
         const auto v = parse_vector(value);
         if (!v) field_error(path, field, "'" + std::string(value) + "' is not a vector (x,y,z)");
@@ -217,8 +225,8 @@ void apply_field(NrrdHeader& h, const std::string& path, const std::string& fiel
         }
         h.data_file = std::string(value);
     }
-    // Other fields (content, kinds, centers, units, space, thicknesses, ...) do not change
-    // how voltex reads or places the volume.
+    // Other fields (content, kinds, centers, units, thicknesses, ...) do not change how
+    // voltex reads or places the volume.
 }
 
 // Parses the header at the start of `text`. Sets data_start when a blank line ends it.
@@ -379,6 +387,17 @@ Volume read_nrrd(const std::string& path) {
     }
     if (h.space_origin) {
         for (int i = 0; i < 3; ++i) v.origin[i] = (*h.space_origin)[i] - 0.5 * v.spacing[i];
+    }
+    // A patient frame: an anatomical space and a direction for every axis (the origin is the
+    // centre of the first sample, zero when not given).
+    if (h.to_lps && h.directions && (*h.directions)[0] && (*h.directions)[1] && (*h.directions)[2]) {
+        glm::dmat4 m(1.0);
+        const Vec3 origin = h.space_origin.value_or(Vec3{0, 0, 0});
+        for (int row = 0; row < 3; ++row) {
+            for (int axis = 0; axis < 3; ++axis) m[axis][row] = (*h.to_lps)[row] * (*(*h.directions)[axis])[row];
+            m[3][row] = (*h.to_lps)[row] * origin[row];
+        }
+        if (std::abs(glm::determinant(glm::dmat3(m))) > 1e-12) v.index_to_patient = m;
     }
     v.values.resize(count);
     decode_samples(bytes, v.type, h.big_endian.value_or(false), v.values);

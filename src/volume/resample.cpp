@@ -71,6 +71,10 @@ Volume crop(const Volume& v, std::array<uint32_t, 3> begin, std::array<uint32_t,
     }
     Volume out = like(v, size);
     for (int a = 0; a < 3; ++a) out.origin[a] += begin[a] * v.spacing[a];
+    if (v.index_to_patient)
+        out.index_to_patient = *v.index_to_patient * glm::dmat4(glm::dvec4(1, 0, 0, 0), glm::dvec4(0, 1, 0, 0),
+                                                                glm::dvec4(0, 0, 1, 0),
+                                                                glm::dvec4(begin[0], begin[1], begin[2], 1));
     std::size_t i = 0;
     for (uint32_t z = 0; z < size[2]; ++z) {
         for (uint32_t y = 0; y < size[1]; ++y) {
@@ -91,6 +95,13 @@ Volume downsample2(const Volume& v) {
     Volume out = like(v, dims);
     for (int a = 0; a < 3; ++a) {
         if (v.dims[a] > 1) out.spacing[a] *= 2;
+    }
+    // New voxel o averages old 2o and 2o + 1: its centre is old index 2o + 1/2.
+    if (v.index_to_patient) {
+        glm::dmat4 m(1.0);
+        for (int a = 0; a < 3; ++a)
+            if (v.dims[a] > 1) m[a][a] = 2, m[3][a] = 0.5;
+        out.index_to_patient = *v.index_to_patient * m;
     }
     // Input range [first, last] covered by output index o along an axis.
     auto span_of = [&](int a, uint32_t o) {
@@ -125,6 +136,16 @@ Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims) {
     check_dims({new_dims[0], new_dims[1], new_dims[2]}, v.source + " (resample target)");
     Volume out = like(v, new_dims);
     for (int a = 0; a < 3; ++a) out.spacing[a] = v.spacing[a] * v.dims[a] / new_dims[a];
+    // New voxel j samples old index (j + 1/2) * old / new - 1/2 (taps below).
+    if (v.index_to_patient) {
+        glm::dmat4 m(1.0);
+        for (int a = 0; a < 3; ++a) {
+            const double s = double(v.dims[a]) / new_dims[a];
+            m[a][a] = s;
+            m[3][a] = 0.5 * s - 0.5;
+        }
+        out.index_to_patient = *v.index_to_patient * m;
+    }
     const std::vector<Tap> tx = taps(v.dims[0], new_dims[0]);
     const std::vector<Tap> ty = taps(v.dims[1], new_dims[1]);
     const std::vector<Tap> tz = taps(v.dims[2], new_dims[2]);

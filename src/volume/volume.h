@@ -4,6 +4,9 @@
 // and one representation keeps classification and the readers simple. `type` remembers what
 // the file stored (for `voltex info` and for memory baselines of scalar textures).
 #pragma once
+#include <optional>
+
+#include <glm/glm.hpp>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -21,6 +24,11 @@ struct Volume {
     std::array<uint32_t, 3> dims{0, 0, 0};     // x, y, z; x varies fastest in `values`
     std::array<double, 3> spacing{1, 1, 1};    // voxel size (mm, or relative units)
     std::array<double, 3> origin{0, 0, 0};     // world position of voxel (0,0,0)'s corner
+    // Where the file's header puts the grid: voxel index (i, j, k), the centre of voxel
+    // (i, j, k), to patient space in mm, LPS (x towards the patient's left, y posterior,
+    // z superior, as DICOM). NIfTI's RAS is converted. Empty when the file carries no world
+    // frame (raw, TIFF, NIfTI with sform and qform codes 0, NRRD without space directions).
+    std::optional<glm::dmat4> index_to_patient;
     VoxelType type = VoxelType::F32;           // type stored in the source file
     std::vector<float> values;                 // dims[0]*dims[1]*dims[2] values
     std::string source;                        // file it came from (for messages)

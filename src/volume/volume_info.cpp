@@ -77,6 +77,24 @@ std::string describe_volume(const Volume& v, int histogram_bins) {
     s += "spacing:       " + triple(v.spacing, " x ") + "\n";
     s += "origin:        " + triple(v.origin, ", ") + " (corner of voxel 0,0,0)\n";
     s += "physical size: " + triple(extent, " x ") + "\n";
+    if (v.index_to_patient) {
+        // Rows of the index -> patient (LPS, mm) matrix, and the tilt of the grid against it.
+        const glm::dmat4& m = *v.index_to_patient;
+        const char* axis[3] = {"L", "P", "S"};
+        for (int row = 0; row < 3; ++row)
+            s += std::string(row == 0 ? "patient frame: " : "               ") + axis[row] + " = " +
+                 num(m[0][row] + 0.0) + " i + " + num(m[1][row] + 0.0) + " j + " + num(m[2][row] + 0.0) + " k + " + num(m[3][row] + 0.0) + "\n";
+        const glm::dmat3 r(m);
+        double tilt = 0;
+        for (int a = 0; a < 3; ++a) {
+            const glm::dvec3 c = glm::normalize(r[a]);
+            tilt = std::max(tilt, std::acos(std::min(1.0, std::max({std::abs(c.x), std::abs(c.y), std::abs(c.z)}))));
+        }
+        s += "               grid axes up to " + num(tilt * 180.0 / 3.14159265358979323846) +
+             " degrees off the patient axes\n";
+    } else {
+        s += "patient frame: none in the header (placement centre only)\n";
+    }
     s += "value range:   " + num(range.min) + " .. " + num(range.max) + "\n";
     s += "mean:          " + num(mean) + "\n";
     s += "at minimum:    " + num(n ? 100.0 * double(at_min) / double(n) : 0.0) +
