@@ -41,6 +41,7 @@ find_package(TIFF REQUIRED)   # TIFF stacks (libtiff-dev)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # Debian libimgui-dev, GLFW + Vulkan backends
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # fast whole-buffer gunzip (libdeflate-dev)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 set(VOLTEX_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -84,7 +85,7 @@ target_compile_definitions(voltex_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FO
 string(TOUPPER "${CMAKE_BUILD_TYPE}" VOLTEX_BUILD_TYPE_UPPER)
 target_compile_definitions(voltex_core PRIVATE
   VOLTEX_BUILD_FLAGS="${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${VOLTEX_BUILD_TYPE_UPPER}}")
-target_link_libraries(voltex_core PUBLIC Vulkan::Vulkan PNG::PNG ZLIB::ZLIB Threads::Threads
+target_link_libraries(voltex_core PUBLIC Vulkan::Vulkan PNG::PNG ZLIB::ZLIB PkgConfig::LIBDEFLATE Threads::Threads
   glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW PkgConfig::IMGUI gdcmMSFF TIFF::TIFF)
 if(VOLTEX_PEERS)
   # Debian's libsquish.pc names a broken include path, so find the library directly.
@@ -123,8 +124,10 @@ target_link_libraries(voltex PRIVATE voltex_core)
 # sanitizer build, whose timings would mean nothing.
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND NOT VOLTEX_SANITIZE)
-  add_executable(voltex_microbench microbench/bc3_block_bench.cpp microbench/tf_tables_bench.cpp)
+  add_executable(voltex_microbench microbench/bc3_block_bench.cpp microbench/tf_tables_bench.cpp
+                 microbench/gunzip_bench.cpp)
   target_compile_options(voltex_microbench PRIVATE ${VOLTEX_WARNINGS})
+  target_compile_definitions(voltex_microbench PRIVATE VOLTEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_link_libraries(voltex_microbench PRIVATE voltex_core benchmark::benchmark)
 endif()
 

@@ -9,7 +9,7 @@ packages=(
   build-essential cmake pkg-config ninja-build python3 python3-matplotlib
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libglm-dev libglfw3-dev libimgui-dev
-  libpng-dev zlib1g-dev nlohmann-json3-dev libgdcm-dev libtiff-dev
+  libpng-dev zlib1g-dev libdeflate-dev nlohmann-json3-dev libgdcm-dev libtiff-dev
   libgtest-dev libbenchmark-dev
   libstb-dev libsquish-dev
   clang-14 llvm-14 libclang-rt-14-dev

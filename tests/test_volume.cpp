@@ -292,6 +292,40 @@ TEST(FileBytes, PlainGzipMultiMemberAndLimits) {
                  {"plain.bin", "not gzip"});
 }
 
+// libdeflate (whole buffers) and zlib (streaming) give the same bytes and the same verdicts:
+// one member, several, a limit below the content; a trailer that lies about the size and
+// corrupt data are errors worded by zlib.
+TEST(FileBytes, LibdeflateAndZlibAgree) {
+    std::vector<uint8_t> data(300000);
+    std::mt19937 rng(7);
+    for (std::size_t i = 0; i < data.size(); ++i) data[i] = uint8_t((i / 97) * 3 + (rng() % 4));
+    const std::vector<uint8_t> one = gzip(data);
+    const std::vector<uint8_t> half(data.begin(), data.begin() + 1000);
+    const std::vector<uint8_t> two = concat(gzip(half), gzip(data));
+    std::vector<uint8_t> lying = one;  // ISIZE says 10 bytes fewer
+    lying[lying.size() - 4] = uint8_t(lying[lying.size() - 4] - 10);
+    struct Case {
+        const char* name;
+        const std::vector<uint8_t>* gz;
+        std::size_t limit;
+    };
+    for (const Case& c : {Case{"one member", &one, data.size()}, Case{"two members", &two, data.size() + 1000},
+                          Case{"limit below the content", &one, 5000}}) {
+        SCOPED_TRACE(c.name);
+        const BytesPrefix a = gunzip_prefix(*c.gz, c.limit, "x.gz", Inflater::Auto);
+        const BytesPrefix z = gunzip_prefix(*c.gz, c.limit, "x.gz", Inflater::Zlib);
+        EXPECT_EQ(a.bytes, z.bytes);
+        EXPECT_EQ(a.more_follows, z.more_follows);
+        EXPECT_EQ(a.bytes.size(), std::min(c.limit, c.gz == &two ? data.size() + 1000 : data.size()));
+    }
+    std::vector<uint8_t> corrupt = one;
+    for (std::size_t i = 100; i < 140; ++i) corrupt[i] ^= 0x5a;
+    for (Inflater inf : {Inflater::Auto, Inflater::Zlib}) {
+        expect_error([&] { gunzip_prefix(corrupt, data.size(), "bad.gz", inf); }, {"bad.gz", "corrupt gzip data"});
+        expect_error([&] { gunzip_prefix(lying, data.size(), "lying.gz", inf); }, {"lying.gz", "corrupt gzip data"});
+    }
+}
+
 TEST(FileBytes, DecompressionBombStopsAtLimit) {
     TempDir dir;
     // 64 MiB of zeros compress to ~64 KiB; asking for at most 1 MiB must not inflate it all.

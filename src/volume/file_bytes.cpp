@@ -1,6 +1,8 @@
-// File content into memory, with a streaming zlib inflate loop for gzip content.
+// File content into memory: gzip content through libdeflate when it can take it whole, else
+// a streaming zlib inflate loop.
 #include "volume/file_bytes.h"
 
+#include <libdeflate.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <system_error>
 #include <utility>
 
@@ -111,6 +114,38 @@ BytesPrefix inflate_gzip(const ChunkSource& next_input, std::size_t max_bytes,
     return out;
 }
 
+// libdeflate inflates whole members into a buffer it must be given up front. The buffer is
+// sized from the gzip trailer (ISIZE: the last member's size mod 2^32), never past the limit,
+// so memory follows the data, not a header's claim. Empty when libdeflate cannot settle it:
+// output past the limit or past the buffer (a member of 4 GiB or more, or members before the
+// last), or bad data; zlib then gives the prefix or the exact error.
+std::optional<BytesPrefix> inflate_whole(std::span<const uint8_t> gz, std::size_t max_bytes) {
+    if (gz.size() < 18) return std::nullopt;  // smaller than any gzip member
+    const uint8_t* t = gz.data() + gz.size() - 4;
+    const std::size_t isize = std::size_t(t[0]) | std::size_t(t[1]) << 8 | std::size_t(t[2]) << 16 |
+                              std::size_t(t[3]) << 24;
+    if (isize > max_bytes) return std::nullopt;  // past the limit: zlib stops at it
+    struct Freer {
+        void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+    };
+    std::unique_ptr<libdeflate_decompressor, Freer> d(libdeflate_alloc_decompressor());
+    if (!d) return std::nullopt;
+    BytesPrefix out;
+    out.bytes.resize(isize);
+    std::size_t in_pos = 0, out_pos = 0;
+    while (in_pos < gz.size()) {
+        std::size_t used_in = 0, made = 0;
+        const libdeflate_result r =
+            libdeflate_gzip_decompress_ex(d.get(), gz.data() + in_pos, gz.size() - in_pos, out.bytes.data() + out_pos,
+                                          out.bytes.size() - out_pos, &used_in, &made);
+        if (r != LIBDEFLATE_SUCCESS) return std::nullopt;
+        in_pos += used_in;
+        out_pos += made;
+    }
+    if (out_pos != out.bytes.size()) return std::nullopt;  // the trailer did not describe it all
+    return out;
+}
+
 struct FileCloser {
     void operator()(std::FILE* f) const { std::fclose(f); }
 };
@@ -144,7 +179,9 @@ bool starts_with_gzip_magic(std::span<const uint8_t> bytes) {
 }
 
 BytesPrefix gunzip_prefix(std::span<const uint8_t> gz, std::size_t max_bytes,
-                          const std::string& source) {
+                          const std::string& source, Inflater inflater) {
+    if (inflater == Inflater::Auto)
+        if (std::optional<BytesPrefix> fast = inflate_whole(gz, max_bytes)) return std::move(*fast);
     bool given = false;
     ChunkSource whole = [&]() -> std::span<const uint8_t> {
         if (given) return {};
@@ -179,6 +216,15 @@ BytesPrefix read_file_prefix(const std::string& path, std::size_t max_bytes, Gun
     }
 
     if (is_gzip && mode != Gunzip::Never) {
+        // A file of known size is read whole (its real bytes, not a claim) and inflated in
+        // one piece; a stream of unknown size is inflated as it comes.
+        if (!ec && file_size >= start + magic_len) {
+            std::vector<uint8_t> gz(static_cast<std::size_t>(file_size - start));
+            std::copy(magic, magic + magic_len, gz.begin());
+            const std::size_t got = magic_len + read_some(f.get(), gz.data() + magic_len, gz.size() - magic_len, path);
+            gz.resize(got);
+            return gunzip_prefix(gz, max_bytes, path);
+        }
         std::vector<uint8_t> buffer(kFileChunk);
         bool first = true;
         ChunkSource from_file = [&]() -> std::span<const uint8_t> {

@@ -41,10 +41,16 @@ BytesPrefix read_exact_content(const std::string& path, std::size_t total, Gunzi
 std::vector<uint8_t> read_file_bytes(const std::string& path, std::size_t max_bytes,
                                      Gunzip mode = Gunzip::Auto);
 
+// Which inflater gunzips. Auto: libdeflate (whole buffers, about 2x zlib's speed, see
+// docs/benchmarks.md) where the gzip trailer's size fits the limit, zlib's streaming inflate
+// for everything else (content past the limit, members of more than 4 GiB, corrupt data,
+// whose messages zlib words with the byte position). Zlib: zlib only, for benchmarks.
+enum class Inflater { Auto, Zlib };
+
 // Gunzips an in-memory gzip stream (one or more concatenated members) up to `max_bytes` of
 // output. `source` names the data in messages.
 BytesPrefix gunzip_prefix(std::span<const uint8_t> gz, std::size_t max_bytes,
-                          const std::string& source);
+                          const std::string& source, Inflater inflater = Inflater::Auto);
 
 bool starts_with_gzip_magic(std::span<const uint8_t> bytes);
 
