@@ -2,9 +2,10 @@
 // a0, a1 and the indices at each quality level, against plain squared error.
 //   fast      min/max in the mode with the finer steps; 8-value indices by projection,
 //             6-value ones by exact fit.
-//   balanced  min/max in both modes (exact fits), the better one.
-//   best      balanced, then least squares while it improves and a +-1 descent on the
-//             endpoints.
+//   balanced  min/max in both modes (exact fits), the better one; indices balanced so the
+//             block's mean error is near zero between decoders (balance_alpha).
+//   best      balanced's fits, then least squares while it improves and a +-1 descent on
+//             the endpoints, then balanced too.
 // The round counts were measured on classified MRI brain and CT engine volumes: more
 // least-squares or descent rounds changed PSNR by less than 0.05 dB.
 #pragma once
@@ -162,6 +163,49 @@ inline bool encode_alpha_small_range(const uint8_t a[16], int lo, int hi, uint8_
     return true;
 }
 
+// The block's opacity sum is what rays crossing it add up, on every decoder: with the
+// endpoints fixed, indices are moved to the neighbouring entry (by value) where that brings
+// the block's mean error, taken halfway between a rounding and a truncating decoder, closest
+// to zero for the least added squared error, until the mean is within 1/8 of a level. A
+// nearest-entry fit leaves most of a gap's faint texels rounding down (classified volumes hold
+// far more faint texels than dense ones), a small negative bias per block that hundreds of
+// samples a ray turn into a darker picture (VolPack MRI head, balanced: picture 52.6 -> 53.6 dB
+// on a rounding decoder, 51.2 -> 52.2 on a truncating one; texel PSNR unchanged).
+inline void balance_alpha(const uint8_t a[16], AlphaFit& best) {
+    // Only blocks whose palette steps are at most 8 levels (faint and soft tissue, where the
+    // bias adds up over hundreds of samples): in wider ones a moved texel costs a wide step.
+    const int span = std::abs(best.a0 - best.a1);
+    if (span > (best.a0 > best.a1 ? 56 : 40)) return;
+    uint8_t pn[8], pt[8];
+    alpha_palette(best.a0, best.a1, pn, Rounding::Nearest);
+    alpha_palette(best.a0, best.a1, pt, Rounding::Truncate);
+    int mid[8];  // twice the decoders' mean value of each entry
+    for (int k = 0; k < 8; ++k) mid[k] = pn[k] + pt[k];
+    // Entries in order of value, and each entry's place in that order.
+    int order[8], place[8];
+    for (int k = 0; k < 8; ++k) order[k] = k;
+    std::sort(order, order + 8, [&](int x, int y) { return mid[x] < mid[y]; });
+    for (int r = 0; r < 8; ++r) place[order[r]] = r;
+    int sum = 0;  // in half levels
+    for (int i = 0; i < 16; ++i) sum += mid[best.ix.k[i]] - 2 * a[i];
+    for (int round = 0; round < 16 && (sum > 4 || sum < -4); ++round) {
+        const int dir = sum > 0 ? -1 : 1;
+        int pick = -1, pick_entry = 0, pick_cost = 0;
+        for (int i = 0; i < 16; ++i) {
+            const int r = place[best.ix.k[i]] + dir;
+            if (r < 0 || r > 7) continue;
+            const int k = order[r], delta = mid[k] - mid[best.ix.k[i]];
+            if (std::abs(sum + delta) >= std::abs(sum)) continue;
+            const int now = 2 * a[i] - mid[best.ix.k[i]], then = 2 * a[i] - mid[k];
+            const int cost = then * then - now * now;
+            if (pick < 0 || cost < pick_cost) pick = i, pick_entry = k, pick_cost = cost;
+        }
+        if (pick < 0) break;
+        sum += mid[pick_entry] - mid[best.ix.k[pick]];
+        best.ix.k[pick] = uint8_t(pick_entry);
+    }
+}
+
 template <Bc3Quality Q>
 inline void encode_alpha(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
     if (encode_alpha_small_range(a, lo, hi, out)) return;
@@ -175,6 +219,7 @@ inline void encode_alpha(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
     if constexpr (Q == Bc3Quality::Fast) {
         // One fit, no error: the mode whose steps are finer, 6-value steps being range/5
         // of the inner texels against range/7 of all.
+        // (No balance_alpha here: it cost fast 2.4x its time on the MRI brain.)
         Indices ix;
         if (extremes && 7 * (hi6 - lo6) < 5 * (hi - lo)) {
             simd::fit_alpha<true, false>(a, lo6, hi6, ix);
@@ -199,6 +244,7 @@ inline void encode_alpha(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
     }
     centre_alpha(a, best);
     prefer_whole_steps(a, best);
+    balance_alpha(a, best);
     write_alpha(out, best.a0, best.a1, simd::pack3(best.ix));
 }
 
