@@ -241,6 +241,38 @@ def plot_render(args):
     save(fig, args.out)
 
 
+def plot_prepare(args):
+    t = Table(args.csv, ["scene", "threads", "read_ms", "classify_ms", "encode_ms", "total_ms"])
+    series = {}
+    for r in t.rows:
+        series.setdefault(r["scene"], {}).setdefault(t.num(r, "threads"), []).append(r)
+    if not series:
+        fail(f"{t.path}: no rows")
+    fig, (ax,) = figure(args, t, "Scene preparation time against threads", (10, 6.5))
+    stages = [("total_ms", "-", "o", "total"), ("read_ms", ":", "v", "read (gunzip, resample)"),
+              ("classify_ms", "--", "s", "classify"), ("encode_ms", "-.", "D", "encode")]
+    threads = set()
+    for i, (scene, by_threads) in enumerate(series.items()):
+        xs = sorted(by_threads)
+        threads.update(xs)
+        for column, ls, marker, label in stages:
+            ys = []
+            for x in xs:
+                v = sorted(t.num(r, column) for r in by_threads[x])
+                ys.append((v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2)
+            ax.plot(xs, ys, linestyle=ls, marker=marker, color=f"C{i}", label=f"{scene}: {label}")
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(sorted(threads))
+    ax.get_xaxis().set_major_formatter(ticker.ScalarFormatter())
+    ax.set_yscale("log")
+    plain_log(ax.yaxis)
+    ax.set_xlabel("worker threads")
+    ax.set_ylabel("time (ms, median of repeats; log scale)")
+    ax.grid(which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1), title="scene: stage")
+    save(fig, args.out)
+
+
 def label_spacings(ax, points, color):
     """Writes each point's slice spacing beside it; points that would print on top of each
     other (within a few per cent of the axes) share one label, e.g. "1, 0.5", between them."""
@@ -317,6 +349,7 @@ KINDS = {
     "compress-time": plot_compress_time,
     "compress-psnr": plot_compress_psnr,
     "render": plot_render,
+    "prepare": plot_prepare,
     "tradeoff-time": lambda a: plot_tradeoff(a, "frame_ms", "pareto_time", "frame time (ms, median; log scale)",
                                              "Image error against frame time"),
     "tradeoff-memory": lambda a: plot_tradeoff(a, "device_bytes", "pareto_memory",

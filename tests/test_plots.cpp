@@ -94,6 +94,11 @@ const std::string kRenderCsv =
     "rgba8,2,56,52.4,1.0,51.4,176\nbc3,2,56,76.6,0.9,75.7,176\n"
     "rgba8,3,92,47.1,1.0,46.1,170\nbc3,3,92,72.9,0.9,72.0,170\n";
 
+const char* kPrepareCsv =
+    "# test machine\nscene,threads,repeat,read_ms,classify_ms,encode_ms,total_ms\n"
+    "mri,1,0,400,300,150,900\nmri,1,1,410,310,160,920\nmri,2,0,400,160,80,680\nmri,2,1,390,150,80,660\n"
+    "four,1,0,2000,3000,900,6200\nfour,2,0,2000,1600,470,4200\n";
+
 // Without the psnr column (renamed), the tradeoff plots cannot be drawn.
 std::string tradeoff_csv(bool with_psnr) {
     return std::string("dataset,axis,encoding,quality,spacing,framebuffer,encode_ms,frame_ms,slices,device_bytes,") +
@@ -131,6 +136,8 @@ TEST(PlotScript, DrawsEveryKindFromACsv) {
     std::string compress = write_text(dir + "/compress.csv", kCompressCsv);
     std::string render = write_text(dir + "/render.csv", kRenderCsv);
     std::string tradeoff = write_text(dir + "/tradeoff.csv", tradeoff_csv(true));
+    std::string prepare = write_text(dir + "/prepare.csv", kPrepareCsv);
+    run_plot_script("prepare", prepare, dir + "/prepare.png", {});
     run_plot_script("memory", memory, dir + "/memory.png",
                     {"--machine", "test machine", "--budget", "10000000", "--baseline", "r8", "--volume-name=a.nii"});
     run_plot_script("compress-time", compress, dir + "/compress.png", {});
@@ -144,7 +151,8 @@ TEST(PlotScript, DrawsEveryKindFromACsv) {
     expect_plot(dir + "/render.png", 900, 600);
     expect_plot(dir + "/tradeoff.png", 950, 700);  // one dataset: one panel
     expect_plot(dir + "/tradeoff-memory.png", 950, 700);
-    EXPECT_EQ(names_in(dir).size(), 10u) << "temporary files left behind";
+    expect_plot(dir + "/prepare.png", 1000, 650);
+    EXPECT_EQ(names_in(dir).size(), 12u) << "temporary files left behind";
 }
 
 TEST(PlotScript, MissingColumnIsOneLineAndLeavesThePreviousPng) {

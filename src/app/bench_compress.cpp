@@ -138,17 +138,6 @@ double worst_bias(const Row& r) {
     return w;
 }
 
-std::vector<unsigned> parse_threads(const std::string& s) {
-    std::vector<unsigned> out;
-    for (auto& t : split_list(s)) {
-        char* end = nullptr;
-        long n = std::strtol(t.c_str(), &end, 10);
-        if (!end || *end || n < 1 || n > 1024) throw Error("--threads: '" + t + "' is not a thread count");
-        out.push_back(unsigned(n));
-    }
-    return out;
-}
-
 std::string fmt(double v, int prec = 2) {
     if (std::isinf(v)) return "inf";
     char b[64];

@@ -4,6 +4,9 @@
 #include <fstream>
 #include <thread>
 
+#include "app/cli_args.h"
+#include "util/error.h"
+
 namespace voltex {
 
 std::string machine_description() {
@@ -22,6 +25,18 @@ std::string machine_description() {
            "g++ "
 #endif
            + __VERSION__ + "; flags: " + VOLTEX_BUILD_FLAGS;
+}
+
+std::vector<unsigned> parse_threads(const std::string& s) {
+    std::vector<unsigned> out;
+    for (auto& t : split_list(s)) {
+        char* end = nullptr;
+        long n = std::strtol(t.c_str(), &end, 10);
+        if (!end || *end || n < 1 || n > 1024) throw Error("--threads: '" + t + "' is not a thread count");
+        out.push_back(unsigned(n));
+    }
+    if (out.empty()) throw Error("--threads: give at least one thread count");
+    return out;
 }
 
 double median(std::vector<double> v) {

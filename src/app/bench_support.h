@@ -11,6 +11,9 @@ std::string machine_description();
 
 double median(std::vector<double> v);
 
+// "1,2,4": thread counts from 1 to 1024; throws voltex::Error naming --threads otherwise.
+std::vector<unsigned> parse_threads(const std::string& s);
+
 // "F.png" -> "F-suffix.png"
 std::string with_suffix(const std::string& path, const std::string& suffix);
 

@@ -34,7 +34,7 @@ Usage:
                                                       desktop viewer (voltex view --help: keys)
   voltex compress VOLUME --tf TF [--encoding bc3|rgba8] [--quality Q] -o out.ktx2
                                                       classify + encode to KTX2 (scenes load it)
-  voltex memory [SCENE.json] [--volume ...] [--encoding rgba8,bc3,r8,r16] [--budget 768MiB]
+  voltex memory [SCENE.json] [--volume ...] [--encoding rgba8,bc3,bc4,r8,r16] [--budget 768MiB]
                 [--json] [--csv F] [--plot F.png] [--images]
                                                       device memory per image, volume, total
   voltex bench compress [--volume ...] [--threads 1,2,4] [--quality fast,balanced,best] [--peers]
@@ -42,6 +42,8 @@ Usage:
                                                       BC3 encoder speed and error, against peers
   voltex bench render [SCENE.json] [--frames 10] [-o F.png] [--csv F] [--plot F.png]
                                                       memory fit and RGBA8-vs-BC3 frame times
+  voltex bench prepare [SCENE.json ...] [--threads 1,2,4,8,16] [--repeats 3] [--csv F] [--plot F.png]
+                                                      scene preparation per stage against threads
   voltex tradeoff [SCENE.json] [options] [--csv F] [--plot F.png] [--images DIR]
                   [--frames 5] [--reference-step 0.05]
                                                       speed/memory/error sweep against the CPU reference

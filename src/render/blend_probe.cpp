@@ -44,13 +44,7 @@ HalfBlendRounding run_probe(VulkanContext& ctx) {
     VkDevice dev = ctx.device();
     RenderTarget t = create_render_target(ctx, 4, 4, VK_FORMAT_R16G16B16A16_SFLOAT,
                                           VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, "blend probe");
-    VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16};
-    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pli.pushConstantRangeCount = 1;
-    pli.pPushConstantRanges = &push;
-    VkPipelineLayout pl = VK_NULL_HANDLE;
-    vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &pl), "vkCreatePipelineLayout");
-    UniquePipelineLayout layout(dev, pl);
+    UniquePipelineLayout layout = make_pipeline_layout(dev, VK_NULL_HANDLE, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16});
     UniqueShaderModule vs = make_shader_module(dev, spv_resolve_vert, sizeof(spv_resolve_vert));
     UniqueShaderModule fs = make_shader_module(dev, spv_probe_frag, sizeof(spv_probe_frag));
     PipelineDesc d;

@@ -44,16 +44,7 @@ ProjectionResolve::ProjectionResolve(VulkanContext& ctx, const RenderTarget& acc
     VkDescriptorSetLayout sl = VK_NULL_HANDLE;
     vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &sl), "vkCreateDescriptorSetLayout");
     set_layout_ = UniqueDescriptorSetLayout(dev, sl);
-    VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(ResolvePush)};
-    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    VkDescriptorSetLayout layouts[] = {set_layout_};
-    pli.setLayoutCount = 1;
-    pli.pSetLayouts = layouts;
-    pli.pushConstantRangeCount = 1;
-    pli.pPushConstantRanges = &push;
-    VkPipelineLayout pl = VK_NULL_HANDLE;
-    vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &pl), "vkCreatePipelineLayout");
-    layout_ = UniquePipelineLayout(dev, pl);
+    layout_ = make_pipeline_layout(dev, set_layout_, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(ResolvePush)});
     vertex_ = make_shader_module(dev, spv_resolve_vert, sizeof(spv_resolve_vert));
     fragment_ = make_shader_module(dev, spv_resolve_frag, sizeof(spv_resolve_frag));
     PipelineDesc d;

@@ -43,6 +43,17 @@ UniqueShaderModule make_shader_module(VkDevice dev, const uint32_t* code, std::s
     return UniqueShaderModule(dev, m);
 }
 
+UniquePipelineLayout make_pipeline_layout(VkDevice dev, VkDescriptorSetLayout set_layout, VkPushConstantRange push) {
+    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pli.setLayoutCount = set_layout != VK_NULL_HANDLE ? 1 : 0;
+    pli.pSetLayouts = &set_layout;
+    pli.pushConstantRangeCount = 1;
+    pli.pPushConstantRanges = &push;
+    VkPipelineLayout pl = VK_NULL_HANDLE;
+    vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &pl), "vkCreatePipelineLayout");
+    return UniquePipelineLayout(dev, pl);
+}
+
 UniquePipeline make_pipeline(VkDevice dev, const PipelineDesc& d) {
     VkPipelineShaderStageCreateInfo stages[2]{};
     stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
@@ -108,16 +119,8 @@ SlicePipelines::SlicePipelines(VulkanContext& ctx) : ctx_(ctx) {
     vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &sl), "vkCreateDescriptorSetLayout");
     set_layout_ = UniqueDescriptorSetLayout(dev, sl);
 
-    VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(SlicePushConstants)};
-    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    VkDescriptorSetLayout layouts[] = {set_layout_};
-    pli.setLayoutCount = 1;
-    pli.pSetLayouts = layouts;
-    pli.pushConstantRangeCount = 1;
-    pli.pPushConstantRanges = &push;
-    VkPipelineLayout pl = VK_NULL_HANDLE;
-    vk_check(vkCreatePipelineLayout(dev, &pli, nullptr, &pl), "vkCreatePipelineLayout");
-    layout_ = UniquePipelineLayout(dev, pl);
+    layout_ = make_pipeline_layout(
+        dev, set_layout_, {VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(SlicePushConstants)});
 
     vertex_ = make_shader_module(dev, spv_slice_vert, sizeof(spv_slice_vert));
     fragment_ = make_shader_module(dev, spv_slice_frag, sizeof(spv_slice_frag));

@@ -53,6 +53,10 @@ private:
 
 UniqueShaderModule make_shader_module(VkDevice dev, const uint32_t* code, std::size_t bytes);
 
+// A pipeline layout of at most one descriptor set layout (VK_NULL_HANDLE: none) and one push
+// constant range: what every pipeline here takes.
+UniquePipelineLayout make_pipeline_layout(VkDevice dev, VkDescriptorSetLayout set_layout, VkPushConstantRange push);
+
 // The fixed-function state every pipeline here shares, for one colour attachment.
 struct PipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;

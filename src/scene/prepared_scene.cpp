@@ -247,6 +247,7 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     // The crop, in the file's grid, comes before any resampling; the box it keeps stays
     // where it lay in the whole volume: its centre moves off the volume's by crop_offset.
     glm::dvec3 crop_offset(0.0);
+    const auto shaped = std::chrono::steady_clock::now();
     if (spec.crop) {
         std::array<uint32_t, 3> begin{}, size{};
         for (int a = 0; a < 3; ++a) {
@@ -264,6 +265,7 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
         vol = crop(vol, begin, size);
     }
     if (spec.resample) vol = resample_trilinear(vol, *spec.resample);
+    const double shape_ms = ms_since(shaped);  // counted with reading: all before classification
     apply_rescale(vol, spec.rescale_slope, spec.rescale_intercept);
     check_finite_values(vol);
     pv.dims = vol.dims;
@@ -284,6 +286,7 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     PrepareOptions o = options;
     if (render.blend != BlendMode::Composite) o.skip_empty = false;
     pv.textures = *make_textures(pv, {resolve_encoding(spec, render), spec.quality, tf}, o, pool);
+    pv.times.read_ms = shape_ms;
     pv.times.classify_ms = pv.textures.classify_ms;
     pv.times.encode_ms = pv.textures.encode_ms;
     return pv;
@@ -430,7 +433,7 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareO
             continue;
         }
         PreparedVolume pv = prepare_volume(r.spec, std::move(*r.volume), scene.render, pool, options);
-        pv.times.read_ms = r.read_ms;
+        pv.times.read_ms += r.read_ms;
         out.volumes.push_back(std::move(pv));
     }
     update_bounds(out);

@@ -1,0 +1,88 @@
+// voltex bench prepare [SCENE.json ...] [--threads 1,2,4,8,16] [--repeats N] [--csv F] [--plot F.png]
+//
+// How the whole front end scales with threads: prepare_scene (read and gunzip, crop and
+// resample, classify or window, encode every brick) timed per stage, median of --repeats
+// runs at each thread count, the speed-up against the first count. Thread counts above the
+// machine's are run too (and marked), so the same command gives a curve on any machine.
+// Default scenes: the MRI brain and the four-volume comparison scene.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "app/bench_support.h"
+#include "app/cli_args.h"
+#include "app/commands.h"
+#include "scene/prepared_scene.h"
+#include "scene/scene.h"
+#include "util/assets.h"
+#include "util/atomic_file.h"
+#include "util/plot_script.h"
+
+namespace voltex {
+
+int bench_prepare(const CommandArgs& all) {
+    std::vector<unsigned> threads;
+    CommandArgs argv;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        if (all[i] == "--threads" && i + 1 < all.size()) threads = parse_threads(all[++i]);
+        else argv.push_back(all[i]);
+    }
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    if (threads.empty())
+        for (unsigned t : {1u, 2u, 4u, 8u, 16u})
+            if (t <= cores) threads.push_back(t);
+    Args args(argv, {});
+    std::vector<std::string> scenes = args.positionals();
+    const unsigned repeats = args.count("--repeats", 1, 100).value_or(3);
+    auto csv = args.value("--csv");
+    auto plot = args.value("--plot");
+    args.finish();
+    if (scenes.empty()) scenes = {asset_path("scenes/mri_brain.json"), asset_path("scenes/four_volumes.json")};
+
+    const std::string machine = machine_description();
+    std::cout << "voltex bench prepare\n" << machine << "\nmedian of " << repeats
+              << " runs at each thread count; read = read, gunzip, crop and resample\n\n";
+    std::ostringstream csv_text;
+    csv_text << "scene,threads,repeat,read_ms,classify_ms,encode_ms,total_ms\n";
+    char line[256];
+    std::snprintf(line, sizeof line, "%-24s %7s %9s %9s %9s %9s %8s\n", "scene", "threads", "read ms", "classify",
+                  "encode", "total", "speed-up");
+    std::cout << line;
+    for (const std::string& path : scenes) {
+        const Scene scene = load_scene_file(path);
+        const std::string name = std::filesystem::path(path).stem().string();
+        double first_total = 0;
+        for (unsigned t : threads) {
+            WorkerPool pool(t);
+            std::vector<double> read, classify, encode, total;
+            for (unsigned r = 0; r < repeats; ++r) {
+                const auto t0 = std::chrono::steady_clock::now();
+                const PreparedScene p = prepare_scene(scene, pool, {4096, true});
+                total.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+                read.push_back(p.times.read_ms);
+                classify.push_back(p.times.classify_ms);
+                encode.push_back(p.times.encode_ms);
+                csv_text << name << "," << t << "," << r << "," << read.back() << "," << classify.back() << ","
+                         << encode.back() << "," << total.back() << "\n";
+            }
+            const double m = median(total);
+            if (t == threads.front()) first_total = m;
+            std::snprintf(line, sizeof line, "%-24s %7u %9.1f %9.1f %9.1f %9.1f %7.2fx%s\n", name.c_str(), t,
+                          median(read), median(classify), median(encode), m, first_total / m,
+                          t > cores ? " (more threads than cores)" : "");
+            std::cout << line << std::flush;
+        }
+    }
+    const std::string text = "# " + machine + "\n" + csv_text.str();
+    if (csv) write_file_atomically(*csv, [&](std::ostream& o) { o << text; });
+    if (plot) {
+        PlotCsv data(csv, *plot, text);
+        run_plot_script("prepare", data.path(), *plot, {"--machine", machine});
+    }
+    return 0;
+}
+
+}  // namespace voltex
