@@ -1145,6 +1145,10 @@ TEST(Resample, TrilinearIdentityAndLinearRamp) {
     EXPECT_EQ(same.spacing, v.spacing);
 
     const Volume up = resample_trilinear(v, {10, 8, 6});
+    for (unsigned threads : {1u, 2u, 3u}) {  // rows shared among threads: the same values
+        WorkerPool pool(threads);
+        EXPECT_EQ(resample_trilinear(v, {10, 8, 6}, &pool).values, up.values) << threads << " threads";
+    }
     EXPECT_DOUBLE_EQ(up.spacing[0], 0.5);
     EXPECT_DOUBLE_EQ(up.spacing[1], 1.0);
     EXPECT_DOUBLE_EQ(up.spacing[2], 1.5);

@@ -264,7 +264,7 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
         }
         vol = crop(vol, begin, size);
     }
-    if (spec.resample) vol = resample_trilinear(vol, *spec.resample);
+    if (spec.resample) vol = resample_trilinear(vol, *spec.resample, &pool);
     const double shape_ms = ms_since(shaped);  // counted with reading: all before classification
     apply_rescale(vol, spec.rescale_slope, spec.rescale_intercept);
     check_finite_values(vol);

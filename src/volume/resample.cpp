@@ -131,7 +131,7 @@ Volume downsample2(const Volume& v) {
     return out;
 }
 
-Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims) {
+Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims, WorkerPool* pool) {
     check_input(v, "resample");
     check_dims({new_dims[0], new_dims[1], new_dims[2]}, v.source + " (resample target)");
     Volume out = like(v, new_dims);
@@ -150,9 +150,12 @@ Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims) {
     const std::vector<Tap> ty = taps(v.dims[1], new_dims[1]);
     const std::vector<Tap> tz = taps(v.dims[2], new_dims[2]);
     auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
-    std::size_t i = 0;
-    for (const Tap& z : tz) {
-        for (const Tap& y : ty) {
+    // One output row (y, z) at a time; rows are independent, so any split gives the same bytes.
+    auto rows = [&](std::size_t begin, std::size_t end) {
+        for (std::size_t row = begin; row < end; ++row) {
+            const Tap& z = tz[row / new_dims[1]];
+            const Tap& y = ty[row % new_dims[1]];
+            std::size_t i = row * new_dims[0];
             for (const Tap& x : tx) {
                 const double c00 = lerp(v.at(x.i0, y.i0, z.i0), v.at(x.i1, y.i0, z.i0), x.t);
                 const double c10 = lerp(v.at(x.i0, y.i1, z.i0), v.at(x.i1, y.i1, z.i0), x.t);
@@ -162,7 +165,10 @@ Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims) {
                 out.values[i++] = representable(static_cast<float>(c), v.type);
             }
         }
-    }
+    };
+    const std::size_t row_count = std::size_t(new_dims[1]) * new_dims[2];
+    if (pool) pool->parallel_for(row_count, 64, rows);
+    else rows(0, row_count);
     return out;
 }
 

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 
+#include "util/worker_pool.h"
 #include "volume/volume.h"
 
 namespace voltex {
@@ -24,8 +25,9 @@ Volume downsample2(const Volume& v);
 
 // Resamples to `new_dims` over the same physical extent (spacing = old spacing * old dims /
 // new dims), sampling the input trilinearly at each new voxel's centre and clamping to the
-// edge voxels outside the input's centres. Equal dims give an exact copy.
-Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims);
+// edge voxels outside the input's centres. Equal dims give an exact copy. With a pool, rows
+// are shared among its threads (the same values whatever the thread count).
+Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims, WorkerPool* pool = nullptr);
 
 // Values clamped to `type`'s range and rounded (integer types) or copied (f32).
 Volume convert_type(const Volume& v, VoxelType type);
