@@ -303,7 +303,9 @@ def plot_tradeoff(args, x_column, pareto_column, x_label, default_title):
     fig, axes = figure(args, t, default_title, (7 * len(datasets) + 2.5, 7), len(datasets))
 
     def setting(r):  # everything but the spacing; the quality only matters to BC3
-        return (r["encoding"], r["quality"] if r["encoding"] == "bc3" else "", r["framebuffer"])
+        flags = " ".join(f for f, column in (("pre-integrated", "preintegrated"), ("shaded", "shading"))
+                         if r.get(column, "0") == "1")
+        return (r["encoding"], r["quality"] if r["encoding"] == "bc3" else "", r["framebuffer"], flags)
 
     settings = list(dict.fromkeys(setting(r) for r in t.rows))
     handles = {}
@@ -322,7 +324,7 @@ def plot_tradeoff(args, x_column, pareto_column, x_label, default_title):
             # A sweep (3+ spacings) is labelled point by point; a few points name their
             # spacings in the legend instead, where they cannot collide with the sweeps' labels.
             sweep = len(points) >= 3
-            label = " ".join(k for k in key[:2] if k) + f", {key[2]} target"
+            label = " ".join(k for k in (key[0], key[1], key[3]) if k) + f", {key[2]} target"
             if not sweep:
                 label += " (spacing " + ", ".join(sorted({f"{p[0]:g}" for p in points}, key=float, reverse=True)) + ")"
             color = f"C{i % 10}"
