@@ -19,6 +19,7 @@
 
 #include "test_support.h"
 #include "util/atomic_file.h"
+#include "classify/scalar_fields.h"
 #include "util/error.h"
 #include "volume/file_bytes.h"
 #include "volume/nifti_reader.h"
@@ -1148,6 +1149,17 @@ TEST(Resample, TrilinearIdentityAndLinearRamp) {
     for (unsigned threads : {1u, 2u, 3u}) {  // rows shared among threads: the same values
         WorkerPool pool(threads);
         EXPECT_EQ(resample_trilinear(v, {10, 8, 6}, &pool).values, up.values) << threads << " threads";
+        // And the range of a region, scanned in row chunks by the pool: that of one pass.
+        const Region region{{1, 2, 0}, {9, 6, 6}};
+        const ValueRange one = region_range(up, region), shared = region_range(up, region, &pool);
+        EXPECT_EQ(shared.min, one.min);
+        EXPECT_EQ(shared.max, one.max);
+        float lo = 1e30f, hi = -1e30f;
+        for (uint32_t z = 0; z < 6; ++z)
+            for (uint32_t y = 2; y < 8; ++y)
+                for (uint32_t x = 1; x < 10; ++x) lo = std::min(lo, up.at(x, y, z)), hi = std::max(hi, up.at(x, y, z));
+        EXPECT_EQ(one.min, lo);
+        EXPECT_EQ(one.max, hi);
     }
     EXPECT_DOUBLE_EQ(up.spacing[0], 0.5);
     EXPECT_DOUBLE_EQ(up.spacing[1], 1.0);

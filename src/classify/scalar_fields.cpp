@@ -11,17 +11,31 @@ uint16_t quantise(double t) { return uint16_t(std::lround(std::clamp(t, 0.0, 1.0
 
 }  // namespace
 
-ValueRange region_range(const Volume& v, const Region& r) {
-    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    for (uint32_t z = 0; z < r.dims[2]; ++z)
-        for (uint32_t y = 0; y < r.dims[1]; ++y) {
-            const float* row = &v.values[(std::size_t(r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] +
-                                         r.origin[0]];
-            for (uint32_t x = 0; x < r.dims[0]; ++x) {
-                if (!std::isfinite(row[x])) continue;
-                lo = std::min(lo, row[x]), hi = std::max(hi, row[x]);
+ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
+    // Rows in chunks of 64, each chunk's extremes in its own slot: the same result whatever
+    // the thread count.
+    constexpr std::size_t kRows = 64;
+    const std::size_t rows = std::size_t(r.dims[1]) * r.dims[2];
+    std::vector<std::pair<float, float>> part((rows + kRows - 1) / kRows,
+                                              {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
+    auto scan = [&](std::size_t begin, std::size_t end) {
+        for (std::size_t c = begin / kRows; c * kRows < end; ++c) {
+            float lo = part[c].first, hi = part[c].second;
+            for (std::size_t row = std::max(begin, c * kRows); row < std::min(end, (c + 1) * kRows); ++row) {
+                const std::size_t y = row % r.dims[1], z = row / r.dims[1];
+                const float* p = &v.values[((r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] + r.origin[0]];
+                for (uint32_t x = 0; x < r.dims[0]; ++x) {
+                    if (!std::isfinite(p[x])) continue;
+                    lo = std::min(lo, p[x]), hi = std::max(hi, p[x]);
+                }
             }
+            part[c] = {lo, hi};
         }
+    };
+    if (pool) pool->parallel_for(rows, kRows, scan);
+    else scan(0, rows);
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (const auto& [a, b] : part) lo = std::min(lo, a), hi = std::max(hi, b);
     if (lo > hi) return {};
     return {lo, hi};
 }

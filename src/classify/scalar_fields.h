@@ -42,7 +42,8 @@ struct Region {
 };
 
 // Finite minimum and maximum of the scalars in the region.
-ValueRange region_range(const Volume& v, const Region& r);
+// With a pool, rows are shared among its threads.
+ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool = nullptr);
 
 // The region's scalars as 16-bit texels over the window.
 ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool);

@@ -39,9 +39,9 @@ Region image_region(const BrickPlan& p) { return {p.image_origin, p.image_dims};
 // ones whose values all lie beyond one end of the window, where any TF that fits the
 // window is transparent.
 void mark_empty_scalar_bricks(std::vector<BrickPlan>& plan, const PreparedVolume& v, const TransferFunction& tf,
-                              const ScalarWindow& w, bool for_tf_edits) {
+                              const ScalarWindow& w, bool for_tf_edits, WorkerPool& pool) {
     for (BrickPlan& b : plan) {
-        ValueRange r = region_range(v.scalars, image_region(b));
+        ValueRange r = region_range(v.scalars, image_region(b), &pool);
         b.value_min = r.min, b.value_max = r.max;
         if (for_tf_edits)
             b.empty = (r.max <= w.lo && !any_visible(tf, v.range, r.min, r.max)) ||
@@ -171,7 +171,7 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
         // Nothing to classify: the shader applies the TF. Only the window depends on it.
         t.window = scalar_window(req.tf, v.range, options.whole_range_window ? 16 : texel_bits(req.encoding));
         if (has_gradient(req.encoding)) t.gradient_scale = gradient_scale(v.scalars, v.range);
-        mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits);
+        mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits, pool);
     } else {
         if (progress) progress("classifying", 0);
         t.rgba = classify(v.scalars, req.tf, pool);
