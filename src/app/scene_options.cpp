@@ -130,6 +130,15 @@ Scene scene_from_args(Args& args) {
         scene.placement = *pl;
     }
     RenderSpec& r = scene.render;
+    // A named section aims the camera at it; --azimuth and --elevation below may still turn it.
+    if (auto sec = args.value("--section")) {
+        r.section = parse_section(*sec, "--section");
+        aim_at_section(*r.section, scene.camera);
+    }
+    if (auto off = args.number("--section-offset")) {
+        if (!r.section) throw Error("--section-offset: only with --section");
+        r.section->offset = *off;
+    }
     if (auto t = args.count("--threads", 1, 1024)) r.threads = *t;
     if (auto w = args.count("--width", 1, 16384)) r.width = *w;
     if (auto h = args.count("--height", 1, 16384)) r.height = *h;
@@ -212,6 +221,10 @@ std::string shared_options_help() {
                           an axis); the box stays where it lay in the volume
   --clip-plane NX,NY,NZ,D keep world points with n.p + d >= 0; repeatable, at most 6 (with
                           centred placement the first volume's centre is the origin)
+  --section sagittal|coronal|axial|NX,NY,NZ,D   a section view: the scalars on one plane
+                          (scalar encodings), opaque, through the TF or --window; named ones
+                          go through the scene's centre, seen straight on (orthographic)
+  --section-offset MM     move a named section along its axis
   --threads N             worker threads (default: hardware concurrency)
   --width W --height H    image size (default 512x512)
   --azimuth D --elevation D --zoom F --fov D --orthographic    camera

@@ -139,6 +139,25 @@ ReferenceImage render_reference(const std::vector<ReferenceVolume>& volumes, con
                     }
                 }
                 lo = std::max(lo, t_near);
+                if (settings.section) {
+                    // The scalar where the ray meets the plane, shown as a projection shows it.
+                    double* out = &img.rgb[3 * (py * cam.width + px)];
+                    glm::dvec3 c = settings.background;
+                    const glm::dvec3 n(*settings.section);
+                    const double along = glm::dot(n, ray.dir);
+                    const double t = along != 0 ? -(glm::dot(n, ray.origin) + settings.section->w) / along : -1;
+                    const glm::dvec3 p = ray.origin + t * ray.dir;
+                    if (t > 0 && t >= t_near && inside_clip_planes(settings.clip_planes, p))
+                        for (const auto& b : prepared) {
+                            const glm::dvec3 u(b.world_to_unit * glm::dvec4(p, 1.0));
+                            if (u.x < 0 || u.y < 0 || u.z < 0 || u.x > 1 || u.y > 1 || u.z > 1 || !b.v->scalars) continue;
+                            const glm::dvec3 tex = b.tex_min + u * (b.tex_max - b.tex_min);
+                            c = projected_colour(*b.v, sample_trilinear(*b.v->scalars, tex), settings.window_level);
+                            break;
+                        }
+                    for (int k = 0; k < 3; ++k) out[k] = c[k];
+                    continue;
+                }
                 const glm::dvec3 to_eye = cam.orthographic ? -cam.forward : -ray.dir;
                 glm::dvec3 color(0.0);
                 double alpha = 0.0;

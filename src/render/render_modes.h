@@ -36,6 +36,24 @@ struct WindowLevel {
 using ClipPlane = glm::dvec4;
 inline constexpr std::size_t kMaxClipPlanes = 6;
 
+// A section view: the scalars on one plane, opaque, through the TF's colour or a
+// window/level (as a projection shows them). Named sections are planes normal to a world
+// axis through the scene's centre, moved by `offset` along it: sagittal (x), coronal (y),
+// axial (z); `plane` is an explicit one (n.p + d = 0, n unit length).
+struct SectionSpec {
+    int axis = -1;                    // 0, 1, 2; -1: `plane`
+    double offset = 0;                // world units along the axis
+    ClipPlane plane{0.0, 0.0, 1.0, 0.0};
+};
+// The plane of `s` for a scene centred at `centre`.
+inline ClipPlane section_plane(const SectionSpec& s, const glm::dvec3& centre) {
+    if (s.axis < 0) return s.plane;
+    ClipPlane p(0.0);
+    p[s.axis] = 1.0;
+    p.w = -(centre[s.axis] + s.offset);
+    return p;
+}
+
 // Whether `p` lies on the kept side of every plane.
 inline bool inside_clip_planes(const std::vector<ClipPlane>& planes, const glm::dvec3& p) {
     for (const ClipPlane& c : planes)

@@ -209,7 +209,8 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     std::vector<SliceBox> slice_boxes;
     slice_boxes.reserve(m.boxes.size());
     for (auto& b : m.boxes) slice_boxes.push_back(b.box);
-    SliceGeometry geo = build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes);
+    SliceGeometry geo = m.modes.section ? build_section_geometry(slice_boxes, *m.modes.section, m.modes.clip_planes)
+                                        : build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes);
     info.planes = geo.planes;
     info.polygons = geo.polygons;
     if (!geo.vertices.empty()) {

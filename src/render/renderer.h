@@ -49,6 +49,7 @@ struct RenderModes {
     bool preintegrated = true;
     std::optional<WindowLevel> window_level;  // projection modes: grayscale instead of the TF
     std::vector<ClipPlane> clip_planes;       // world space, applied to the slice polygons
+    std::optional<ClipPlane> section;         // a section view: only this plane, drawn as a projection
 };
 
 struct FrameInfo {

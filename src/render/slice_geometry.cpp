@@ -114,6 +114,27 @@ std::vector<SliceVertex> slice_polygon(const SliceBox& box, glm::dvec3 normal, d
     return {p.v.begin(), p.v.begin() + p.count};
 }
 
+SliceGeometry build_section_geometry(const std::vector<SliceBox>& boxes, const ClipPlane& plane,
+                                     const std::vector<ClipPlane>& clip_planes) {
+    SliceGeometry g;
+    const glm::dvec3 n(plane);
+    for (uint32_t b = 0; b < boxes.size(); ++b) {
+        SlicePolygon poly = cut_box(boxes[b], n, -plane.w);
+        for (const ClipPlane& c : clip_planes) clip_polygon(poly, c);
+        if (poly.count == 0) continue;
+        ++g.polygons;
+        const uint32_t first = uint32_t(g.vertices.size());
+        for (uint32_t i = 1; i + 1 < poly.count; ++i) {
+            g.vertices.push_back(poly.v[0]);
+            g.vertices.push_back(poly.v[i]);
+            g.vertices.push_back(poly.v[i + 1]);
+        }
+        g.draws.push_back({b, first, uint32_t(g.vertices.size()) - first});
+    }
+    g.planes = g.polygons > 0 ? 1 : 0;
+    return g;
+}
+
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
                                    glm::dvec3 scene_centre, double step,
                                    const std::vector<ClipPlane>& clip_planes) {

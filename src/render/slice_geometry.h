@@ -75,4 +75,9 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
                                    glm::dvec3 scene_centre, double step,
                                    const std::vector<ClipPlane>& clip_planes = {});
 
+// The polygons where one plane (n.p + d = 0) cuts the boxes, for a section view: one
+// "slice" per box, clipped by `clip_planes`.
+SliceGeometry build_section_geometry(const std::vector<SliceBox>& boxes, const ClipPlane& plane,
+                                     const std::vector<ClipPlane>& clip_planes = {});
+
 }  // namespace voltex

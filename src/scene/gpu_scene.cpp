@@ -126,7 +126,18 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
 }
 
 RenderModes render_modes(const RenderSpec& r) {
-    return {r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes};
+    return {r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes, std::nullopt};
+}
+
+RenderModes render_modes(const PreparedScene& scene) {
+    const RenderSpec& r = scene.scene.render;
+    RenderModes m = render_modes(r);
+    if (r.section) {
+        // The plane's scalars, each drawn once: the maximum of one value is the value.
+        m.section = section_plane(*r.section, scene.centre);
+        m.blend = BlendMode::Mip;
+    }
+    return m;
 }
 
 Camera scene_camera(const PreparedScene& scene) {
@@ -145,7 +156,7 @@ HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, W
     const double step = r.spacing * scene.delta0;
     if (r.preintegrated) out.preintegration_ms = write_preintegration(ctx, gpu, scene, step, pool);
     Renderer renderer(ctx, {r.width, r.height, out.framebuffer.format, r.background});
-    renderer.set_modes(render_modes(r));
+    renderer.set_modes(render_modes(scene));
     renderer.set_scene(draw_volumes(scene, gpu), draw_boxes(scene, gpu));
     out.frame = renderer.render(out.camera, scene.centre, step, scene.delta0);
     out.device_bytes = ctx.ledger().total();

@@ -52,6 +52,8 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g);
 
 // The modes the scene's settings ask for.
 RenderModes render_modes(const RenderSpec& r);
+// The same for a prepared scene: a section view's plane resolved against the scene's centre.
+RenderModes render_modes(const PreparedScene& scene);
 
 // The render target's format: the scene's own, or for auto the choice for this device and
 // the scene's slice count (render/blend_probe.h).

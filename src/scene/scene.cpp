@@ -296,6 +296,24 @@ ClipPlane parse_clip_plane(const std::string& text, const std::string& source) {
     return unit_clip_plane({v[0], v[1], v[2], v[3]}, source);
 }
 
+SectionSpec parse_section(const std::string& text, const std::string& source) {
+    SectionSpec s;
+    if (text == "sagittal") s.axis = 0;
+    else if (text == "coronal") s.axis = 1;
+    else if (text == "axial") s.axis = 2;
+    else if (text.find(',') != std::string::npos) s.plane = parse_clip_plane(text, source);
+    else throw Error(source + ": expected sagittal, coronal, axial or NX,NY,NZ,D, got '" + text + "'");
+    return s;
+}
+
+void aim_at_section(const SectionSpec& s, CameraParams& cam) {
+    if (s.axis < 0) return;
+    cam.orthographic = true;
+    // From the +x side, from -y (the front, in LPS patient space), from +z above.
+    cam.azimuth_deg = s.axis == 0 ? 90 : 0;
+    cam.elevation_deg = s.axis == 2 ? 90 : 0;
+}
+
 Scene parse_scene(const std::string& text, const std::string& source, const std::string& base_dir) {
     json j;
     try {
@@ -341,7 +359,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (j.contains("render")) {
         const json& rd = j["render"];
         r.only_keys(rd, "render", {"spacing", "framebuffer", "threads", "budget", "device", "shading",
-                                   "preintegrated", "blend", "window", "clip_planes"});
+                                   "preintegrated", "blend", "window", "clip_planes", "section", "section_offset"});
         if (rd.contains("spacing")) {
             s.render.spacing = r.number(rd["spacing"], "render.spacing");
             if (s.render.spacing <= 0) throw r.fail("render.spacing", "must be positive");
@@ -365,6 +383,22 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
             auto b = parse_blend(r.string(rd["blend"], "render.blend"));
             if (!b) throw r.fail("render.blend", "must be \"composite\", \"mip\", \"minip\" or \"average\"");
             s.render.blend = *b;
+        }
+        if (rd.contains("section")) {
+            const json& sj = rd["section"];
+            if (sj.is_string()) {
+                s.render.section = parse_section(sj.get<std::string>(), source + ": render.section");
+            } else if (sj.is_array() && sj.size() == 4) {
+                glm::dvec4 v4;
+                for (int i = 0; i < 4; ++i) v4[i] = r.number(sj[i], "render.section");
+                SectionSpec sec;
+                sec.plane = unit_clip_plane(v4, source + ": render.section");
+                s.render.section = sec;
+            } else {
+                throw r.fail("render.section", "must be \"sagittal\", \"coronal\", \"axial\" or [nx, ny, nz, d]");
+            }
+            if (rd.contains("section_offset")) s.render.section->offset = r.number(rd["section_offset"], "render.section_offset");
+            aim_at_section(*s.render.section, s.camera);
         }
         if (rd.contains("clip_planes")) {
             const json& cp = rd["clip_planes"];

@@ -34,6 +34,11 @@ CropBox parse_crop(const std::string& text, const std::string& source);
 // "NX,NY,NZ,D": keep n.p + d >= 0; normalised so that d is in world units. Throws naming `source`.
 ClipPlane parse_clip_plane(const std::string& text, const std::string& source);
 
+// "sagittal", "coronal", "axial" (normal x, y, z through the scene's centre) or "NX,NY,NZ,D".
+SectionSpec parse_section(const std::string& text, const std::string& source);
+// The camera that looks straight at a named section (orthographic; unchanged for a plane).
+void aim_at_section(const SectionSpec& s, CameraParams& cam);
+
 // Where volumes sit in the world. centre: each volume's centre at its `translate`, its axes
 // the world's (the file's orientation unused). file: where the file's header puts it
 // (Volume::index_to_patient, patient space LPS in mm), then moved by translate/rotate/scale.
@@ -77,6 +82,7 @@ struct RenderSpec {
     std::string device;                // Vulkan device index or name substring
     std::string cache_dir;             // encoded-texture cache (--cache DIR); empty: none
     std::vector<ClipPlane> clip_planes;  // world space (render/render_modes.h); at most 6
+    std::optional<SectionSpec> section;  // a section view instead of the volume rendering
 };
 
 struct Scene {
