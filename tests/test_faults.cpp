@@ -9,6 +9,19 @@
 
 #include <unistd.h>
 
+// The leak test below leaks a buffer on purpose; LeakSanitizer (the sanitizer build) is told
+// not to count what the driver allocates for it.
+#if defined(__SANITIZE_ADDRESS__)
+#define VOLTEX_LSAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VOLTEX_LSAN 1
+#endif
+#endif
+#ifdef VOLTEX_LSAN
+#include <sanitizer/lsan_interface.h>
+#endif
+
 #include <gtest/gtest.h>
 
 #include "gpu/gpu_resources.h"
@@ -91,7 +104,14 @@ TEST(Faults, ObjectLeftAliveIsReportedAtDeviceDestruction) {
         bi.size = 256;
         bi.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
         VkBuffer leaked = VK_NULL_HANDLE;
-        ASSERT_EQ(vkCreateBuffer(ctx.device(), &bi, nullptr, &leaked), VK_SUCCESS);
+#ifdef VOLTEX_LSAN
+        __lsan_disable();
+#endif
+        const VkResult made = vkCreateBuffer(ctx.device(), &bi, nullptr, &leaked);
+#ifdef VOLTEX_LSAN
+        __lsan_enable();
+#endif
+        ASSERT_EQ(made, VK_SUCCESS);
         EXPECT_EQ(log->count(), 0u);
     }
     EXPECT_GE(log->count(), 1u) << "a VkBuffer alive at vkDestroyDevice went unreported";
