@@ -4,7 +4,7 @@
 # regression inputs (fuzz/regressions/<target>/), then fuzzes each target for SECONDS.
 # A crash stops the script with a non-zero status; the input is left in BUILD/fuzz/crashes/.
 #
-#   scripts/fuzz.sh                  25 s per target (what CI runs)
+#   scripts/fuzz.sh                  25 s per target (CI runs 20)
 #   scripts/fuzz.sh 600 dicom tiff   longer, some targets only (local hunting)
 #
 # BUILD is $VOLTEX_FUZZ_BUILD or build-fuzz; an existing VOLTEX_FUZZ=ON build is reused.
