@@ -384,6 +384,29 @@ TEST(ViewerXvfb, ScriptedTfEditsMatchRenderWithTheSameTf) {
     expect_same_pixels("edited TF", c, render("tf_c", kSmall + " " + kCamera + " --tf " + edited_tf));
 }
 
+// C cuts the volume with a plane through the scene's centre facing the camera (issue 14,
+// item 2): the picture is what `voltex render --clip-plane` gives for that plane, and it turns
+// with the camera.
+TEST(ViewerXvfb, CutPlaneMatchesRenderWithTheSameClipPlane) {
+    VOLTEX_REQUIRE_DISPLAY();
+    CommandRun r = view("cut", kSmall,
+                        "camera 40 25 1.2\nui off\nscreenshot " + out_path("cut_a.png") + "\nkey c\nprint-state\nscreenshot " +
+                            out_path("cut_b.png") + "\nquit\n");
+    EXPECT_NE(r.out.find(", cut on"), std::string::npos) << r.out;
+    // The plane the viewer used: the default scene's centre and the scripted camera's direction.
+    WorkerPool pool(1);
+    const PreparedScene s = prepare_scene(default_scene(), pool, {4096, true});
+    CameraParams p = s.scene.camera;
+    p.azimuth_deg = 40, p.elevation_deg = 25, p.zoom = 1.2;
+    const Camera cam = make_orbit_camera(p, s.centre, s.radius, 256, 256);
+    char plane[256];
+    std::snprintf(plane, sizeof plane, "%.17g,%.17g,%.17g,%.17g", cam.forward.x, cam.forward.y, cam.forward.z,
+                  -glm::dot(cam.forward, s.centre));
+    const Rgba8Image whole = read_png_rgba8(out_path("cut_a.png")), cut = read_png_rgba8(out_path("cut_b.png"));
+    expect_different("the cut", whole, cut);
+    expect_same_pixels("cut plane", cut, render("cut_b", kSmall + " " + kCamera + " --clip-plane " + plane));
+}
+
 // With the UI drawn (ImGui's Vulkan backend, the help overlay), keys that re-encode, and
 // --frames: still no validation message, exit status 0, and the frame time is reported.
 TEST(ViewerXvfb, ExitsCleanlyWithTheUiUnderValidation) {

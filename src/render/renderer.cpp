@@ -202,6 +202,8 @@ void Renderer::set_modes(const RenderModes& modes) {
 
 const RenderModes& Renderer::modes() const { return impl_->modes; }
 
+void Renderer::set_clip_planes(std::vector<ClipPlane> planes) { impl_->modes.clip_planes = std::move(planes); }
+
 FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 scene_centre, double step, double delta0) {
     Impl& m = *impl_;
     FrameInfo info;

@@ -73,6 +73,9 @@ public:
     // Throws voltex::Error for modes the scene's encodings cannot show (a projection of a
     // pre-classified texture).
     void set_modes(const RenderModes& modes);
+    // Only the clip planes: they shape the slice polygons record() builds, so no device work
+    // waits for this (the viewer turns a cut plane with the camera every frame).
+    void set_clip_planes(std::vector<ClipPlane> planes);
     const RenderModes& modes() const;
 
     // Records the frame into `cb`. `step` is the slice spacing and `delta0` the opacity

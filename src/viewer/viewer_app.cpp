@@ -156,9 +156,15 @@ void ViewerApp::typed(unsigned codepoint) {
         case 'h': case 'H': set_help_visible(!help_visible_); break;
         case 'u': case 'U': set_ui_visible(!ui_visible_); break;
         case 'r': case 'R': reset_camera(); break;
+        case 'c': case 'C': set_cut(!cut_); break;
         case 'q': case 'Q': quit(); break;
         default: break;
     }
+}
+
+void ViewerApp::set_cut(bool on) {
+    cut_ = on;
+    scene_dirty_ = true;
 }
 
 void ViewerApp::key(int glfw_key) {
@@ -448,6 +454,14 @@ void ViewerApp::draw_frame() {
     const double spacing = spacing_ * (interactive_ ? kInteractiveSpacingFactor : 1);
     const PreparedScene& ps = scene_.prepared;
     const Camera cam = make_orbit_camera(camera_.params, ps.centre, ps.radius, e.width, e.height);
+    if (render) {
+        // The scene's planes, and with the cut on one more facing the camera through the centre:
+        // what lies beyond it stays (the same plane `voltex render --clip-plane` takes).
+        std::vector<ClipPlane> planes = ps.scene.render.clip_planes;
+        if (cut_ && planes.size() < kMaxClipPlanes)
+            planes.push_back(ClipPlane(cam.forward, -glm::dot(cam.forward, ps.centre)));
+        renderer_->set_clip_planes(std::move(planes));
+    }
     if (render && ps.scene.render.preintegrated) write_preintegration(*ctx_, scene_.gpu, ps, spacing * ps.delta0, *ui_pool_);
 
     FrameRecipe recipe;

@@ -103,6 +103,9 @@ public:
     void set_ui_visible(bool v);
     bool help_visible() const { return help_visible_; }
     void set_help_visible(bool v);
+    // A cut: a plane through the scene's centre facing the camera, the near half cut away (C).
+    bool cut() const { return cut_; }
+    void set_cut(bool on);
 
     // --- window
     void resize_window(uint32_t width, uint32_t height);
@@ -168,7 +171,7 @@ private:
     std::size_t selected_ = 0;
     double spacing_ = 0.5;
     FramebufferFormat framebuffer_ = FramebufferFormat::Rgba16f;
-    bool ui_visible_ = true, help_visible_ = false;
+    bool ui_visible_ = true, help_visible_ = false, cut_ = false;
     bool quit_ = false, pretend_minimised_ = false;
     bool scene_dirty_ = true;  // the volume picture must be rendered again
     bool interactive_ = false;

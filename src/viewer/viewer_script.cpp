@@ -285,8 +285,9 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
     } else if (n == "print-state") {
         const ViewerStats& s = app.stats();
         std::cout << "state: interactive " << (app.interactive() ? "yes" : "no") << ", spacing drawn "
-                  << s.spacing_drawn << ", " << s.render.planes << " slices, framebuffer "
-                  << framebuffer_name(app.framebuffer()) << ", encoding " << encoding_name(app.encoding()) << std::endl;
+                  << s.spacing_drawn << ", " << s.render.planes << " slices, cut " << (app.cut() ? "on" : "off")
+                  << ", framebuffer " << framebuffer_name(app.framebuffer()) << ", encoding "
+                  << encoding_name(app.encoding()) << std::endl;
     } else if (n == "quit") {
         app.quit();
     }

@@ -127,6 +127,7 @@ const char* viewer_bindings_text() {
            "middle drag,\n"
            "shift+left drag    pan\n"
            "R                  reset the camera\n"
+           "C                  cut: a plane through the centre facing you, near half away\n"
            "E                  next texture encoding (every volume)\n"
            "+ / -              slice spacing x2 / /2\n"
            "F                  next framebuffer precision\n"
