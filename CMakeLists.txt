@@ -127,7 +127,6 @@ if(benchmark_FOUND AND NOT VOLTEX_SANITIZE)
   add_executable(voltex_microbench microbench/bc3_block_bench.cpp microbench/tf_tables_bench.cpp
                  microbench/gunzip_bench.cpp)
   target_compile_options(voltex_microbench PRIVATE ${VOLTEX_WARNINGS})
-  target_compile_definitions(voltex_microbench PRIVATE VOLTEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_link_libraries(voltex_microbench PRIVATE voltex_core benchmark::benchmark)
 endif()
 

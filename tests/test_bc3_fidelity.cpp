@@ -210,18 +210,6 @@ TEST(Bc3Fidelity, StraightColourIsDefinedWhereTheFilterReachesIt) {
 
 namespace {
 
-const Volume& cthead() {
-    static const Volume v = [] {
-        RawOptions o;
-        o.dims = {256, 256, 113};
-        o.type = VoxelType::I16;
-        o.big_endian = true;
-        o.spacing = {1, 1, 2};
-        return read_volume(shared_data("CThead_256x256x113_int16be.raw.gz"), &o);
-    }();
-    return v;
-}
-
 struct Picture {
     Rgba8Image image;
     std::vector<float> rgb;
@@ -302,7 +290,7 @@ void expect_no_cast(const Fidelity& f, const std::string& name) {
 TEST(Bc3Fidelity, GrayscaleCtAndMriHaveNoCast) {
     VOLTEX_REQUIRE(std::filesystem::exists(shared_data("CThead_256x256x113_int16be.raw.gz")), "../shared/data/CThead");
     auto ctx = make_context();
-    const Volume ct = crop(cthead(), {64, 48, 24}, {128, 128, 64});
+    const Volume ct = crop(shared_cthead(), {64, 48, 24}, {128, 128, 64});
     expect_no_cast(measure(*ctx, ct, "grayscale", side_view(), "ct_grayscale", -1024), "CT head, grayscale");
     VOLTEX_REQUIRE(std::filesystem::exists(mri_brain()), mri_brain());
     const Volume mri = crop(read_volume(mri_brain(), ReadOptions{}), {40, 40, 40}, {96, 96, 64});
@@ -328,7 +316,7 @@ TEST(Bc3Fidelity, GrayscaleCtAndMriHaveNoCast) {
 TEST(Bc3Fidelity, FaintSkinKeepsItsColour) {
     VOLTEX_REQUIRE(std::filesystem::exists(shared_data("CThead_256x256x113_int16be.raw.gz")), "../shared/data/CThead");
     auto ctx = make_context();
-    Volume ct = crop(cthead(), {32, 32, 16}, {192, 192, 80});
+    Volume ct = crop(shared_cthead(), {32, 32, 16}, {192, 192, 80});
     const Fidelity f = measure(*ctx, ct, "ct-bone", side_view(), "ct_bone", -1024);  // Hounsfield units
     EXPECT_GE(f.bc3.psnr, 38.0);
     EXPECT_GE(f.bc3.psnr, f.rgba8.psnr - 1.0);

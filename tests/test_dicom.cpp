@@ -33,24 +33,11 @@ using voltex::test::TempDir;
 namespace {
 
 
-// The whole CThead (0..3272, stored as big-endian int16), read once.
-const Volume& cthead() {
-    static const Volume v = [] {
-        RawOptions o;
-        o.dims = {256, 256, 113};
-        o.type = VoxelType::I16;
-        o.big_endian = true;
-        o.spacing = {1, 1, 2};
-        return read_volume(test::shared_data("CThead_256x256x113_int16be.raw.gz"), &o);
-    }();
-    return v;
-}
-
 // 64x64x16 of the head around the orbits: bone, soft tissue and air in one block.
 constexpr std::array<uint32_t, 3> kBegin{96, 80, 48};
 constexpr std::array<uint32_t, 3> kSize{64, 64, 16};
 const Volume& source_crop() {
-    static const Volume v = crop(cthead(), kBegin, kSize);
+    static const Volume v = crop(test::shared_cthead(), kBegin, kSize);
     return v;
 }
 
@@ -271,7 +258,7 @@ TEST(Dicom, TransferSyntaxes) {
 // 14.04 degrees), so after correction voxel (x, y, z) is the source voxel wherever y >= z.
 TEST(Dicom, GantryTiltIsResampledWithAWarning) {
     REQUIRE_CTHEAD();
-    const Volume big = crop(cthead(), kBegin, {64, 64 + 16, 16});
+    const Volume big = crop(test::shared_cthead(), kBegin, {64, 64 + 16, 16});
     TempDir dir;
     for (uint32_t z = 0; z < 16; ++z) {
         DicomSliceSpec s = slice_spec(source_crop(), z);

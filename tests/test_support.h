@@ -17,6 +17,7 @@
 
 #include "gpu/vulkan_context.h"
 #include "util/error.h"
+#include "volume/read_volume.h"
 
 namespace voltex::test {
 
@@ -25,6 +26,19 @@ inline std::string shared_data(const std::string& name) {
     return source_dir() + "/../shared/data/" + name;
 }
 inline std::string mri_brain() { return "/usr/share/mricron/templates/ch2better.nii.gz"; }
+// The whole UNC CThead from ../shared/data (256x256x113, big-endian int16 0..3272, 1x1x2 mm),
+// read once per test process.
+inline const Volume& shared_cthead() {
+    static const Volume v = [] {
+        RawOptions o;
+        o.dims = {256, 256, 113};
+        o.type = VoxelType::I16;
+        o.big_endian = true;
+        o.spacing = {1, 1, 2};
+        return read_volume(shared_data("CThead_256x256x113_int16be.raw.gz"), &o);
+    }();
+    return v;
+}
 // build/test-output/<Suite.Test>: a folder per test, because ctest runs tests as parallel
 // processes and two tests writing one file name (a TF, a scene) raced each other.
 inline std::string output_dir() {

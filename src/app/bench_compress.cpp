@@ -88,7 +88,7 @@ std::vector<BenchVolume> default_volumes() {
     std::vector<BenchVolume> present;
     for (BenchVolume& b : v) {
         if (std::filesystem::exists(b.spec.path)) present.push_back(std::move(b));
-        else std::cout << "(skipped, not on this machine: " << b.spec.path << ")\n";
+        else std::cout << "(skipped, not on this machine: " << shown_path(b.spec.path) << ")\n";
     }
     return present;
 }
@@ -262,7 +262,7 @@ int bench_compress(const CommandArgs& all) {
         const RgbaVolume texels = classify_straight(v.scalars, v.textures.tf, pool);
         const ReferenceImage truth = exact_picture(prepared, pool);
         std::cout << bv.label << ": " << texels.dims[0] << "x" << texels.dims[1] << "x" << texels.dims[2] << ", "
-                  << v.scalars.source << "\n";
+                  << shown_path(v.scalars.source) << "\n";
         auto picture = [&](Row& r) {
             for (int k = 0; k < 2; ++k)
                 r.picture[k] = picture_error(

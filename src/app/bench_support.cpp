@@ -1,6 +1,7 @@
 #include "app/bench_support.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
@@ -37,6 +38,12 @@ std::vector<unsigned> parse_threads(const std::string& s) {
     }
     if (out.empty()) throw Error("--threads: give at least one thread count");
     return out;
+}
+
+std::string shown_path(const std::string& path) {
+    const std::filesystem::path p = std::filesystem::path(path).lexically_normal();
+    const std::string rel = p.lexically_relative(std::filesystem::path(VOLTEX_SOURCE_DIR).lexically_normal()).string();
+    return rel.empty() || rel.rfind("../../", 0) == 0 ? path : rel;
 }
 
 double median(std::vector<double> v) {

@@ -14,6 +14,11 @@ double median(std::vector<double> v);
 // "1,2,4": thread counts from 1 to 1024; throws voltex::Error naming --threads otherwise.
 std::vector<unsigned> parse_threads(const std::string& s);
 
+// A data path as a benchmark table shows it: relative to the source tree where it lies in it
+// or beside it (build/data/..., ../shared/data/...), so tables committed to docs/ name no
+// machine's folders; other paths (Debian's /usr/share/...) as they are.
+std::string shown_path(const std::string& path);
+
 // "F.png" -> "F-suffix.png"
 std::string with_suffix(const std::string& path, const std::string& suffix);
 

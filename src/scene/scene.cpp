@@ -39,6 +39,11 @@ struct Reader {
         if (!j.is_array() || j.size() != 3) throw fail(field, "must be an array of 3 numbers");
         return {number(j[0], field), number(j[1], field), number(j[2], field)};
     }
+    // A plane [nx, ny, nz, d] as four numbers (normalised by unit_clip_plane).
+    glm::dvec4 plane(const json& j, const std::string& field) const {
+        if (!j.is_array() || j.size() != 4) throw fail(field, "each plane must be [nx, ny, nz, d]");
+        return {number(j[0], field), number(j[1], field), number(j[2], field), number(j[3], field)};
+    }
     std::string string(const json& j, const std::string& field) const {
         if (!j.is_string()) throw fail(field, "must be a string");
         return j.get<std::string>();
@@ -388,11 +393,9 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
             const json& sj = rd["section"];
             if (sj.is_string()) {
                 s.render.section = parse_section(sj.get<std::string>(), source + ": render.section");
-            } else if (sj.is_array() && sj.size() == 4) {
-                glm::dvec4 v4;
-                for (int i = 0; i < 4; ++i) v4[i] = r.number(sj[i], "render.section");
+            } else if (sj.is_array()) {
                 SectionSpec sec;
-                sec.plane = unit_clip_plane(v4, source + ": render.section");
+                sec.plane = unit_clip_plane(r.plane(sj, "render.section"), source + ": render.section");
                 s.render.section = sec;
             } else {
                 throw r.fail("render.section", "must be \"sagittal\", \"coronal\", \"axial\" or [nx, ny, nz, d]");
@@ -404,12 +407,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
             const json& cp = rd["clip_planes"];
             if (!cp.is_array() || cp.size() > kMaxClipPlanes)
                 throw r.fail("render.clip_planes", "must be a list of at most 6 planes [nx, ny, nz, d]");
-            for (const json& p : cp) {
-                if (!p.is_array() || p.size() != 4) throw r.fail("render.clip_planes", "each plane must be [nx, ny, nz, d]");
-                glm::dvec4 v4;
-                for (int i = 0; i < 4; ++i) v4[i] = r.number(p[i], "render.clip_planes");
-                s.render.clip_planes.push_back(unit_clip_plane(v4, source + ": render.clip_planes"));
-            }
+            for (const json& p : cp)
+                s.render.clip_planes.push_back(unit_clip_plane(r.plane(p, "render.clip_planes"), source + ": render.clip_planes"));
         }
         if (rd.contains("window")) {
             const json& w = rd["window"];
