@@ -125,6 +125,9 @@ std::optional<BytesPrefix> inflate_whole(std::span<const uint8_t> gz, std::size_
     const std::size_t isize = std::size_t(t[0]) | std::size_t(t[1]) << 8 | std::size_t(t[2]) << 16 |
                               std::size_t(t[3]) << 24;
     if (isize > max_bytes) return std::nullopt;  // past the limit: zlib stops at it
+    // DEFLATE expands at most 1032:1; a trailer claiming more lies, and must not size a buffer
+    // (a 1 KiB file claiming 900 MB): zlib, which grows with the real output, reports it.
+    if (isize / 1032 > gz.size()) return std::nullopt;
     struct Freer {
         void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
     };
