@@ -108,6 +108,9 @@ TEST(Bc3Gpu, Ktx2VolumeInASceneRendersLikeItsSource) {
         Scene scene = default_scene();
         scene.render.width = scene.render.height = 128;
         scene.volumes[0].encoding = e;
+        // Whole bricks on both sides: a scalar KTX2 has no voxels to find empty cells in, and
+        // the polygons of other cells rasterise a few edge pixels differently.
+        scene.render.occupancy_cell = 0;
         PreparedScene from_file = prepare_scene(scene, pool);
         const PreparedVolume& v = from_file.volumes[0];
         std::string ktx = output_dir() + "/head-" + encoding_name(e) + ".ktx2";

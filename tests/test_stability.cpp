@@ -346,7 +346,8 @@ TEST(Stability, TenThousandSlicesMatchAnalytic) {
         fit_ortho(s, 5.5);
         GpuFrame f = render_gpu(*ctx, s);
         EXPECT_EQ(f.frame.planes, 10000u);
-        EXPECT_EQ(f.frame.draw_calls, 1u);  // one box: all planes in one draw
+        // One box: all planes in one draw between two refreshes of the termination mask.
+        EXPECT_EQ(f.frame.draw_calls, f.frame.mask_refreshes + 1);
         ASSERT_TRUE(f.all_finite());
         const uint8_t* t = s.volumes[0].textures.rgba.texel(0, 0, 0);
         ASSERT_EQ(t[3], 3);
@@ -995,6 +996,7 @@ TEST(Stability, AllTransparentTransferFunctionGivesTheBackgroundExactly) {
                     *make_textures(s.volumes[0], {Encoding::Rgba8, Bc3Quality::Balanced, s.volumes[0].textures.tf},
                                    every, pool);
                 ASSERT_EQ(s.volumes[0].textures.bricks.size(), 1u);
+                s.scene.render.occupancy_cell = 0;  // and no empty-space skipping either
             }
             GpuFrame f = render_gpu(*ctx, s);
             if (forced) {

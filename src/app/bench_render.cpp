@@ -22,8 +22,76 @@
 
 namespace voltex {
 
+namespace {
+
+// What each encoding's frame costs with and without what the renderer leaves out: early ray
+// termination (front to back) and empty-space skipping by occupancy cells, every variant's
+// frames interleaved with the others' in one orbit.
+template <class Side>
+void bench_skipping(VulkanContext& ctx, std::vector<Side>& sides, uint32_t frames) {
+    struct Variant {
+        const char* name;
+        bool front_to_back;
+        uint32_t cell;
+    };
+    const Variant variants[] = {{"back to front, whole bricks", false, 0},
+                                {"back to front, 16^3 cells", false, 16},
+                                {"front to back, whole bricks", true, 0},
+                                {"front to back, 16^3 cells", true, 16},
+                                {"front to back, 8^3 cells", true, 8}};
+    struct Run {
+        std::unique_ptr<Renderer> renderer;
+        std::vector<double> ms;
+        FrameInfo last;
+    };
+    std::vector<std::vector<Run>> runs(sides.size());
+    for (std::size_t i = 0; i < sides.size(); ++i) {
+        PreparedScene& s = *sides[i].scene;
+        RenderSpec& r = s.scene.render;
+        const uint32_t cell = r.occupancy_cell;
+        for (const Variant& v : variants) {
+            Run run;
+            run.renderer = std::make_unique<Renderer>(ctx, TargetDesc{r.width, r.height, target_format(ctx, s).format,
+                                                                      r.background});
+            RenderModes m = render_modes(r);
+            m.compositing.front_to_back = v.front_to_back;
+            run.renderer->set_modes(m);
+            r.occupancy_cell = v.cell;
+            run.renderer->set_scene(draw_volumes(s, sides[i].gpu), draw_boxes(s, sides[i].gpu));
+            r.occupancy_cell = cell;
+            runs[i].push_back(std::move(run));
+        }
+    }
+    for (uint32_t f = 0; f <= frames; ++f)
+        for (std::size_t i = 0; i < sides.size(); ++i)
+            for (Run& run : runs[i]) {
+                PreparedScene& s = *sides[i].scene;
+                CameraParams cam = s.scene.camera;
+                cam.azimuth_deg += 360.0 * (f == 0 ? 0 : f - 1) / frames;
+                Camera c = make_orbit_camera(cam, s.centre, s.radius, s.scene.render.width, s.scene.render.height);
+                FrameInfo info = run.renderer->render(c, s.centre, s.scene.render.spacing * s.delta0, s.delta0);
+                if (f == 0) continue;
+                run.ms.push_back(info.geometry_ms + info.gpu_ms);
+                run.last = info;
+            }
+    std::cout << "\nwhat the frame leaves out, median of " << frames << " frames, variants interleaved:\n";
+    for (std::size_t i = 0; i < sides.size(); ++i) {
+        const double base = median(runs[i][0].ms);
+        for (std::size_t k = 0; k < runs[i].size(); ++k) {
+            const Run& run = runs[i][k];
+            char line[256];
+            std::snprintf(line, sizeof line, "  %-6s %-28s %8.1f ms  x%.2f  (%u polygons, %u draws, geometry %.1f ms)\n",
+                          encoding_name(sides[i].e), variants[k].name, median(run.ms), base / median(run.ms),
+                          run.last.polygons, run.last.draw_calls, run.last.geometry_ms);
+            std::cout << line;
+        }
+    }
+}
+
+}  // namespace
+
 int bench_render(const CommandArgs& argv) {
-    Args args(argv, {"--orthographic", "--validation"});
+    Args args(argv, {"--orthographic", "--validation", "--skipping"});
     auto positional = args.positionals();
     if (positional.empty() && args.values("--volume").empty()) {
         // The comparison scene is the default here, not the built-in render scene.
@@ -36,6 +104,7 @@ int bench_render(const CommandArgs& argv) {
     std::string out = args.value("-o").value_or("bench_render.png");
     auto csv = args.value("--csv");
     auto plot = args.value("--plot");
+    const bool skipping = args.flag("--skipping");
     const ContextOptions co = context_options(args, scene);
     args.finish();
 
@@ -118,6 +187,7 @@ int bench_render(const CommandArgs& argv) {
     std::snprintf(line, sizeof line, "  rgba8: median %.1f ms\n  bc3:   median %.1f ms\n  bc3 / rgba8 = %.3f\n", rgba,
                   bc3, bc3 / rgba);
     std::cout << line;
+    if (skipping) bench_skipping(ctx, sides, frames);
     const std::string machine = machine_description() + "; device " + ctx.device_name();
     const std::string text = "# " + machine + "\n" + csv_text.str();
     if (csv) write_file_atomically(*csv, [&](std::ostream& o) { o << text; });

@@ -170,6 +170,20 @@ Scene scene_from_args(Args& args) {
         if (!m) throw Error("--blend: must be composite, mip, minip or average, got '" + *b + "'");
         r.blend = *m;
     }
+    if (auto o = args.value("--order")) {
+        if (*o != "front-to-back" && *o != "back-to-front")
+            throw Error("--order: must be front-to-back or back-to-front, got '" + *o + "'");
+        r.compositing.front_to_back = *o == "front-to-back";
+    }
+    if (auto e = args.number("--termination")) {
+        if (!(*e >= 0 && *e < 1)) throw Error("--termination: must be in [0, 1) (0: rays never stop early)");
+        r.compositing.eps = *e;
+    }
+    if (auto n = args.count("--termination-every", 1, 100000)) r.compositing.every = *n;
+    if (auto c = args.count("--occupancy-cell", 0, 1024)) {
+        if (*c % 4 != 0) throw Error("--occupancy-cell: must be 0 (off) or a multiple of 4 voxels");
+        r.occupancy_cell = *c;
+    }
     if (auto w = args.value("--window")) {
         auto cw = split_list(*w);
         double c = 0, width = 0;
@@ -212,6 +226,12 @@ std::string shared_options_help() {
   --shading on|off        Blinn-Phong headlight shading of scalar encodings (default off)
   --preintegrated on|off  pre-integrated classification of scalar encodings (default on)
   --blend composite|mip|minip|average        how samples along a ray combine (default composite)
+  --order front-to-back|back-to-front   composite order (default front-to-back: under
+                          blending, rays stop once opaque; back-to-front: over, every slice)
+  --termination EPS       front to back: a ray stops at opacity 1 - EPS (default 1/256; 0: never)
+  --termination-every N   slices between updates of the termination mask (default 32)
+  --occupancy-cell N      empty-space skipping: slice only cells of N^3 voxels the TF shows
+                          (default 16, a multiple of 4; 0: whole bricks)
   --window C,W            MIP/MinIP/average: grayscale window centre and width (data units)
   --placement auto|centre|file   where volumes sit: centre (each at its translate, the
                           file's orientation unused), file (where the header puts it: NIfTI

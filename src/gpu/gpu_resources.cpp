@@ -61,7 +61,7 @@ GpuImage create_image(VulkanContext& ctx, const ImageDesc& desc, std::string pur
                   : desc.type == VK_IMAGE_TYPE_1D ? VK_IMAGE_VIEW_TYPE_1D
                                                   : VK_IMAGE_VIEW_TYPE_2D;
     vi.format = desc.format;
-    vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vi.subresourceRange = {desc.aspect, 0, 1, 0, 1};
     VkImageView view = VK_NULL_HANDLE;
     vk_check(vkCreateImageView(ctx.device(), &vi, nullptr, &view), "vkCreateImageView");
     img.view = UniqueImageView(ctx.device(), view);

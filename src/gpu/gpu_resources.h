@@ -22,6 +22,7 @@ struct ImageDesc {
     VkFormat format = VK_FORMAT_R8G8B8A8_UNORM;
     VkExtent3D extent{1, 1, 1};
     VkImageUsageFlags usage = 0;
+    VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;  // of the view
 };
 
 struct GpuImage {

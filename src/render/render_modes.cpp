@@ -18,4 +18,6 @@ std::optional<BlendMode> parse_blend(const std::string& s) {
     return std::nullopt;
 }
 
+const char* order_name(const Compositing& c) { return c.front_to_back ? "front-to-back" : "back-to-front"; }
+
 }  // namespace voltex

@@ -17,6 +17,19 @@ enum class BlendMode { Composite, Mip, MinIp, Average };
 const char* blend_name(BlendMode b);  // "composite", "mip", "minip", "average"
 std::optional<BlendMode> parse_blend(const std::string& s);
 
+// The order slices composite in. Front to back blends each slice *under* what is there
+// (src ONE_MINUS_DST_ALPHA, dst ONE) and lets a ray stop once it is opaque: a stencil mask,
+// refreshed every `every` slices, stops shading where the accumulated opacity has reached
+// 1 - eps (what is behind can change such a pixel by at most eps). Back to front blends
+// "over" and shades every slice: kept for comparison. Only composite blending has an order.
+struct Compositing {
+    bool front_to_back = true;
+    double eps = 1.0 / 256;  // 0: no early termination (front to back still)
+    uint32_t every = 32;     // slices between mask refreshes
+    bool operator==(const Compositing&) const = default;
+};
+const char* order_name(const Compositing& c);  // "front-to-back", "back-to-front"
+
 // Blinn-Phong with a headlight: colour * (ambient + diffuse |n.l|) + specular |n.h|^shininess,
 // faded out where the gradient is small (classify/scalar_fields.h).
 struct Shading {

@@ -52,8 +52,7 @@ RenderTarget create_render_target(VulkanContext& ctx, uint32_t width, uint32_t h
     d.type = VK_IMAGE_TYPE_2D;
     d.format = format;
     d.extent = {width, height, 1};
-    d.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-              (final_layout == VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL ? VK_IMAGE_USAGE_SAMPLED_BIT : 0);
+    d.usage = kRenderTargetUsage;  // sampled: by a later pass, or by the early-termination mask
     t.image = create_image(ctx, d, purpose, MemoryKind::RenderTarget);
 
     ColorPassDesc p;

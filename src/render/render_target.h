@@ -35,6 +35,10 @@ struct RenderTarget {
     uint32_t width = 0, height = 0;
 };
 
+// The usage of every render target (what memory estimates must create their images with).
+inline constexpr VkImageUsageFlags kRenderTargetUsage =
+    VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+
 RenderTarget create_render_target(VulkanContext& ctx, uint32_t width, uint32_t height, VkFormat format,
                                   VkImageLayout final_layout, const std::string& purpose);
 

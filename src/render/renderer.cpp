@@ -1,11 +1,14 @@
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstring>
+#include <map>
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include "render/early_termination.h"
 #include "render/projection_resolve.h"
 #include "render/slice_pipelines.h"
 
@@ -36,10 +39,16 @@ struct Renderer::Impl {
     RenderModes modes;
     std::optional<TfTextures> placeholder;  // bound where a volume has no TF tables
     UniqueDescriptorPool descriptor_pool;
-    std::vector<VkDescriptorSet> sets;      // per box
+    std::vector<VkDescriptorSet> sets;      // per texture
+    std::vector<uint32_t> box_set;          // per box: its texture's set (its draw group)
     GpuBuffer vertices;
     std::optional<RenderTarget> accumulation;  // projection modes
     std::optional<ProjectionResolve> resolve;
+    std::optional<EarlyTermination> early;     // composite, front to back
+
+    bool front_to_back() const {
+        return modes.blend == BlendMode::Composite && !modes.section && modes.compositing.front_to_back;
+    }
 
     Impl(VulkanContext& c, const TargetDesc& t)
         : ctx(c),
@@ -63,6 +72,7 @@ struct Renderer::Impl {
     }
 
     void update_modes() {
+        if (front_to_back() && !early) early.emplace(ctx, target);
         volume_modes.clear();
         for (const DrawVolume& v : volumes)
             volume_modes.push_back(slice_mode(v.encoding, modes.blend, modes.shading, modes.preintegrated));
@@ -81,9 +91,18 @@ struct Renderer::Impl {
 
     void write_sets() {
         sets.clear();
+        box_set.clear();
         descriptor_pool.reset();
         if (boxes.empty()) return;
-        const uint32_t n = uint32_t(boxes.size());
+        // One set per texture: the parts of a brick share it, and their draws.
+        std::vector<uint32_t> owner;  // per set: the first box of its texture
+        std::map<const GpuImage*, uint32_t> set_of;
+        for (uint32_t i = 0; i < boxes.size(); ++i) {
+            auto [it, added] = set_of.emplace(boxes[i].texture, uint32_t(owner.size()));
+            if (added) owner.push_back(i);
+            box_set.push_back(it->second);
+        }
+        const uint32_t n = uint32_t(owner.size());
         VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * n},
                                          {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n}};
         VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -101,9 +120,10 @@ struct Renderer::Impl {
         sets.resize(n);
         vk_check(vkAllocateDescriptorSets(ctx.device(), &ai, sets.data()), "vkAllocateDescriptorSets");
         for (uint32_t i = 0; i < n; ++i) {
-            const TfTextures& tf = tables_of(volumes.at(boxes[i].volume));
+            const DrawBox& box = boxes[owner[i]];
+            const TfTextures& tf = tables_of(volumes.at(box.volume));
             VkDescriptorImageInfo images[3] = {
-                {pipelines.sampler(), boxes[i].texture->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+                {pipelines.sampler(), box.texture->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
                 {pipelines.sampler(), tf.table.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
                 {pipelines.sampler(), tf.preint.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}};
             VkDescriptorBufferInfo ubo{tf.uniforms.buffer, 0, sizeof(VolumeUniforms)};
@@ -137,31 +157,35 @@ struct Renderer::Impl {
         vkCmdSetScissor(cb, 0, 1, &scissor);
     }
 
-    // The slices, in the order of the geometry, into the pass that is open.
+    // The vertices [first, end) of the geometry, in its order, into the pass that is open.
     void draw_slices(VkCommandBuffer cb, VkRenderPass pass, const SliceGeometry& geo, const SlicePushConstants& base,
-                     FrameInfo& info) {
-        if (geo.draws.empty()) return;
+                     FrameInfo& info, uint32_t first, uint32_t end, bool front_to_back) {
+        if (geo.draws.empty() || first >= end) return;
         VkDeviceSize offset = 0;
         VkBuffer vb = vertices.buffer;
         vkCmdBindVertexBuffers(cb, 0, 1, &vb, &offset);
         VkPipeline bound = VK_NULL_HANDLE;
-        uint32_t bound_box = UINT32_MAX;
-        for (const DrawRange& d : geo.draws) {
-            VkPipeline p = pipelines.get(volume_modes.at(boxes[d.box].volume), pass);
+        uint32_t bound_set = UINT32_MAX;
+        for (const DrawRange& range : geo.draws) {
+            const uint32_t lo = std::max(range.first_vertex, first);
+            const uint32_t hi = std::min(range.first_vertex + range.vertex_count, end);
+            if (lo >= hi) continue;
+            const DrawRange d{range.box, lo, hi - lo};
+            VkPipeline p = pipelines.get(volume_modes.at(boxes[d.box].volume), pass, front_to_back);
             if (p != bound) {
                 vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
                 vkCmdPushConstants(cb, pipelines.layout(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                                    sizeof(base), &base);
                 bound = p;
             }
-            if (d.box != bound_box) {
-                vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.layout(), 0, 1, &sets[d.box], 0,
-                                        nullptr);
+            if (box_set[d.box] != bound_set) {
+                vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.layout(), 0, 1,
+                                        &sets[box_set[d.box]], 0, nullptr);
                 const VkExtent3D e = boxes[d.box].texture->desc.extent;
                 const float texel[4] = {1.0f / float(e.width), 1.0f / float(e.height), 1.0f / float(e.depth), 0};
                 vkCmdPushConstants(cb, pipelines.layout(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
                                    offsetof(SlicePushConstants, texel), sizeof(texel), texel);
-                bound_box = d.box;
+                bound_set = box_set[d.box];
             }
             vkCmdDraw(cb, d.vertex_count, 1, d.first_vertex, 0);
             ++info.draw_calls;
@@ -211,8 +235,12 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     std::vector<SliceBox> slice_boxes;
     slice_boxes.reserve(m.boxes.size());
     for (auto& b : m.boxes) slice_boxes.push_back(b.box);
+    const bool f2b = m.front_to_back();
+    if (f2b && !m.early) m.early.emplace(m.ctx, m.target);
     SliceGeometry geo = m.modes.section ? build_section_geometry(slice_boxes, *m.modes.section, m.modes.clip_planes)
-                                        : build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes);
+                                        : build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes,
+                                                               f2b ? SliceOrder::FrontToBack : SliceOrder::BackToFront,
+                                                               m.box_set);
     info.planes = geo.planes;
     info.polygons = geo.polygons;
     if (!geo.vertices.empty()) {
@@ -231,14 +259,42 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     pc.forward_ortho[2] = float(cam.forward.z), pc.forward_ortho[3] = cam.orthographic ? 1.0f : 0.0f;
 
     const glm::vec3 bg = target_.background;
+    const uint32_t all = uint32_t(geo.vertices.size());
+    if (f2b) {
+        // Slices under the picture, nearest first; every `every` planes the mask stops the
+        // rays that are opaque (eps 0: none stop).
+        // The pauses fall on plane numbers (multiples of `every`), not on counts of planes
+        // drawn, so that leaving out boxes (empty cells, bricks) moves no pause and changes
+        // no pixel.
+        const Compositing& c = m.modes.compositing;
+        const int64_t every = std::max<int64_t>(c.every, 1);
+        auto segment = [&](uint32_t p) {
+            const int64_t k = geo.plane_numbers[p];
+            return c.eps > 0 ? (k >= 0 ? k / every : -((-k + every - 1) / every)) : 0;
+        };
+        m.early->begin(cb, true);
+        for (uint32_t p = 0; p < geo.planes;) {
+            uint32_t q = p + 1;
+            while (q < geo.planes && segment(q) == segment(p)) ++q;
+            if (p > 0) {
+                m.early->refresh_mask(cb, float(1.0 - c.eps));
+                m.early->begin(cb, false);
+                ++info.mask_refreshes;
+            }
+            m.draw_slices(cb, m.early->slice_pass(), geo, pc, info, geo.plane_starts[p], geo.plane_starts[q], true);
+            p = q;
+        }
+        m.early->finish(cb, bg);
+        return info;
+    }
     if (m.modes.blend == BlendMode::Composite || m.volumes.empty()) {
         m.begin_pass(cb, m.target, {{bg.r, bg.g, bg.b, 1.0f}});
-        m.draw_slices(cb, m.target.pass, geo, pc, info);
+        m.draw_slices(cb, m.target.pass, geo, pc, info, 0, all, false);
         vkCmdEndRenderPass(cb);
         return info;
     }
     m.begin_pass(cb, *m.accumulation, {{0, 0, 0, 0}});
-    m.draw_slices(cb, m.accumulation->pass, geo, pc, info);
+    m.draw_slices(cb, m.accumulation->pass, geo, pc, info, 0, all, false);
     vkCmdEndRenderPass(cb);
     m.begin_pass(cb, m.target, {{bg.r, bg.g, bg.b, 1.0f}});
     m.resolve->record(cb, m.target.width, m.target.height, m.modes.blend, bg, m.modes.window_level,

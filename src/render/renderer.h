@@ -50,10 +50,12 @@ struct RenderModes {
     std::optional<WindowLevel> window_level;  // projection modes: grayscale instead of the TF
     std::vector<ClipPlane> clip_planes;       // world space, applied to the slice polygons
     std::optional<ClipPlane> section;         // a section view: only this plane, drawn as a projection
+    Compositing compositing;                  // composite blending only
 };
 
 struct FrameInfo {
     uint32_t planes = 0, polygons = 0, draw_calls = 0;
+    uint32_t mask_refreshes = 0;  // front to back: early-termination mask updates
     double geometry_ms = 0;  // CPU time building slice polygons
     double gpu_ms = 0;       // submit to fence, headless only
 };

@@ -27,15 +27,9 @@ struct Hit {
     glm::dvec3 world, unit;
 };
 
-}  // namespace
-
-SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d) {
-    std::array<glm::dvec3, 8> world;
-    std::array<double, 8> dist;
-    for (int i = 0; i < 8; ++i) {
-        world[i] = glm::dvec3(box.unit_to_world * glm::dvec4(corner(i), 1.0));
-        dist[i] = glm::dot(normal, world[i]) - d;
-    }
+// The cut of a box whose corners are `world`, at signed distances `dist` from the plane.
+SlicePolygon cut_corners(const SliceBox& box, const std::array<glm::dvec3, 8>& world,
+                         const std::array<double, 8>& dist, glm::dvec3 normal) {
     // At most 6 cuts: a plane meets a box in a polygon of at most 6 sides. Corners on the
     // plane can be hit from several edges; duplicates are dropped as they come.
     std::array<Hit, 12> hits;
@@ -81,6 +75,18 @@ SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d) {
     }
     out.count = uint32_t(n);
     return out;
+}
+
+}  // namespace
+
+SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d) {
+    std::array<glm::dvec3, 8> world;
+    std::array<double, 8> dist;
+    for (int c = 0; c < 8; ++c) {
+        world[c] = glm::dvec3(box.unit_to_world * glm::dvec4(corner(c), 1.0));
+        dist[c] = glm::dot(normal, world[c]) - d;
+    }
+    return cut_corners(box, world, dist, normal);
 }
 
 void clip_polygon(SlicePolygon& poly, const ClipPlane& plane) {
@@ -132,30 +138,51 @@ SliceGeometry build_section_geometry(const std::vector<SliceBox>& boxes, const C
         g.draws.push_back({b, first, uint32_t(g.vertices.size()) - first});
     }
     g.planes = g.polygons > 0 ? 1 : 0;
+    g.plane_starts = {0};
+    if (g.planes) g.plane_starts.push_back(uint32_t(g.vertices.size())), g.plane_numbers.push_back(0);
     return g;
 }
 
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
                                    glm::dvec3 scene_centre, double step,
-                                   const std::vector<ClipPlane>& clip_planes) {
+                                   const std::vector<ClipPlane>& clip_planes, SliceOrder order,
+                                   const std::vector<uint32_t>& groups) {
     SliceGeometry g;
+    g.plane_starts.push_back(0);
     if (boxes.empty()) return g;
     if (!(step > 0) || !std::isfinite(step))
         throw Error("--spacing: slice spacing must be a positive number");
     if (clip_planes.size() > kMaxClipPlanes)
         throw Error("--clip-plane: at most " + std::to_string(kMaxClipPlanes) + " clip planes, not " +
                     std::to_string(clip_planes.size()));
+    if (!groups.empty() && groups.size() != boxes.size())
+        throw Error("slice geometry: " + std::to_string(groups.size()) + " draw groups for " +
+                    std::to_string(boxes.size()) + " boxes");
+    auto group_of = [&](uint32_t b) { return groups.empty() ? b : groups[b]; };
     const glm::dvec3 n = cam.forward;
     const double eye_d = glm::dot(n, cam.eye);
 
-    // Depth range of all boxes, measured along the view direction.
+    // Each box's corners and their depths along the view direction, once per frame: a plane
+    // then costs only the boxes it cuts.
+    struct Corners {
+        std::array<glm::dvec3, 8> world;
+        std::array<double, 8> depth;
+        double lo, hi;
+    };
+    std::vector<Corners> corners(boxes.size());
     double lo = std::numeric_limits<double>::max(), hi = -lo;
-    for (const auto& b : boxes)
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+        Corners& c = corners[b];
+        c.lo = std::numeric_limits<double>::max(), c.hi = -c.lo;
         for (int i = 0; i < 8; ++i) {
-            double d = glm::dot(n, glm::dvec3(b.unit_to_world * glm::dvec4(corner(i), 1.0)));
-            lo = std::min(lo, d);
-            hi = std::max(hi, d);
+            c.world[i] = glm::dvec3(boxes[b].unit_to_world * glm::dvec4(corner(i), 1.0));
+            c.depth[i] = glm::dot(n, c.world[i]);
+            c.lo = std::min(c.lo, c.depth[i]);
+            c.hi = std::max(c.hi, c.depth[i]);
         }
+        lo = std::min(lo, c.lo);
+        hi = std::max(hi, c.hi);
+    }
     lo = std::max(lo, eye_d + cam.near_plane);
     if (lo >= hi) return g;
 
@@ -178,15 +205,38 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
         glm::dmat4 unit_to_tex = glm::translate(glm::dmat4(1.0), t0) * glm::scale(glm::dmat4(1.0), t1 - t0);
         world_to_tex[b] = unit_to_tex * glm::inverse(boxes[b].unit_to_world);
     }
-    for (double k = k_hi; k >= k_lo; k -= 1) {  // far to near
+
+    // A sweep: boxes enter the active list as the planes reach them (sorted by their near or
+    // far end, whichever the planes meet first) and leave once passed.
+    const bool near_first = order == SliceOrder::FrontToBack;
+    std::vector<uint32_t> entering(boxes.size());
+    for (uint32_t b = 0; b < boxes.size(); ++b) entering[b] = b;
+    std::sort(entering.begin(), entering.end(), [&](uint32_t a, uint32_t b) {
+        return near_first ? corners[a].lo < corners[b].lo : corners[a].hi > corners[b].hi;
+    });
+    std::size_t next = 0;
+    std::vector<uint32_t> active;
+    g.vertices.reserve(boxes.size() * 64);
+    for (double j = 0; j <= k_hi - k_lo; j += 1) {
+        const double k = near_first ? k_lo + j : k_hi - j;
         const double d = anchor + (k + 0.5) * step;
-        if (d <= eye_d + cam.near_plane) continue;
+        while (next < entering.size() &&
+               (near_first ? corners[entering[next]].lo <= d : corners[entering[next]].hi >= d))
+            active.push_back(entering[next++]);
+        std::erase_if(active, [&](uint32_t b) { return near_first ? corners[b].hi < d : corners[b].lo > d; });
+        if (d <= eye_d + cam.near_plane || active.empty()) continue;
+        // Boxes of one draw group next to each other, so their polygons share a draw.
+        std::sort(active.begin(), active.end(), [&](uint32_t a, uint32_t b) {
+            return group_of(a) != group_of(b) ? group_of(a) < group_of(b) : a < b;
+        });
         // Half a slice further along each viewing ray: a fixed offset for parallel rays, a
         // scaling about the eye for perspective ones.
         const double depth = d - eye_d, scale = (depth + step / 2) / depth;
         bool cut = false;
-        for (uint32_t b = 0; b < boxes.size(); ++b) {
-            SlicePolygon poly = cut_box(boxes[b], n, d);
+        for (uint32_t b : active) {
+            std::array<double, 8> dist;
+            for (int i = 0; i < 8; ++i) dist[i] = corners[b].depth[i] - d;
+            SlicePolygon poly = cut_corners(boxes[b], corners[b].world, dist, n);
             for (const ClipPlane& c : clip_planes) clip_polygon(poly, c);
             if (poly.count == 0) continue;
             cut = true;
@@ -205,13 +255,17 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
                 g.vertices.push_back(poly.v[i + 1]);
             }
             uint32_t count = uint32_t(g.vertices.size()) - first;
-            if (!g.draws.empty() && g.draws.back().box == b &&
+            if (!g.draws.empty() && group_of(g.draws.back().box) == group_of(b) &&
                 g.draws.back().first_vertex + g.draws.back().vertex_count == first)
                 g.draws.back().vertex_count += count;
             else
                 g.draws.push_back({b, first, count});
         }
-        if (cut) ++g.planes;
+        if (cut) {
+            ++g.planes;
+            g.plane_starts.push_back(uint32_t(g.vertices.size()));
+            g.plane_numbers.push_back(int64_t(k));
+        }
     }
     return g;
 }

@@ -51,29 +51,42 @@ SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d);
 std::vector<SliceVertex> slice_polygon(const SliceBox& box, glm::dvec3 normal, double d);
 
 struct DrawRange {
-    uint32_t box;           // index into the boxes given to build_slice_geometry
+    uint32_t box;           // index into the boxes given to build_slice_geometry (the first
+                            // of the range: the others are of its draw group)
     uint32_t first_vertex;
     uint32_t vertex_count;  // a triangle list
 };
 
 struct SliceGeometry {
     std::vector<SliceVertex> vertices;
-    std::vector<DrawRange> draws;  // back to front; consecutive ranges of one box merged
+    std::vector<DrawRange> draws;  // in plane order; consecutive ranges of one box merged
     uint32_t planes = 0;           // planes that cut at least one box
     uint32_t polygons = 0;
+    // The first vertex of each plane that cuts a box, in draw order, and one past the last
+    // vertex at the end (planes + 1 entries): where a front-to-back frame may pause.
+    std::vector<uint32_t> plane_starts;
+    // The number k of each of those planes (at anchor + (k + 1/2) * step): the same plane has
+    // the same k whatever boxes it cuts, so pauses placed by k do not move with the boxes.
+    std::vector<int64_t> plane_numbers;
 };
+
+enum class SliceOrder { BackToFront, FrontToBack };
 
 // Hard cap on planes, so a tiny spacing fails with a message instead of exhausting memory.
 constexpr uint32_t kMaxSlicePlanes = 200000;
 
-// Slices all boxes for the camera. `step` is the plane spacing in world units; planes at or
+// Slices all boxes for the camera, planes in `order`. `step` is the plane spacing in world units; planes at or
 // in front of the near plane are left out, and every polygon is clipped by `clip_planes`
 // (at most kMaxClipPlanes). Each vertex also gets its half-slab texture offset along its
 // viewing ray (the slab's ends may lie outside the box). Throws voltex::Error if more than
-// kMaxSlicePlanes planes would be needed.
+// kMaxSlicePlanes planes would be needed. `groups` (one per box, or empty: each box its
+// own) says which boxes draw with the same bindings (parts of one texture): consecutive
+// polygons of one group share a draw range. Cost: O(boxes log boxes + polygons) a frame.
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
                                    glm::dvec3 scene_centre, double step,
-                                   const std::vector<ClipPlane>& clip_planes = {});
+                                   const std::vector<ClipPlane>& clip_planes = {},
+                                   SliceOrder order = SliceOrder::BackToFront,
+                                   const std::vector<uint32_t>& groups = {});
 
 // The polygons where one plane (n.p + d = 0) cuts the boxes, for a section view: one
 // "slice" per box, clipped by `clip_planes`.

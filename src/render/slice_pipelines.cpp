@@ -3,6 +3,7 @@
 #include <array>
 #include <cstddef>
 
+#include "render/early_termination.h"
 #include "render/slice_geometry.h"
 #include "shaders/slice_frag.h"
 #include "shaders/slice_vert.h"
@@ -79,8 +80,8 @@ UniquePipeline make_pipeline(VkDevice dev, const PipelineDesc& d) {
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    cb.attachmentCount = 1;
-    cb.pAttachments = &d.blend;
+    cb.attachmentCount = d.color_attachments;
+    cb.pAttachments = d.color_attachments ? &d.blend : nullptr;
     VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
     VkPipelineDynamicStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     ds.dynamicStateCount = 2;
@@ -95,6 +96,7 @@ UniquePipeline make_pipeline(VkDevice dev, const PipelineDesc& d) {
     pi.pRasterizationState = &rs;
     pi.pMultisampleState = &ms;
     pi.pColorBlendState = &cb;
+    pi.pDepthStencilState = d.depth_stencil;
     pi.pDynamicState = &ds;
     pi.layout = d.layout;
     pi.renderPass = d.pass;
@@ -136,8 +138,8 @@ SlicePipelines::SlicePipelines(VulkanContext& ctx) : ctx_(ctx) {
     sampler_ = UniqueSampler(dev, s);
 }
 
-VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass) {
-    auto key = std::make_pair(mode, pass);
+VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass, bool front_to_back) {
+    auto key = std::make_tuple(mode, pass, front_to_back);
     if (auto it = pipelines_.find(key); it != pipelines_.end()) return it->second;
 
     struct Constants {
@@ -172,7 +174,14 @@ VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass) {
     d.blend.blendEnable = VK_TRUE;
     d.blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
                              VK_COLOR_COMPONENT_A_BIT;
-    if (mode.blend == 0) {
+    const VkPipelineDepthStencilStateCreateInfo mask = unmasked_stencil_test();
+    if (mode.blend == 0 && front_to_back) {
+        // Premultiplied "under", front to back, where the ray has not terminated.
+        d.blend.srcColorBlendFactor = d.blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_DST_ALPHA;
+        d.blend.dstColorBlendFactor = d.blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        d.blend.colorBlendOp = d.blend.alphaBlendOp = VK_BLEND_OP_ADD;
+        d.depth_stencil = &mask;
+    } else if (mode.blend == 0) {
         // Premultiplied "over", back to front (docs/architecture.md, "Compositing").
         d.blend.srcColorBlendFactor = d.blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
         d.blend.dstColorBlendFactor = d.blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;

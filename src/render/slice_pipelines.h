@@ -5,6 +5,7 @@
 #pragma once
 #include <compare>
 #include <map>
+#include <tuple>
 
 #include "codec/texture_encoding.h"
 #include "gpu/vulkan_context.h"
@@ -39,8 +40,10 @@ public:
     VkDescriptorSetLayout set_layout() const { return set_layout_; }
     VkPipelineLayout layout() const { return layout_; }
     VkSampler sampler() const { return sampler_; }
-    // The pipeline of `mode` for `pass` (made on first use).
-    VkPipeline get(const SliceMode& mode, VkRenderPass pass);
+    // The pipeline of `mode` for `pass` (made on first use). `front_to_back`: composite
+    // "under" and test the early-termination mask (a pass with its stencil attachment,
+    // render/early_termination.h).
+    VkPipeline get(const SliceMode& mode, VkRenderPass pass, bool front_to_back = false);
 
 private:
     VulkanContext& ctx_;
@@ -48,7 +51,7 @@ private:
     UniquePipelineLayout layout_;
     UniqueSampler sampler_;
     UniqueShaderModule vertex_, fragment_;
-    std::map<std::pair<SliceMode, VkRenderPass>, UniquePipeline> pipelines_;
+    std::map<std::tuple<SliceMode, VkRenderPass, bool>, UniquePipeline> pipelines_;
 };
 
 UniqueShaderModule make_shader_module(VkDevice dev, const uint32_t* code, std::size_t bytes);
@@ -57,7 +60,8 @@ UniqueShaderModule make_shader_module(VkDevice dev, const uint32_t* code, std::s
 // constant range: what every pipeline here takes.
 UniquePipelineLayout make_pipeline_layout(VkDevice dev, VkDescriptorSetLayout set_layout, VkPushConstantRange push);
 
-// The fixed-function state every pipeline here shares, for one colour attachment.
+// The fixed-function state every pipeline here shares: one colour attachment (or none), and
+// the pass's depth/stencil state where it has that attachment.
 struct PipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkRenderPass pass = VK_NULL_HANDLE;
@@ -65,6 +69,8 @@ struct PipelineDesc {
     const VkSpecializationInfo* specialization = nullptr;
     const VkPipelineVertexInputStateCreateInfo* vertex_input = nullptr;  // null: no vertex buffers
     VkPipelineColorBlendAttachmentState blend{};
+    uint32_t color_attachments = 1;  // 0: a stencil-only pass
+    const VkPipelineDepthStencilStateCreateInfo* depth_stencil = nullptr;  // null: none
 };
 UniquePipeline make_pipeline(VkDevice dev, const PipelineDesc& d);
 

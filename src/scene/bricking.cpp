@@ -100,18 +100,28 @@ RgbaVolume extract_brick(const RgbaVolume& rgba, const BrickPlan& b) {
     return out;
 }
 
-SliceBox brick_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
-                   const BrickPlan& b) {
+SliceBox voxel_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
+                   const BrickPlan& b, const VoxelBox& part) {
     glm::dvec3 u0, u1;
     SliceBox box;
     for (int a = 0; a < 3; ++a) {
-        u0[a] = double(b.interior_origin[a]) / dims[a];
-        u1[a] = double(b.interior_origin[a] + b.interior_dims[a]) / dims[a];
-        box.tex_min[a] = float(double(b.interior_origin[a] - b.image_origin[a]) / b.image_dims[a]);
-        box.tex_max[a] = float(double(b.interior_origin[a] + b.interior_dims[a] - b.image_origin[a]) / b.image_dims[a]);
+        u0[a] = double(part.lo[a]) / dims[a];
+        u1[a] = double(part.hi[a]) / dims[a];
+        box.tex_min[a] = float(double(part.lo[a] - b.image_origin[a]) / b.image_dims[a]);
+        box.tex_max[a] = float(double(part.hi[a] - b.image_origin[a]) / b.image_dims[a]);
     }
     box.unit_to_world = glm::scale(glm::translate(volume_unit_to_world, u0), u1 - u0);
     return box;
+}
+
+SliceBox brick_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
+                   const BrickPlan& b) {
+    VoxelBox interior;
+    for (int a = 0; a < 3; ++a) {
+        interior.lo[a] = b.interior_origin[a];
+        interior.hi[a] = b.interior_origin[a] + b.interior_dims[a];
+    }
+    return voxel_box(volume_unit_to_world, dims, b, interior);
 }
 
 }  // namespace voltex

@@ -44,6 +44,15 @@ void mark_empty_bricks(std::vector<BrickPlan>& bricks, const RgbaVolume& rgba);
 // The voxels of one brick's image.
 RgbaVolume extract_brick(const RgbaVolume& rgba, const BrickPlan& brick);
 
+// Voxels [lo, hi) of a volume.
+struct VoxelBox {
+    std::array<uint32_t, 3> lo, hi;
+};
+
+// The world box and texture coordinates (in the brick's image) of voxels of a brick.
+SliceBox voxel_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
+                   const BrickPlan& brick, const VoxelBox& part);
+
 // The world box and texture coordinates of a brick's interior.
 SliceBox brick_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
                    const BrickPlan& brick);

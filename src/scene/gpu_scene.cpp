@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "gpu/texture_upload.h"
+#include "render/early_termination.h"
 
 namespace voltex {
 namespace {
@@ -32,8 +33,8 @@ uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene) {
     const auto& asked = scene.scene.render.framebuffer;
     target.format = vk_format(asked ? *asked : FramebufferFormat::Rgba32f);
     target.extent = {scene.scene.render.width, scene.scene.render.height, 1};
-    target.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-    need += image_requirements(ctx, target).size;
+    target.usage = kRenderTargetUsage;
+    need += image_requirements(ctx, target).size + mask_bytes(ctx, scene.scene.render);
     const uint64_t heap = ctx.device_heap_bytes();
     if (scene.scene.render.budget && need > *scene.scene.render.budget)
         throw Error(scene.scene.source + ": scene needs " + format_bytes(need) + " (" + std::to_string(need) +
@@ -111,22 +112,41 @@ std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene&
 
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
     std::vector<DrawBox> out;
+    const RenderSpec& r = scene.scene.render;
+    // Fine skipping only where samples with no opacity draw nothing: composite blending (a
+    // projection counts every sample inside the volume).
+    const bool fine = r.occupancy_cell > 0 && r.blend == BlendMode::Composite && !r.section;
     for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
         const PreparedVolume& v = scene.volumes[i];
         const VolumeTextures& t = v.textures;
+        std::optional<OccupancyGrid> grid;
+        if (fine && !t.occupancy.empty()) grid = occupancy_grid(t.occupancy, r.occupancy_cell, t.tf, v.range);
         for (std::size_t k = 0; k < t.bricks.size() && k < g.volumes.at(i).images.size(); ++k) {
             const BrickPlan& p = t.bricks[k].plan;
             if (is_scalar(t.encoding) && scene.scene.render.blend == BlendMode::Composite &&
                 !any_visible(t.tf, v.range, p.value_min, p.value_max))
                 continue;
-            out.push_back({&g.volumes[i].images[k], t.bricks[k].box, uint32_t(i)});
+            const GpuImage* image = &g.volumes[i].images[k];
+            if (!grid) {
+                out.push_back({image, t.bricks[k].box, uint32_t(i)});
+                continue;
+            }
+            for (const VoxelBox& part : occupied_boxes(*grid, t.bricks[k].plan))
+                out.push_back({image, voxel_box(v.box.unit_to_world, v.dims, t.bricks[k].plan, part), uint32_t(i)});
         }
     }
     return out;
 }
 
 RenderModes render_modes(const RenderSpec& r) {
-    return {r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes, std::nullopt};
+    RenderModes m{r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes, std::nullopt};
+    m.compositing = r.compositing;
+    return m;
+}
+
+uint64_t mask_bytes(VulkanContext& ctx, const RenderSpec& r) {
+    const bool masked = r.blend == BlendMode::Composite && !r.section && r.compositing.front_to_back;
+    return masked ? termination_mask_bytes(ctx, r.width, r.height) : 0;
 }
 
 RenderModes render_modes(const PreparedScene& scene) {

@@ -50,6 +50,10 @@ double write_preintegration(VulkanContext& ctx, GpuScene& g, const PreparedScene
 std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene& g);
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g);
 
+// Device bytes of the early-termination mask the scene's render needs (0 where it has none:
+// back to front, a projection or a section).
+uint64_t mask_bytes(VulkanContext& ctx, const RenderSpec& r);
+
 // The modes the scene's settings ask for.
 RenderModes render_modes(const RenderSpec& r);
 // The same for a prepared scene: a section view's plane resolved against the scene's centre.

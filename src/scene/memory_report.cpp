@@ -37,8 +37,8 @@ MemoryReport memory_report(VulkanContext& ctx, const PreparedScene& scene,
     ImageDesc target;
     target.format = vk_format(target_format(ctx, scene).format);
     target.extent = {scene.scene.render.width, scene.scene.render.height, 1};
-    target.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-    const uint64_t target_bytes = image_requirements(ctx, target).size;
+    target.usage = kRenderTargetUsage;
+    const uint64_t target_bytes = image_requirements(ctx, target).size + mask_bytes(ctx, scene.scene.render);
 
     std::optional<uint64_t> rgba8_total;
     for (const std::string& name : encodings) {

@@ -172,11 +172,13 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
         t.window = scalar_window(req.tf, v.range, options.whole_range_window ? 16 : texel_bits(req.encoding));
         if (has_gradient(req.encoding)) t.gradient_scale = gradient_scale(v.scalars, v.range);
         mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits, pool);
+        t.occupancy = summarise_values(v.scalars, pool);
     } else {
         if (progress) progress("classifying", 0);
         t.rgba = classify(v.scalars, req.tf, pool);
         if (cancelled()) return std::nullopt;
         mark_empty_bricks(t.plan, t.rgba);
+        t.occupancy = summarise_alpha(t.rgba, pool);
     }
     // bc3 encodes straight colour, classified from the scalars here and dropped once encoded.
     RgbaVolume straight;
@@ -381,6 +383,7 @@ PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, con
     const bool straight_bc3 = tex.encoding == Encoding::Bc3 && !premultiplied;
     t.rgba = straight_bc3 ? voltex::premultiply(decode_texture(tex, pool)) : decode_texture(tex, pool);
     mark_empty_bricks(t.plan, t.rgba);
+    t.occupancy = summarise_alpha(t.rgba, pool);
     if (!options.encode) return pv;
     const bool usable = tex.encoding != Encoding::Bc3 || straight_bc3;
     if (usable && t.plan.size() == 1 && (wanted || !spec.encoding)) {

@@ -13,6 +13,7 @@
 #include "codec/texture_encoding.h"
 #include "render/slice_geometry.h"
 #include "scene/bricking.h"
+#include "scene/occupancy.h"
 #include "scene/scene.h"
 #include "util/worker_pool.h"
 #include "volume/rgba_volume.h"
@@ -40,6 +41,7 @@ struct VolumeTextures {
     RgbaVolume rgba;                    // pre-classified encodings: the classified volume
     std::vector<BrickPlan> plan;        // every brick, empty ones included
     std::vector<PreparedBrick> bricks;  // the non-empty bricks: encoded, uploaded, drawn
+    OccupancySummary occupancy;         // for fine empty-space skipping; empty: none (a scalar KTX2)
     double classify_ms = 0, encode_ms = 0;
     std::size_t cache_hits = 0;         // bricks loaded from the cache
 };

@@ -364,7 +364,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (j.contains("render")) {
         const json& rd = j["render"];
         r.only_keys(rd, "render", {"spacing", "framebuffer", "threads", "budget", "device", "shading",
-                                   "preintegrated", "blend", "window", "clip_planes", "section", "section_offset"});
+                                   "preintegrated", "blend", "window", "clip_planes", "section", "section_offset",
+                                   "order", "termination", "termination_every", "occupancy_cell"});
         if (rd.contains("spacing")) {
             s.render.spacing = r.number(rd["spacing"], "render.spacing");
             if (s.render.spacing <= 0) throw r.fail("render.spacing", "must be positive");
@@ -389,6 +390,27 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
             if (!b) throw r.fail("render.blend", "must be \"composite\", \"mip\", \"minip\" or \"average\"");
             s.render.blend = *b;
         }
+        if (rd.contains("order")) {
+            const std::string o = r.string(rd["order"], "render.order");
+            if (o != "front-to-back" && o != "back-to-front")
+                throw r.fail("render.order", "must be \"front-to-back\" or \"back-to-front\"");
+            s.render.compositing.front_to_back = o == "front-to-back";
+        }
+        if (rd.contains("termination")) {
+            s.render.compositing.eps = r.number(rd["termination"], "render.termination");
+            if (!(s.render.compositing.eps >= 0 && s.render.compositing.eps < 1))
+                throw r.fail("render.termination", "must be in [0, 1) (the opacity short of 1 at which a ray stops)");
+        }
+        if (rd.contains("occupancy_cell")) {
+            const json& oc = rd["occupancy_cell"];
+            s.render.occupancy_cell = oc.is_number_integer() && oc.get<int64_t>() == 0
+                                          ? 0u
+                                          : uint32_t(r.positive_int(oc, "render.occupancy_cell", 1024));
+            if (s.render.occupancy_cell % 4 != 0)
+                throw r.fail("render.occupancy_cell", "must be 0 (off) or a multiple of 4 voxels");
+        }
+        if (rd.contains("termination_every"))
+            s.render.compositing.every = r.positive_int(rd["termination_every"], "render.termination_every", 100000);
         if (rd.contains("section")) {
             const json& sj = rd["section"];
             if (sj.is_string()) {

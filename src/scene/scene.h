@@ -75,6 +75,8 @@ struct RenderSpec {
     Shading shading;                   // off by default
     bool preintegrated = true;         // scalar encodings: pre-integrated classification
     BlendMode blend = BlendMode::Composite;
+    Compositing compositing;           // composite blending: order and early termination
+    uint32_t occupancy_cell = 16;      // empty-space skipping cells (voxels, multiple of 4); 0: off
     std::optional<WindowLevel> window_level;  // MIP/MinIP/average: grayscale instead of the TF
     glm::vec3 background{0.0f};
     unsigned threads = 0;              // 0: hardware concurrency

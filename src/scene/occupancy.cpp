@@ -1,0 +1,162 @@
+#include "scene/occupancy.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "util/error.h"
+
+namespace voltex {
+namespace {
+
+std::array<uint32_t, 3> block_count(const std::array<uint32_t, 3>& dims) {
+    return {(dims[0] + kOccupancyBlock - 1) / kOccupancyBlock, (dims[1] + kOccupancyBlock - 1) / kOccupancyBlock,
+            (dims[2] + kOccupancyBlock - 1) / kOccupancyBlock};
+}
+
+// Runs `block_fn(bx, by, bz, x0, x1, y0, y1, z0, z1)` for every block, z-slabs of blocks in
+// parallel (each slab writes only its own blocks).
+template <class Fn>
+void for_each_block(const OccupancySummary& s, WorkerPool& pool, Fn block_fn) {
+    pool.parallel_for(s.blocks[2], 1, [&](std::size_t b0, std::size_t b1) {
+        for (std::size_t bz = b0; bz < b1; ++bz)
+            for (uint32_t by = 0; by < s.blocks[1]; ++by)
+                for (uint32_t bx = 0; bx < s.blocks[0]; ++bx) {
+                    const uint32_t x0 = bx * kOccupancyBlock, y0 = by * kOccupancyBlock,
+                                   z0 = uint32_t(bz) * kOccupancyBlock;
+                    block_fn((std::size_t(bz) * s.blocks[1] + by) * s.blocks[0] + bx, x0,
+                             std::min(x0 + kOccupancyBlock, s.dims[0]), y0, std::min(y0 + kOccupancyBlock, s.dims[1]),
+                             z0, std::min(z0 + kOccupancyBlock, s.dims[2]));
+                }
+    });
+}
+
+}  // namespace
+
+OccupancySummary summarise_alpha(const RgbaVolume& rgba, WorkerPool& pool) {
+    OccupancySummary s;
+    s.dims = rgba.dims;
+    s.blocks = block_count(rgba.dims);
+    s.alpha_max.assign(std::size_t(s.blocks[0]) * s.blocks[1] * s.blocks[2], 0);
+    for_each_block(s, pool, [&](std::size_t i, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1, uint32_t z0,
+                                uint32_t z1) {
+        uint8_t m = 0;
+        for (uint32_t z = z0; z < z1; ++z)
+            for (uint32_t y = y0; y < y1; ++y) {
+                const uint8_t* row = rgba.texel(x0, y, z);
+                for (uint32_t x = 0; x < x1 - x0; ++x) m = std::max(m, row[4 * x + 3]);
+            }
+        s.alpha_max[i] = m;
+    });
+    return s;
+}
+
+OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {
+    OccupancySummary s;
+    s.dims = v.dims;
+    s.blocks = block_count(v.dims);
+    s.scalar = true;
+    const std::size_t n = std::size_t(s.blocks[0]) * s.blocks[1] * s.blocks[2];
+    s.lo.assign(n, 0);
+    s.hi.assign(n, 0);
+    for_each_block(s, pool, [&](std::size_t i, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1, uint32_t z0,
+                                uint32_t z1) {
+        float lo = std::numeric_limits<float>::max(), hi = -lo;
+        for (uint32_t z = z0; z < z1; ++z)
+            for (uint32_t y = y0; y < y1; ++y) {
+                const float* row = &v.values[(std::size_t(z) * v.dims[1] + y) * v.dims[0]];
+                for (uint32_t x = x0; x < x1; ++x) lo = std::min(lo, row[x]), hi = std::max(hi, row[x]);
+            }
+        s.lo[i] = lo, s.hi[i] = hi;
+    });
+    return s;
+}
+
+std::size_t OccupancyGrid::count() const { return std::size_t(std::count(occupied.begin(), occupied.end(), 1)); }
+
+OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const TransferFunction& tf, ValueRange range) {
+    if (cell == 0 || cell % kOccupancyBlock != 0)
+        throw Error("occupancy cells must be a positive multiple of 4 voxels, not " + std::to_string(cell));
+    OccupancyGrid g;
+    g.cell = cell;
+    for (int a = 0; a < 3; ++a) g.cells[a] = (s.dims[a] + cell - 1) / cell;
+    g.occupied.assign(std::size_t(g.cells[0]) * g.cells[1] * g.cells[2], 0);
+    // Which blocks show anything, then each cell from the blocks within the apron of it.
+    std::vector<uint8_t> shows(s.scalar ? s.lo.size() : s.alpha_max.size());
+    for (std::size_t i = 0; i < shows.size(); ++i)
+        shows[i] = s.scalar ? any_visible(tf, range, s.lo[i], s.hi[i]) : s.alpha_max[i] > 0;
+    for (uint32_t cz = 0; cz < g.cells[2]; ++cz)
+        for (uint32_t cy = 0; cy < g.cells[1]; ++cy)
+            for (uint32_t cx = 0; cx < g.cells[0]; ++cx) {
+                const uint32_t c[3] = {cx, cy, cz};
+                uint32_t b0[3], b1[3];
+                for (int a = 0; a < 3; ++a) {
+                    const int64_t v0 = int64_t(c[a]) * cell - kOccupancyApron;
+                    const int64_t v1 = int64_t(c[a] + 1) * cell + kOccupancyApron;  // exclusive
+                    b0[a] = uint32_t(std::max<int64_t>(v0, 0) / kOccupancyBlock);
+                    b1[a] = uint32_t(std::min<int64_t>((v1 + kOccupancyBlock - 1) / kOccupancyBlock, s.blocks[a]));
+                }
+                bool any = false;
+                for (uint32_t bz = b0[2]; bz < b1[2] && !any; ++bz)
+                    for (uint32_t by = b0[1]; by < b1[1] && !any; ++by)
+                        for (uint32_t bx = b0[0]; bx < b1[0] && !any; ++bx)
+                            any = shows[(std::size_t(bz) * s.blocks[1] + by) * s.blocks[0] + bx] != 0;
+                g.occupied[(std::size_t(cz) * g.cells[1] + cy) * g.cells[0] + cx] = any ? 1 : 0;
+            }
+    return g;
+}
+
+std::vector<VoxelBox> occupied_boxes(const OccupancyGrid& g, const BrickPlan& brick) {
+    // The cells the brick's interior overlaps, as a local grid.
+    uint32_t c0[3], n[3];
+    for (int a = 0; a < 3; ++a) {
+        c0[a] = brick.interior_origin[a] / g.cell;
+        const uint32_t c1 = (brick.interior_origin[a] + brick.interior_dims[a] + g.cell - 1) / g.cell;
+        n[a] = c1 - c0[a];
+    }
+    auto occupied = [&](uint32_t x, uint32_t y, uint32_t z) {
+        return g.occupied[(std::size_t(c0[2] + z) * g.cells[1] + c0[1] + y) * g.cells[0] + c0[0] + x] != 0;
+    };
+    // Greedy merge in cell units: x runs, grown along y while the same run is occupied, then
+    // along z while the same rectangle is; `taken` marks cells already in a box.
+    const std::size_t local_cells = std::size_t(n[0]) * n[1] * n[2];
+    std::vector<uint8_t> taken(local_cells, 0);
+    auto free_cell = [&](uint32_t x, uint32_t y, uint32_t z) {
+        return occupied(x, y, z) && !taken[(std::size_t(z) * n[1] + y) * n[0] + x];
+    };
+    std::vector<VoxelBox> out;
+    for (uint32_t z = 0; z < n[2]; ++z)
+        for (uint32_t y = 0; y < n[1]; ++y)
+            for (uint32_t x = 0; x < n[0]; ++x) {
+                if (!free_cell(x, y, z)) continue;
+                uint32_t x1 = x + 1;
+                while (x1 < n[0] && free_cell(x1, y, z)) ++x1;
+                auto row_free = [&](uint32_t yy, uint32_t zz) {
+                    for (uint32_t xx = x; xx < x1; ++xx)
+                        if (!free_cell(xx, yy, zz)) return false;
+                    return true;
+                };
+                uint32_t y1 = y + 1;
+                while (y1 < n[1] && row_free(y1, z)) ++y1;
+                uint32_t z1 = z + 1;
+                for (; z1 < n[2]; ++z1) {
+                    bool all = true;
+                    for (uint32_t yy = y; yy < y1 && all; ++yy) all = row_free(yy, z1);
+                    if (!all) break;
+                }
+                for (uint32_t zz = z; zz < z1; ++zz)
+                    for (uint32_t yy = y; yy < y1; ++yy)
+                        for (uint32_t xx = x; xx < x1; ++xx) taken[(std::size_t(zz) * n[1] + yy) * n[0] + xx] = 1;
+                // Back to voxels, inside the interior.
+                const uint32_t lo_c[3] = {x, y, z}, hi_c[3] = {x1, y1, z1};
+                VoxelBox b;
+                for (int a = 0; a < 3; ++a) {
+                    const uint32_t i0 = brick.interior_origin[a], i1 = i0 + brick.interior_dims[a];
+                    b.lo[a] = std::max(i0, (c0[a] + lo_c[a]) * g.cell);
+                    b.hi[a] = std::min(i1, (c0[a] + hi_c[a]) * g.cell);
+                }
+                out.push_back(b);
+            }
+    return out;
+}
+
+}  // namespace voltex

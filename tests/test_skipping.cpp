@@ -1,0 +1,240 @@
+// What a frame leaves out: early ray termination (front-to-back compositing with a stencil
+// mask) and fine empty-space skipping (occupied cells merged into boxes).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "render/slice_geometry.h"
+#include "scene/gpu_scene.h"
+#include "scene/occupancy.h"
+#include "scene_support.h"
+#include "util/image_compare.h"
+#include "volume/phantoms.h"
+
+using namespace voltex;
+using namespace voltex::test;
+
+namespace {
+
+double triangle_area(const SliceVertex& a, const SliceVertex& b, const SliceVertex& c) {
+    glm::dvec3 p(a.pos[0], a.pos[1], a.pos[2]), q(b.pos[0], b.pos[1], b.pos[2]), r(c.pos[0], c.pos[1], c.pos[2]);
+    return 0.5 * glm::length(glm::cross(q - p, r - p));
+}
+
+// Area of the polygons of each plane.
+std::vector<double> plane_areas(const SliceGeometry& g) {
+    std::vector<double> out;
+    for (uint32_t p = 0; p < g.planes; ++p) {
+        double a = 0;
+        for (uint32_t v = g.plane_starts[p]; v < g.plane_starts[p + 1]; v += 3)
+            a += triangle_area(g.vertices[v], g.vertices[v + 1], g.vertices[v + 2]);
+        out.push_back(a);
+    }
+    return out;
+}
+
+Rgba8Image render_with(VulkanContext& ctx, PreparedScene s, const Compositing& c, uint32_t cell, WorkerPool& pool,
+                       FrameInfo* info = nullptr) {
+    s.scene.render.compositing = c;
+    s.scene.render.occupancy_cell = cell;
+    HeadlessResult r = render_headless(ctx, s, pool);
+    if (info) *info = r.frame;
+    return r.picture;
+}
+
+PreparedScene default_head(Encoding e, WorkerPool& pool) {
+    Scene scene = default_scene();
+    scene.render.width = scene.render.height = 160;
+    scene.volumes[0].encoding = e;
+    return prepare_scene(scene, pool);
+}
+
+}  // namespace
+
+// Every voxel of an occupied cell inside the brick is in exactly one box, and no other voxel
+// is in any: the boxes partition the occupied part of the interior.
+TEST(Occupancy, BoxesCoverExactlyTheOccupiedCells) {
+    std::mt19937 rng(7);
+    OccupancyGrid g;
+    g.cell = 8;
+    g.cells = {7, 5, 6};
+    g.occupied.resize(7 * 5 * 6);
+    for (auto& o : g.occupied) o = rng() % 3 != 0;  // two thirds occupied: merging has work
+    BrickPlan brick;
+    brick.interior_origin = {5, 3, 9};  // not on cell boundaries
+    brick.interior_dims = {41, 30, 33};
+    auto boxes = occupied_boxes(g, brick);
+    std::vector<int> hits(56 * 40 * 48, 0);
+    for (const VoxelBox& b : boxes)
+        for (uint32_t z = b.lo[2]; z < b.hi[2]; ++z)
+            for (uint32_t y = b.lo[1]; y < b.hi[1]; ++y)
+                for (uint32_t x = b.lo[0]; x < b.hi[0]; ++x) ++hits[(z * 40 + y) * 56 + x];
+    std::size_t occupied_voxels = 0;
+    for (uint32_t z = 0; z < 48; ++z)
+        for (uint32_t y = 0; y < 40; ++y)
+            for (uint32_t x = 0; x < 56; ++x) {
+                const bool inside = x >= 5 && x < 46 && y >= 3 && y < 33 && z >= 9 && z < 42;
+                const bool occ = g.occupied[((z / 8) * 5 + y / 8) * 7 + x / 8] != 0;
+                ASSERT_EQ(hits[(z * 40 + y) * 56 + x], inside && occ ? 1 : 0) << x << "," << y << "," << z;
+                occupied_voxels += inside && occ;
+            }
+    EXPECT_GT(occupied_voxels, 0u);
+    std::size_t cells = 0;
+    for (uint8_t o : g.occupied) cells += o;
+    EXPECT_LT(boxes.size(), cells) << "merging makes fewer boxes than cells";
+    std::cout << boxes.size() << " boxes for " << cells << " occupied cells\n";
+}
+
+// The parts of a fully occupied brick slice into polygons that tile each plane's cut of the
+// whole brick: the same area on every plane (relative 1e-6: float vertices), so no point of a plane is drawn
+// twice or left out; and one draw group makes one draw for the frame.
+TEST(Occupancy, PartsTileEveryPlaneAndShareOneDraw) {
+    OccupancyGrid g;
+    g.cell = 8;
+    g.cells = {4, 4, 4};
+    g.occupied.assign(64, 1);
+    g.occupied[5] = g.occupied[21] = 0;  // holes force several boxes
+    BrickPlan brick;
+    brick.image_origin = {0, 0, 0};
+    brick.image_dims = brick.interior_dims = {32, 32, 32};
+    const glm::dmat4 unit_to_world = glm::scale(glm::dmat4(1.0), glm::dvec3(32.0, 32.0, 64.0));
+    std::vector<SliceBox> parts;
+    for (const VoxelBox& b : occupied_boxes(g, brick)) parts.push_back(voxel_box(unit_to_world, {32, 32, 32}, brick, b));
+    ASSERT_GT(parts.size(), 2u);
+    g.occupied.assign(64, 1);
+    std::vector<SliceBox> full_parts;
+    for (const VoxelBox& b : occupied_boxes(g, brick)) full_parts.push_back(voxel_box(unit_to_world, {32, 32, 32}, brick, b));
+    std::vector<SliceBox> whole = {brick_box(unit_to_world, {32, 32, 32}, brick)};
+    CameraParams cp;
+    cp.azimuth_deg = 37;
+    cp.elevation_deg = 23;
+    const glm::dvec3 centre(16, 16, 32);
+    Camera cam = make_orbit_camera(cp, centre, 40, 64, 64);
+    const std::vector<uint32_t> one_group(parts.size(), 0);
+    // The holes only: the parts' planes have less area, never more.
+    SliceGeometry holes = build_slice_geometry(parts, cam, centre, 0.7, {}, SliceOrder::FrontToBack, one_group);
+    SliceGeometry w = build_slice_geometry(whole, cam, centre, 0.7, {}, SliceOrder::FrontToBack);
+    EXPECT_EQ(holes.draws.size(), 1u) << "one texture: one draw";
+    ASSERT_EQ(full_parts.size(), 1u) << "a fully occupied brick merges into one box";
+    // A partition that is not one box: split the brick at x = 13 and y = 20 by hand.
+    std::vector<SliceBox> split;
+    for (auto [x0, x1] : {std::pair{0u, 13u}, std::pair{13u, 32u}})
+        for (auto [y0, y1] : {std::pair{0u, 20u}, std::pair{20u, 32u}})
+            split.push_back(voxel_box(unit_to_world, {32, 32, 32}, brick, {{x0, y0, 0}, {x1, y1, 32}}));
+    SliceGeometry s = build_slice_geometry(split, cam, centre, 0.7, {}, SliceOrder::FrontToBack);
+    ASSERT_EQ(s.planes, w.planes);
+    auto aw = plane_areas(w), as = plane_areas(s), ah = plane_areas(holes);
+    for (uint32_t p = 0; p < w.planes; ++p) ASSERT_NEAR(as[p], aw[p], 1e-6 * aw[p]) << "plane " << p;
+    double hole_area = 0, whole_area = 0;
+    for (uint32_t p = 0; p < holes.planes; ++p) hole_area += ah[p];
+    for (double a : aw) whole_area += a;
+    EXPECT_LT(hole_area, whole_area);
+    // Front to back is back to front reversed.
+    SliceGeometry b2f = build_slice_geometry(whole, cam, centre, 0.7, {}, SliceOrder::BackToFront);
+    ASSERT_EQ(b2f.planes, w.planes);
+    for (uint32_t p = 0; p < w.planes; ++p) EXPECT_EQ(b2f.plane_numbers[p], w.plane_numbers[w.planes - 1 - p]);
+}
+
+// Skipping empty cells changes the picture only where part boundaries rasterise an edge pixel
+// differently (T-junctions between merged boxes): on the CT head, at most 1% of pixels differ,
+// none by more than 12/255, PSNR at least 60 dB (measured: 0.2% of pixels, max 5/255, 79 dB at
+// 512x512); and the boxes drawn hold less than the volume (90%; measured 81% and 83%: the
+// ct-bone TF shows the skin, so little of the head's box is empty).
+TEST(Occupancy, SkippingEmptyCellsKeepsThePicture) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    for (Encoding e : {Encoding::Rgba8, Encoding::Bc4}) {
+        PreparedScene s = default_head(e, pool);
+        Rgba8Image whole = render_with(*ctx, s, {}, 0, pool), cells = render_with(*ctx, s, {}, 16, pool);
+        ImageDiff d = compare_images(whole, cells);
+        std::cout << encoding_name(e) << ": skipping 16^3 cells: " << d.pixels_over_tolerance << " px differ, max " << d.max_abs
+                  << ", PSNR " << d.psnr << " dB\n";
+        EXPECT_LE(d.max_abs, 12.0) << encoding_name(e);
+        EXPECT_LE(double(d.pixels_over_tolerance), 0.01 * whole.width * whole.height) << encoding_name(e);
+        EXPECT_GE(d.psnr, 60.0) << encoding_name(e);
+        // The boxes drawn: a fraction of the volume.
+        GpuScene gpu = upload_scene(*ctx, s);
+        s.scene.render.occupancy_cell = 16;
+        double drawn = 0;
+        for (const DrawBox& b : draw_boxes(s, gpu)) drawn += std::abs(glm::determinant(b.box.unit_to_world));
+        const double all = std::abs(glm::determinant(s.volumes[0].box.unit_to_world));
+        std::cout << "  boxes hold " << 100 * drawn / all << "% of the volume\n";
+        EXPECT_LT(drawn, 0.9 * all) << encoding_name(e);
+    }
+    expect_no_validation_messages(*ctx);
+}
+
+// Front to back with no early termination equals back to front within float reordering
+// (bound 1/255, RGBA32F); with the default termination (opacity 1 - 1/256) a pixel changes by
+// at most what is behind the stop, 1/256 of full scale, plus rounding: bound 2/255.
+TEST(EarlyTermination, FrontToBackMatchesBackToFront) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    for (Encoding e : {Encoding::Rgba8, Encoding::Bc4}) {
+        PreparedScene s = default_head(e, pool);
+        Compositing b2f, f2b_all, f2b;
+        b2f.front_to_back = false;
+        f2b_all.eps = 0;
+        FrameInfo terminated;
+        Rgba8Image a = render_with(*ctx, s, b2f, 16, pool), b = render_with(*ctx, s, f2b_all, 16, pool),
+                   c = render_with(*ctx, s, f2b, 16, pool, &terminated);
+        ImageDiff all = compare_images(a, b), stopped = compare_images(a, c);
+        std::cout << encoding_name(e) << ": front to back vs back to front: max " << all.max_abs << " ("
+                  << all.psnr << " dB); with termination max " << stopped.max_abs << " (" << stopped.psnr << " dB, "
+                  << terminated.mask_refreshes << " mask refreshes)\n";
+        EXPECT_LE(all.max_abs, 1.0) << encoding_name(e);
+        EXPECT_LE(stopped.max_abs, 2.0) << encoding_name(e);
+        EXPECT_GT(terminated.mask_refreshes, 0u);
+    }
+    expect_no_validation_messages(*ctx);
+}
+
+// The mask stops rays: a white constant cube seen along an axis, opacity per slice a; with the
+// stop at opacity 0.5 and the mask refreshed after every slice, each ray ends with opacity in
+// [0.5, 0.5 + a] (fragments behind the stop are not blended); without the stop it reaches
+// the analytic 1 - (1 - a)^n. Bound 1e-4 on both (RGBA32F).
+TEST(EarlyTermination, MaskStopsRaysAtTheThreshold) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    VolumeSpec spec;
+    spec.tf = write_tf("white_cube", R"({"space": "normalized", "color": [[0, 1, 1, 1], [1, 1, 1, 1]],
+        "opacity": [[0, 0.1], [1, 0.1]]})");
+    spec.encoding = Encoding::Rgba8;
+    RenderSpec r;
+    r.width = r.height = 24;
+    r.spacing = 1;
+    r.framebuffer = FramebufferFormat::Rgba32f;
+    CameraParams cam;
+    cam.azimuth_deg = 0;
+    cam.elevation_deg = 0;
+    cam.orthographic = true;
+    cam.zoom = 2;
+    PreparedScene s = scene_of(spec, make_constant_cube({16, 16, 16}, 1.0f), cam, r, pool);
+    const double a = s.volumes[0].textures.rgba.texel(8, 8, 8)[3] / 255.0;  // per slice: spacing 1 voxel = Δ0
+    for (double eps : {0.0, 0.5}) {
+        s.scene.render.compositing.eps = eps;
+        s.scene.render.compositing.every = 1;
+        GpuScene gpu = upload_scene(*ctx, s);
+        Renderer renderer(*ctx, {r.width, r.height, FramebufferFormat::Rgba32f, r.background});
+        renderer.set_modes(render_modes(s));
+        renderer.set_scene(draw_volumes(s, gpu), draw_boxes(s, gpu));
+        FrameInfo info = renderer.render(scene_camera(s), s.centre, r.spacing * s.delta0, s.delta0);
+        std::vector<float> px = renderer.read_back_float();
+        const float centre = px[4 * (12 * r.width + 12)];
+        const uint32_t n = info.planes;
+        std::cout << "stop at " << 1 - eps << ": centre " << centre << " after up to " << n << " slices of " << a
+                  << " (" << info.mask_refreshes << " refreshes)\n";
+        ASSERT_GE(n, 15u);
+        if (eps == 0) {
+            EXPECT_NEAR(centre, 1 - std::pow(1 - a, n), 1e-4);
+        } else {
+            EXPECT_GE(centre, 0.5 - 1e-4);
+            EXPECT_LE(centre, 0.5 + a + 1e-4);
+        }
+    }
+    expect_no_validation_messages(*ctx);
+}
