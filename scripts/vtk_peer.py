@@ -133,13 +133,13 @@ def placement(m16, dims):
         raise ValueError("index_to_world is singular")
     flip_x = np.linalg.det(a) < 0
     if flip_x:
-        # A reflection in the UserMatrix makes the box left-handed, and VTK's ray casters
-        # are written for right-handed ones (proxy-geometry face culling, ray/box clipping,
-        # step signs). VTK 9.1 coped in tests (camera outside and inside the box), but only
-        # to within rounding; reversing the data along x gave images bit-identical to the
-        # same volume placed without reflection, so do that: index i becomes nx-1-i, which
-        # negates M's first column and moves its origin to the far x corner. The world
-        # picture is unchanged and what remains is a proper rotation.
+        # A reflection in the UserMatrix would make the box left-handed, a corner case for
+        # ray casters that assume right-handed boxes (face culling of the GPU mapper's proxy
+        # box, ray/box clipping). VTK 9.1 coped in tests, camera outside and inside the box,
+        # but only to within rounding, while reversing the data along x gave images
+        # bit-identical to the same volume placed without reflection. So: index i becomes
+        # nx-1-i, which negates M's first column and moves its origin to the far x corner;
+        # the world picture is unchanged and what remains is a proper rotation.
         t = t + a[:, 0] * (dims[0] - 1)
         a[:, 0] = -a[:, 0]
     rotation = a / spacing
@@ -379,8 +379,8 @@ def write_png(window, path, errors):
 
 
 def main():
-    # VTK messages go to stderr (fd 1 is stderr now anyway; this also covers Windows-style
-    # output windows that would otherwise choose by message kind).
+    # VTK's output window prints plain-text messages on stdout by default; fd 1 is stderr by
+    # now, but say so to VTK too rather than rely on the redirection alone.
     vtkOutputWindow.GetInstance().SetDisplayModeToAlwaysStdErr()
 
     line = sys.stdin.readline()

@@ -116,7 +116,7 @@ TEST(Occupancy, PartsTileEveryPlaneAndShareOneDraw) {
     Camera cam = make_orbit_camera(cp, centre, 40, 64, 64);
     const std::vector<uint32_t> one_group(parts.size(), 0);
     // The holes only: the parts' planes have less area, never more.
-    SliceGeometry holes = build_slice_geometry(parts, cam, centre, 0.7, {}, SliceOrder::FrontToBack, one_group);
+    SliceGeometry holes = build_slice_geometry(parts, cam, centre, 0.7, {}, SliceOrder::FrontToBack, {one_group, {}, 0});
     SliceGeometry w = build_slice_geometry(whole, cam, centre, 0.7, {}, SliceOrder::FrontToBack);
     EXPECT_EQ(holes.draws.size(), 1u) << "one texture: one draw";
     ASSERT_EQ(full_parts.size(), 1u) << "a fully occupied brick merges into one box";
@@ -237,4 +237,67 @@ TEST(EarlyTermination, MaskStopsRaysAtTheThreshold) {
         }
     }
     expect_no_validation_messages(*ctx);
+}
+
+// Disjoint hulls (bricks of a grid) draw one group after another within each segment: at most
+// one draw per group and segment, against one per group and plane in plane order; hulls that
+// interpenetrate fall back to plane order. The pixels of both orders: Bricks tests.
+TEST(Occupancy, DisjointBricksDrawGroupByGroup) {
+    BrickPlan plan;
+    std::vector<SliceBox> bricks;
+    const glm::dmat4 unit_to_world = glm::scale(glm::dmat4(1.0), glm::dvec3(40.0));
+    for (uint32_t z = 0; z < 2; ++z)
+        for (uint32_t y = 0; y < 3; ++y)
+            for (uint32_t x = 0; x < 2; ++x) {
+                plan.image_origin = {0, 0, 0};
+                plan.image_dims = {40, 40, 40};
+                bricks.push_back(voxel_box(unit_to_world, {40, 40, 40}, plan,
+                                           {{20 * x, 13 * y, 20 * z}, {20 * (x + 1), std::min(13 * (y + 1), 40u), 20 * (z + 1)}}));
+            }
+    CameraParams cp;
+    cp.azimuth_deg = 50;
+    cp.elevation_deg = 30;
+    const glm::dvec3 centre(20.0);
+    for (bool ortho : {false, true}) {
+        cp.orthographic = ortho;
+        Camera cam = make_orbit_camera(cp, centre, 35, 64, 64);
+        SliceGrouping grouping;
+        for (uint32_t i = 0; i < bricks.size(); ++i) grouping.groups.push_back(i);
+        grouping.hulls = bricks;
+        grouping.segment_planes = 16;
+        SliceGeometry g = build_slice_geometry(bricks, cam, centre, 0.5, {}, SliceOrder::FrontToBack, grouping);
+        SliceGeometry planes = build_slice_geometry(bricks, cam, centre, 0.5, {}, SliceOrder::FrontToBack);
+        ASSERT_TRUE(g.group_major);
+        EXPECT_EQ(g.polygons, planes.polygons);
+        EXPECT_EQ(g.vertices.size(), planes.vertices.size());
+        const std::size_t segments = g.segment_starts.size() - 1;
+        EXPECT_LE(g.draws.size(), bricks.size() * segments);
+        EXPECT_LT(g.draws.size() * 4, planes.draws.size()) << "far fewer draws than plane order";
+        std::cout << (ortho ? "orthographic" : "perspective") << ": " << g.draws.size() << " draws in " << segments
+                  << " segments, against " << planes.draws.size() << " in plane order\n";
+    }
+    // Two hulls that overlap: plane order.
+    SliceGrouping overlap;
+    overlap.groups = {0, 1};
+    const SliceBox all = voxel_box(unit_to_world, {40, 40, 40}, plan, {{0, 0, 0}, {40, 40, 40}});
+    std::vector<SliceBox> two = {all, all};
+    two[1].unit_to_world = glm::translate(glm::dmat4(1.0), glm::dvec3(10, 5, 0)) * two[1].unit_to_world;
+    overlap.hulls = two;
+    Camera cam = make_orbit_camera(cp, centre, 35, 64, 64);
+    SliceGeometry g = build_slice_geometry(two, cam, centre, 0.5, {}, SliceOrder::FrontToBack, overlap);
+    EXPECT_FALSE(g.group_major);
+    EXPECT_GT(g.polygons, 0u);
+    // And a third, apart from both: the two drawn as one cluster, plane by plane, the third
+    // before or after them; the same polygons either way.
+    SliceBox far = all;
+    far.unit_to_world = glm::translate(glm::dmat4(1.0), 120.0 * cam.right) * far.unit_to_world;  // the same planes
+    two.push_back(far);
+    overlap.groups = {0, 1, 2};
+    overlap.hulls = two;
+    overlap.segment_planes = 16;
+    SliceGeometry three = build_slice_geometry(two, cam, centre, 0.5, {}, SliceOrder::FrontToBack, overlap);
+    SliceGeometry three_planes = build_slice_geometry(two, cam, centre, 0.5, {}, SliceOrder::FrontToBack);
+    EXPECT_TRUE(three.group_major);
+    EXPECT_EQ(three.polygons, three_planes.polygons);
+    EXPECT_LT(three.draws.size(), three_planes.draws.size());
 }

@@ -4,11 +4,15 @@
 //  2. a render of the scene with the first encoding that fits, to PNG;
 //  3. with no budget (the device heap), the frame time of a --frames orbit for RGBA8 and for
 //     BC3, measured in one run, median and ratio: does compression cost display speed?
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
 
+#include "app/bench_peers.h"
 #include "app/bench_support.h"
 #include "app/cli_args.h"
 #include "app/commands.h"
@@ -91,7 +95,7 @@ void bench_skipping(VulkanContext& ctx, std::vector<Side>& sides, uint32_t frame
 }  // namespace
 
 int bench_render(const CommandArgs& argv) {
-    Args args(argv, {"--orthographic", "--validation", "--skipping"});
+    Args args(argv, {"--orthographic", "--validation", "--skipping", "--peers"});
     auto positional = args.positionals();
     if (positional.empty() && args.values("--volume").empty()) {
         // The comparison scene is the default here, not the built-in render scene.
@@ -105,6 +109,7 @@ int bench_render(const CommandArgs& argv) {
     auto csv = args.value("--csv");
     auto plot = args.value("--plot");
     const bool skipping = args.flag("--skipping");
+    const bool peers = args.flag("--peers");
     const ContextOptions co = context_options(args, scene);
     args.finish();
 
@@ -188,6 +193,19 @@ int bench_render(const CommandArgs& argv) {
                   bc3, bc3 / rgba);
     std::cout << line;
     if (skipping) bench_skipping(ctx, sides, frames);
+    if (peers) {
+        const std::filesystem::path work = std::filesystem::temp_directory_path() /
+                                           ("voltex-peers-" + std::to_string(::getpid()));
+        std::filesystem::create_directories(work);
+        struct Cleanup {
+            std::filesystem::path p;
+            ~Cleanup() {
+                std::error_code ec;
+                std::filesystem::remove_all(p, ec);
+            }
+        } cleanup{work};
+        csv_text << bench_peers(ctx, *sides[0].scene, pool, frames, out, work.string());
+    }
     const std::string machine = machine_description() + "; device " + ctx.device_name();
     const std::string text = "# " + machine + "\n" + csv_text.str();
     if (csv) write_file_atomically(*csv, [&](std::ostream& o) { o << text; });

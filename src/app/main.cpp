@@ -40,7 +40,7 @@ Usage:
   voltex bench compress [--volume ...] [--threads 1,2,4] [--quality fast,balanced,best] [--peers]
                         [--repeats N] [--csv F] [--plot F.png]
                                                       BC3 encoder speed and error, against peers
-  voltex bench render [SCENE.json] [--frames 10] [-o F.png] [--csv F] [--plot F.png] [--skipping]
+  voltex bench render [SCENE.json] [--frames 10] [-o F.png] [--csv F] [--plot F.png] [--skipping] [--peers]
                                                       memory fit and RGBA8-vs-BC3 frame times
   voltex bench prepare [SCENE.json ...] [--threads 1,2,4,8,16] [--repeats 3] [--csv F] [--plot F.png]
                                                       scene preparation per stage against threads

@@ -41,6 +41,7 @@ struct Renderer::Impl {
     UniqueDescriptorPool descriptor_pool;
     std::vector<VkDescriptorSet> sets;      // per texture
     std::vector<uint32_t> box_set;          // per box: its texture's set (its draw group)
+    std::vector<SliceBox> set_hulls;        // per set: what holds its boxes
     GpuBuffer vertices;
     std::optional<RenderTarget> accumulation;  // projection modes
     std::optional<ProjectionResolve> resolve;
@@ -92,6 +93,7 @@ struct Renderer::Impl {
     void write_sets() {
         sets.clear();
         box_set.clear();
+        set_hulls.clear();
         descriptor_pool.reset();
         if (boxes.empty()) return;
         // One set per texture: the parts of a brick share it, and their draws.
@@ -103,6 +105,8 @@ struct Renderer::Impl {
             box_set.push_back(it->second);
         }
         const uint32_t n = uint32_t(owner.size());
+        set_hulls.clear();
+        for (uint32_t i : owner) set_hulls.push_back(boxes[i].hull.value_or(boxes[i].box));
         VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * n},
                                          {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n}};
         VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -237,10 +241,17 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     for (auto& b : m.boxes) slice_boxes.push_back(b.box);
     const bool f2b = m.front_to_back();
     if (f2b && !m.early) m.early.emplace(m.ctx, m.target);
+    // Segments between mask refreshes fall on plane numbers (multiples of `every`), not on
+    // counts of planes drawn, so that leaving out boxes (empty cells, bricks) moves none and
+    // changes no pixel.
+    SliceGrouping grouping;
+    grouping.groups = m.box_set;
+    grouping.hulls = m.set_hulls;
+    if (f2b && m.modes.compositing.eps > 0) grouping.segment_planes = std::max<uint32_t>(m.modes.compositing.every, 1);
     SliceGeometry geo = m.modes.section ? build_section_geometry(slice_boxes, *m.modes.section, m.modes.clip_planes)
                                         : build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes,
                                                                f2b ? SliceOrder::FrontToBack : SliceOrder::BackToFront,
-                                                               m.box_set);
+                                                               grouping);
     info.planes = geo.planes;
     info.polygons = geo.polygons;
     if (!geo.vertices.empty()) {
@@ -263,26 +274,15 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     if (f2b) {
         // Slices under the picture, nearest first; every `every` planes the mask stops the
         // rays that are opaque (eps 0: none stop).
-        // The pauses fall on plane numbers (multiples of `every`), not on counts of planes
-        // drawn, so that leaving out boxes (empty cells, bricks) moves no pause and changes
-        // no pixel.
-        const Compositing& c = m.modes.compositing;
-        const int64_t every = std::max<int64_t>(c.every, 1);
-        auto segment = [&](uint32_t p) {
-            const int64_t k = geo.plane_numbers[p];
-            return c.eps > 0 ? (k >= 0 ? k / every : -((-k + every - 1) / every)) : 0;
-        };
         m.early->begin(cb, true);
-        for (uint32_t p = 0; p < geo.planes;) {
-            uint32_t q = p + 1;
-            while (q < geo.planes && segment(q) == segment(p)) ++q;
-            if (p > 0) {
-                m.early->refresh_mask(cb, float(1.0 - c.eps));
+        for (std::size_t seg = 0; seg + 1 < geo.segment_starts.size(); ++seg) {
+            if (seg > 0) {
+                m.early->refresh_mask(cb, float(1.0 - m.modes.compositing.eps));
                 m.early->begin(cb, false);
                 ++info.mask_refreshes;
             }
-            m.draw_slices(cb, m.early->slice_pass(), geo, pc, info, geo.plane_starts[p], geo.plane_starts[q], true);
-            p = q;
+            m.draw_slices(cb, m.early->slice_pass(), geo, pc, info, geo.segment_starts[seg], geo.segment_starts[seg + 1],
+                          true);
         }
         m.early->finish(cb, bg);
         return info;

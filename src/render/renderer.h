@@ -41,6 +41,9 @@ struct DrawBox {
     const GpuImage* texture = nullptr;
     SliceBox box;
     uint32_t volume = 0;  // index into the volumes given with the boxes
+    // What holds every box of this texture (its brick), if not `box` itself: the renderer
+    // orders textures by their hulls (render/slice_geometry.h, SliceGrouping).
+    std::optional<SliceBox> hull;
 };
 
 struct RenderModes {

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -140,13 +141,132 @@ SliceGeometry build_section_geometry(const std::vector<SliceBox>& boxes, const C
     g.planes = g.polygons > 0 ? 1 : 0;
     g.plane_starts = {0};
     if (g.planes) g.plane_starts.push_back(uint32_t(g.vertices.size())), g.plane_numbers.push_back(0);
+    g.segment_starts = {0, uint32_t(g.vertices.size())};
     return g;
 }
+
+namespace {
+
+// A hull's six face planes, outward: n.p - d > 0 outside.
+struct Hull {
+    std::array<glm::dvec3, 8> corners;
+    std::array<glm::dvec4, 6> faces;  // (n, d)
+    double lo = 0, hi = 0;            // depth along the view direction
+    double size = 0;
+};
+
+Hull make_hull(const SliceBox& box, glm::dvec3 forward) {
+    Hull h;
+    glm::dvec3 centre(0.0);
+    for (int i = 0; i < 8; ++i) centre += (h.corners[i] = glm::dvec3(box.unit_to_world * glm::dvec4(corner(i), 1.0)));
+    centre /= 8.0;
+    h.size = glm::length(h.corners[7] - h.corners[0]);
+    for (int a = 0; a < 3; ++a) {
+        const int e1 = 1 << ((a + 1) % 3), e2 = 1 << ((a + 2) % 3);
+        for (int side = 0; side < 2; ++side) {
+            const int c0 = side << a;
+            glm::dvec3 n = glm::normalize(glm::cross(h.corners[c0 | e1] - h.corners[c0], h.corners[c0 | e2] - h.corners[c0]));
+            if (glm::dot(n, centre - h.corners[c0]) > 0) n = -n;
+            h.faces[2 * a + side] = glm::dvec4(n, glm::dot(n, h.corners[c0]));
+        }
+    }
+    h.lo = std::numeric_limits<double>::max(), h.hi = -h.lo;
+    for (const glm::dvec3& c : h.corners) h.lo = std::min(h.lo, glm::dot(forward, c)), h.hi = std::max(h.hi, glm::dot(forward, c));
+    return h;
+}
+
+// +1: some face plane of `a` has all of `b` outside it and the view crosses it from a's
+// side (a comes first along every ray that meets both); -1: the other way; 0: none found.
+int face_order(const Hull& a, const Hull& b, const Camera& cam) {
+    const double tol = 1e-9 * std::max(a.size, b.size);
+    for (const glm::dvec4& f : a.faces) {
+        const glm::dvec3 n(f);
+        bool all_out = true;
+        for (const glm::dvec3& q : b.corners)
+            if (glm::dot(n, q) - f.w < -tol) {
+                all_out = false;
+                break;
+            }
+        if (!all_out) continue;
+        const bool a_first = cam.orthographic ? glm::dot(n, cam.forward) >= 0 : glm::dot(n, cam.eye) - f.w <= 0;
+        return a_first ? 1 : -1;
+    }
+    return 0;
+}
+
+// Clusters of groups whose hulls interpenetrate (no face plane separates them: they must be
+// drawn plane by plane together), and the clusters nearest first; nothing if the order
+// found between clusters is cyclic.
+struct Visibility {
+    std::vector<uint32_t> cluster_of;  // per group
+    std::vector<uint32_t> rank;        // clusters, nearest first
+};
+
+std::optional<Visibility> visibility_order(const std::vector<SliceBox>& hulls, const Camera& cam) {
+    const uint32_t n = uint32_t(hulls.size());
+    std::vector<Hull> h;
+    h.reserve(n);
+    for (const SliceBox& b : hulls) h.push_back(make_hull(b, cam.forward));
+    // Union-find over interpenetrating pairs; the ordered pairs kept for the clusters' order.
+    std::vector<uint32_t> parent(n);
+    for (uint32_t i = 0; i < n; ++i) parent[i] = i;
+    auto root = [&](uint32_t i) {
+        while (parent[i] != i) i = parent[i] = parent[parent[i]];
+        return i;
+    };
+    std::vector<std::pair<uint32_t, uint32_t>> ordered;  // (first, second)
+    for (uint32_t i = 0; i < n; ++i)
+        for (uint32_t j = i + 1; j < n; ++j) {
+            int o = 0;
+            // Depth intervals apart: the nearer comes first along every ray.
+            if (h[i].hi <= h[j].lo) o = 1;
+            else if (h[j].hi <= h[i].lo) o = -1;
+            else if ((o = face_order(h[i], h[j], cam)) == 0) o = -face_order(h[j], h[i], cam);
+            if (o == 0) parent[root(i)] = root(j);
+            else ordered.emplace_back(o > 0 ? i : j, o > 0 ? j : i);
+        }
+    Visibility v;
+    v.cluster_of.resize(n);
+    std::vector<uint32_t> cluster_id(n, UINT32_MAX);
+    uint32_t clusters = 0;
+    std::vector<double> near(n, std::numeric_limits<double>::max());
+    for (uint32_t i = 0; i < n; ++i) {
+        const uint32_t r = root(i);
+        if (cluster_id[r] == UINT32_MAX) cluster_id[r] = clusters++;
+        v.cluster_of[i] = cluster_id[r];
+        near[v.cluster_of[i]] = std::min(near[v.cluster_of[i]], h[i].lo);
+    }
+    std::vector<std::vector<uint32_t>> after(clusters);
+    std::vector<uint32_t> before_count(clusters, 0);
+    for (auto [a, b] : ordered) {
+        const uint32_t ca = v.cluster_of[a], cb = v.cluster_of[b];
+        if (ca == cb) continue;
+        after[ca].push_back(cb);
+        ++before_count[cb];
+    }
+    // Kahn's algorithm; among the ready, the nearest first (stable frames).
+    std::vector<uint32_t> ready;
+    for (uint32_t c = 0; c < clusters; ++c)
+        if (before_count[c] == 0) ready.push_back(c);
+    while (!ready.empty()) {
+        auto it = std::min_element(ready.begin(), ready.end(), [&](uint32_t a, uint32_t b) { return near[a] < near[b]; });
+        const uint32_t c = *it;
+        ready.erase(it);
+        v.rank.push_back(c);
+        for (uint32_t k : after[c])
+            if (--before_count[k] == 0) ready.push_back(k);
+    }
+    if (v.rank.size() != clusters) return std::nullopt;  // a cycle
+    return v;
+}
+
+}  // namespace
 
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
                                    glm::dvec3 scene_centre, double step,
                                    const std::vector<ClipPlane>& clip_planes, SliceOrder order,
-                                   const std::vector<uint32_t>& groups) {
+                                   const SliceGrouping& grouping) {
+    const std::vector<uint32_t>& groups = grouping.groups;
     SliceGeometry g;
     g.plane_starts.push_back(0);
     if (boxes.empty()) return g;
@@ -158,6 +278,9 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
     if (!groups.empty() && groups.size() != boxes.size())
         throw Error("slice geometry: " + std::to_string(groups.size()) + " draw groups for " +
                     std::to_string(boxes.size()) + " boxes");
+    for (uint32_t gi : groups)
+        if (!grouping.hulls.empty() && gi >= grouping.hulls.size())
+            throw Error("slice geometry: a box of group " + std::to_string(gi) + " has no hull");
     auto group_of = [&](uint32_t b) { return groups.empty() ? b : groups[b]; };
     const glm::dvec3 n = cam.forward;
     const double eye_d = glm::dot(n, cam.eye);
@@ -217,6 +340,44 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
     std::size_t next = 0;
     std::vector<uint32_t> active;
     g.vertices.reserve(boxes.size() * 64);
+
+    // Group-major: the polygons of each cluster of groups wait in `pending` until the
+    // segment ends, then go out cluster by cluster in visibility order (reversed for back to
+    // front); within a cluster, plane by plane. Without an order, everything plane by plane.
+    std::optional<Visibility> vis;
+    if (grouping.hulls.size() > 1 && !groups.empty()) vis = visibility_order(grouping.hulls, cam);
+    if (vis && vis->rank.size() < 2) vis.reset();  // one cluster: plane order is that order
+    if (vis && !near_first) std::reverse(vis->rank.begin(), vis->rank.end());
+    const bool by_cluster = vis.has_value();
+    g.group_major = by_cluster;
+    struct Pending {
+        std::vector<SliceVertex> vertices;
+        std::vector<DrawRange> draws;  // first_vertex relative to `vertices`
+    };
+    std::vector<Pending> pending(by_cluster ? vis->rank.size() : 0);
+    auto add_draw = [&](std::vector<DrawRange>& draws, uint32_t b, uint32_t first, uint32_t count) {
+        if (!draws.empty() && group_of(draws.back().box) == group_of(b) &&
+            draws.back().first_vertex + draws.back().vertex_count == first)
+            draws.back().vertex_count += count;
+        else
+            draws.push_back({b, first, count});
+    };
+    auto flush = [&] {
+        if (!by_cluster) return;
+        for (uint32_t c : vis->rank) {
+            Pending& p = pending[c];
+            const uint32_t base = uint32_t(g.vertices.size());
+            g.vertices.insert(g.vertices.end(), p.vertices.begin(), p.vertices.end());
+            for (const DrawRange& d : p.draws) add_draw(g.draws, d.box, base + d.first_vertex, d.vertex_count);
+            p.vertices.clear();
+            p.draws.clear();
+        }
+    };
+    const int64_t seg_planes = grouping.segment_planes;
+    auto segment_of = [&](double k) -> int64_t {
+        return seg_planes > 0 ? int64_t(std::floor(k / double(seg_planes))) : 0;
+    };
+    int64_t segment = std::numeric_limits<int64_t>::min();
     for (double j = 0; j <= k_hi - k_lo; j += 1) {
         const double k = near_first ? k_lo + j : k_hi - j;
         const double d = anchor + (k + 0.5) * step;
@@ -227,8 +388,8 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
         if (d <= eye_d + cam.near_plane || active.empty()) continue;
         // Boxes of one draw group next to each other, so their polygons share a draw.
         std::sort(active.begin(), active.end(), [&](uint32_t a, uint32_t b) {
-            return group_of(a) != group_of(b) ? group_of(a) < group_of(b) : a < b;
-        });
+                return group_of(a) != group_of(b) ? group_of(a) < group_of(b) : a < b;
+            });
         // Half a slice further along each viewing ray: a fixed offset for parallel rays, a
         // scaling about the eye for perspective ones.
         const double depth = d - eye_d, scale = (depth + step / 2) / depth;
@@ -239,6 +400,11 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
             SlicePolygon poly = cut_corners(boxes[b], corners[b].world, dist, n);
             for (const ClipPlane& c : clip_planes) clip_polygon(poly, c);
             if (poly.count == 0) continue;
+            if (!cut && segment_of(k) != segment) {
+                flush();
+                g.segment_starts.push_back(uint32_t(g.vertices.size()));
+                segment = segment_of(k);
+            }
             cut = true;
             ++g.polygons;
             for (uint32_t i = 0; i < poly.count; ++i) {
@@ -248,25 +414,26 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
                 glm::dvec3 t(world_to_tex[b] * glm::dvec4(back - p, 0.0));
                 vx.half_slab[0] = float(t.x), vx.half_slab[1] = float(t.y), vx.half_slab[2] = float(t.z);
             }
-            uint32_t first = uint32_t(g.vertices.size());
+            Pending* p = by_cluster ? &pending[vis->cluster_of[groups[b]]] : nullptr;
+            std::vector<SliceVertex>& out = p ? p->vertices : g.vertices;
+            const uint32_t first = uint32_t(out.size());
             for (uint32_t i = 1; i + 1 < poly.count; ++i) {
-                g.vertices.push_back(poly.v[0]);
-                g.vertices.push_back(poly.v[i]);
-                g.vertices.push_back(poly.v[i + 1]);
+                out.push_back(poly.v[0]);
+                out.push_back(poly.v[i]);
+                out.push_back(poly.v[i + 1]);
             }
-            uint32_t count = uint32_t(g.vertices.size()) - first;
-            if (!g.draws.empty() && group_of(g.draws.back().box) == group_of(b) &&
-                g.draws.back().first_vertex + g.draws.back().vertex_count == first)
-                g.draws.back().vertex_count += count;
-            else
-                g.draws.push_back({b, first, count});
+            add_draw(p ? p->draws : g.draws, b, first, uint32_t(out.size()) - first);
         }
         if (cut) {
             ++g.planes;
-            g.plane_starts.push_back(uint32_t(g.vertices.size()));
-            g.plane_numbers.push_back(int64_t(k));
+            if (!by_cluster) {
+                g.plane_starts.push_back(uint32_t(g.vertices.size()));
+                g.plane_numbers.push_back(int64_t(k));
+            }
         }
     }
+    flush();
+    g.segment_starts.push_back(uint32_t(g.vertices.size()));
     return g;
 }
 

@@ -68,9 +68,30 @@ struct SliceGeometry {
     // The number k of each of those planes (at anchor + (k + 1/2) * step): the same plane has
     // the same k whatever boxes it cuts, so pauses placed by k do not move with the boxes.
     std::vector<int64_t> plane_numbers;
+    // The first vertex of each segment (planes k with the same floor(k / segment_planes))
+    // and one past the last vertex: where a front-to-back frame refreshes its mask.
+    std::vector<uint32_t> segment_starts;
+    bool group_major = false;  // within a segment, each group's planes together (see below)
 };
 
 enum class SliceOrder { BackToFront, FrontToBack };
+
+// How boxes draw: `groups` (one per box, or empty: each box its own) says which boxes draw
+// with the same bindings (parts of one brick's texture). With `hulls` (one box per group,
+// holding all of its boxes; disjoint), the groups are drawn one after another in visibility
+// order within each segment, each with all of its planes in a row, so a frame takes about
+// one draw per group and segment instead of one per group and plane. That is exact: for
+// disjoint convex hulls, every ray meets one entirely before the other, and the order found
+// (by face planes of the hulls that separate them) says which. Groups whose hulls are not
+// separated by a face plane (interpenetrating volumes) form a cluster, drawn plane by plane
+// among themselves and as one unit in the order. With one cluster, or no hulls, the planes
+// are drawn in order across all groups (plane_starts and plane_numbers are filled then).
+// `segment_planes`: planes per segment (0: one segment).
+struct SliceGrouping {
+    std::vector<uint32_t> groups;
+    std::vector<SliceBox> hulls;
+    uint32_t segment_planes = 0;
+};
 
 // Hard cap on planes, so a tiny spacing fails with a message instead of exhausting memory.
 constexpr uint32_t kMaxSlicePlanes = 200000;
@@ -79,14 +100,13 @@ constexpr uint32_t kMaxSlicePlanes = 200000;
 // in front of the near plane are left out, and every polygon is clipped by `clip_planes`
 // (at most kMaxClipPlanes). Each vertex also gets its half-slab texture offset along its
 // viewing ray (the slab's ends may lie outside the box). Throws voltex::Error if more than
-// kMaxSlicePlanes planes would be needed. `groups` (one per box, or empty: each box its
-// own) says which boxes draw with the same bindings (parts of one texture): consecutive
-// polygons of one group share a draw range. Cost: O(boxes log boxes + polygons) a frame.
+// kMaxSlicePlanes planes would be needed. Consecutive polygons of one group share a draw
+// range. Cost: O(boxes log boxes + polygons + hulls^2) a frame.
 SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
                                    glm::dvec3 scene_centre, double step,
                                    const std::vector<ClipPlane>& clip_planes = {},
                                    SliceOrder order = SliceOrder::BackToFront,
-                                   const std::vector<uint32_t>& groups = {});
+                                   const SliceGrouping& grouping = {});
 
 // The polygons where one plane (n.p + d = 0) cuts the boxes, for a section view: one
 // "slice" per box, clipped by `clip_planes`.

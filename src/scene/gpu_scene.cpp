@@ -132,7 +132,8 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
                 continue;
             }
             for (const VoxelBox& part : occupied_boxes(*grid, t.bricks[k].plan))
-                out.push_back({image, voxel_box(v.box.unit_to_world, v.dims, t.bricks[k].plan, part), uint32_t(i)});
+                out.push_back({image, voxel_box(v.box.unit_to_world, v.dims, t.bricks[k].plan, part), uint32_t(i),
+                               t.bricks[k].box});
         }
     }
     return out;
