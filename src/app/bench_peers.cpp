@@ -48,6 +48,7 @@ struct Contender {
     std::string vtk;  // VTK renderer name; empty for voltex
     std::vector<double> ms;
     ImageDiff vs_reference;
+    bool post = false;  // classifies each sample (compared with that reference)
 };
 
 }  // namespace
@@ -72,11 +73,13 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
     for (double scale : {1.0, 0.1}) {
         // voltex's three encodings of the volume with this TF.
         std::vector<Contender> who;
+        who.reserve(5);  // `s` below refers into it
         TransferFunction tf = v0.textures.tf;
         for (auto& o : tf.opacity) o[1] = float(o[1] * scale);
         for (Encoding e : {Encoding::Rgba8, Encoding::Bc4, Encoding::Bc3}) {
             Contender c;
             c.name = std::string("voltex ") + encoding_name(e);
+            c.post = is_scalar(e);
             c.scene = base;
             c.scene.volumes.resize(1);
             c.scene.volumes[0].textures.tf = tf;
@@ -112,6 +115,7 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
             Contender c;
             c.name = std::string("VTK ") + name;
             c.vtk = name;
+            c.post = true;
             who.push_back(std::move(c));
         }
         if (scale == 1.0)
@@ -122,12 +126,18 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
                   << ", sample distance " << r.spacing << " voxel, " << frames << "-frame orbit, interleaved:\n";
 
         const std::string label = scale == 1.0 ? "" : " x0.1";
-        ReferenceImage reference;
+        // Two truths: pre-classified textures (rgba8, bc3) against the TF at the voxels,
+        // interpolated; the scalar bc4 and VTK (both classify each sample) against the TF at
+        // each interpolated sample.
+        ReferenceImage pre, post;
         for (uint32_t f = 0; f <= frames; ++f) {
             CameraParams cp = s.scene.camera;
             cp.azimuth_deg += 360.0 * (f == 0 ? 0 : f - 1) / frames;
             const Camera cam = make_orbit_camera(cp, s.centre, s.radius, r.width, r.height);
-            if (f == 1) reference = render_scene_reference(s, cam, 0.25, pool);
+            if (f == 1) {
+                pre = render_scene_reference(who[0].scene, cam, 0.25, pool);
+                post = render_scene_reference(who[1].scene, cam, 0.25, pool);
+            }
             for (Contender& c : who) {
                 const bool keep = f == 1;
                 const std::string png = with_suffix(out_prefix, (c.vtk.empty() ? c.name.substr(7) : "vtk-" + c.vtk) +
@@ -139,11 +149,11 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
                     if (keep) {
                         Rgba8Image pic = c.renderer->read_back();
                         write_png_rgba8(png, pic);
-                        c.vs_reference = compare_with_reference(pic, reference);
+                        c.vs_reference = compare_with_reference(pic, c.post ? post : pre);
                     }
                 } else {
                     ms = peer.frame(c.vtk, cam, cp.fov_deg, keep ? png : "");
-                    if (keep) c.vs_reference = compare_with_reference(read_png_rgba8(png), reference);
+                    if (keep) c.vs_reference = compare_with_reference(read_png_rgba8(png), post);
                 }
                 if (f == 0) continue;  // warm-up: pipelines, shader compiles, uploads
                 c.ms.push_back(ms);
@@ -151,11 +161,12 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
             }
         }
         const double vtk_fixed = median(who[3].ms), vtk_gpu = median(who[4].ms);
-        std::cout << "  renderer            median ms   / VTK GPU   / VTK fixed-point   PSNR vs reference (dB)\n";
+        std::cout << "  renderer            median ms   / VTK GPU   / VTK fixed-point   PSNR vs reference (dB)  reference\n";
         for (const Contender& c : who) {
             char line[200];
-            std::snprintf(line, sizeof line, "  %-18s %10.1f %11.2f %17.2f %14.2f\n", c.name.c_str(), median(c.ms),
-                          median(c.ms) / vtk_gpu, median(c.ms) / vtk_fixed, c.vs_reference.psnr);
+            std::snprintf(line, sizeof line, "  %-18s %10.1f %11.2f %17.2f %14.2f           %s\n", c.name.c_str(),
+                          median(c.ms), median(c.ms) / vtk_gpu, median(c.ms) / vtk_fixed, c.vs_reference.psnr,
+                          c.vtk.empty() && !c.post ? "TF at the voxels" : "TF at each sample");
             std::cout << line;
         }
     }

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "util/error.h"
 #include "util/plot_script.h"
@@ -33,11 +34,27 @@ nlohmann::json vtk_camera(const Camera& c, double fov_deg) {
     return j;
 }
 
-VtkPeer::VtkPeer(const nlohmann::json& job, const std::string& log_path) {
+namespace {
+
+// The last line the script wrote to its log: the cause, when it stopped.
+std::string log_tail(const std::string& path) {
+    std::ifstream in(path);
+    std::string line, last;
+    while (std::getline(in, line))
+        if (!line.empty()) last = line;
+    return last.empty() ? "" : " (its log: " + last + ")";
+}
+
+}  // namespace
+
+VtkPeer::VtkPeer(const nlohmann::json& job, const std::string& log_path) : log_(log_path) {
     const std::string script = (std::filesystem::path(scripts_dir()) / "vtk_peer.py").string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(script, ec))
         throw Error("--peers: " + script + " not found (set VOLTEX_SCRIPTS to voltex's scripts folder)");
+    // A script that dies must not kill voltex with SIGPIPE on the next write: the write fails
+    // and says so instead.
+    signal(SIGPIPE, SIG_IGN);
     std::array<int, 2> in{}, out{};
     if (pipe2(in.data(), O_CLOEXEC) != 0 || pipe2(out.data(), O_CLOEXEC) != 0)
         throw Error(std::string("--peers: cannot make pipes: ") + std::strerror(errno));
@@ -82,7 +99,7 @@ nlohmann::json VtkPeer::request(const nlohmann::json& j) {
     for (std::size_t done = 0; done < line.size();) {
         const ssize_t n = write(to_, line.data() + done, line.size() - done);
         if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) throw Error("--peers: VTK's script stopped (see its log)");
+        if (n <= 0) throw Error("--peers: VTK's script stopped" + log_tail(log_));
         done += std::size_t(n);
     }
     std::size_t end;
@@ -90,7 +107,8 @@ nlohmann::json VtkPeer::request(const nlohmann::json& j) {
         std::array<char, 4096> buf;
         const ssize_t n = read(from_, buf.data(), buf.size());
         if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) throw Error("--peers: VTK's script ended without an answer (is python3-vtk9 installed? see its log)");
+        if (n <= 0)
+            throw Error("--peers: VTK's script ended without an answer (is python3-vtk9 installed?)" + log_tail(log_));
         pending_.append(buf.data(), std::size_t(n));
     }
     const std::string answer = pending_.substr(0, end);

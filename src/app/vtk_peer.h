@@ -33,6 +33,7 @@ private:
     pid_t pid_ = -1;
     int to_ = -1, from_ = -1;
     std::string pending_;  // bytes read past the last line
+    std::string log_;
     nlohmann::json hello_;
 };
 

@@ -148,14 +148,21 @@ SliceGeometry build_section_geometry(const std::vector<SliceBox>& boxes, const C
 namespace {
 
 // A hull's six face planes, outward: n.p - d > 0 outside.
+struct ScreenRect {
+    double x0 = -1e300, y0 = -1e300, x1 = 1e300, y1 = 1e300;  // normalised device coordinates
+    bool overlaps(const ScreenRect& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
+};
+
 struct Hull {
+    ScreenRect screen;  // of the corners; everywhere if one lies behind the eye
     std::array<glm::dvec3, 8> corners;
     std::array<glm::dvec4, 6> faces;  // (n, d)
     double lo = 0, hi = 0;            // depth along the view direction
     double size = 0;
 };
 
-Hull make_hull(const SliceBox& box, glm::dvec3 forward) {
+Hull make_hull(const SliceBox& box, const Camera& cam) {
+    const glm::dvec3 forward = cam.forward;
     Hull h;
     glm::dvec3 centre(0.0);
     for (int i = 0; i < 8; ++i) centre += (h.corners[i] = glm::dvec3(box.unit_to_world * glm::dvec4(corner(i), 1.0)));
@@ -172,6 +179,18 @@ Hull make_hull(const SliceBox& box, glm::dvec3 forward) {
     }
     h.lo = std::numeric_limits<double>::max(), h.hi = -h.lo;
     for (const glm::dvec3& c : h.corners) h.lo = std::min(h.lo, glm::dot(forward, c)), h.hi = std::max(h.hi, glm::dot(forward, c));
+    ScreenRect r{1e300, 1e300, -1e300, -1e300};
+    bool behind = false;
+    for (const glm::dvec3& c : h.corners) {
+        const glm::dvec4 p = cam.view_proj * glm::dvec4(c, 1.0);
+        if (p.w <= 1e-9) {
+            behind = true;
+            break;
+        }
+        r.x0 = std::min(r.x0, p.x / p.w), r.x1 = std::max(r.x1, p.x / p.w);
+        r.y0 = std::min(r.y0, p.y / p.w), r.y1 = std::max(r.y1, p.y / p.w);
+    }
+    if (!behind) h.screen = r;
     return h;
 }
 
@@ -195,8 +214,7 @@ int face_order(const Hull& a, const Hull& b, const Camera& cam) {
 }
 
 // Clusters of groups whose hulls interpenetrate (no face plane separates them: they must be
-// drawn plane by plane together), and the clusters nearest first; nothing if the order
-// found between clusters is cyclic.
+// drawn plane by plane together), and the clusters nearest first.
 struct Visibility {
     std::vector<uint32_t> cluster_of;  // per group
     std::vector<uint32_t> rank;        // clusters, nearest first
@@ -206,7 +224,7 @@ std::optional<Visibility> visibility_order(const std::vector<SliceBox>& hulls, c
     const uint32_t n = uint32_t(hulls.size());
     std::vector<Hull> h;
     h.reserve(n);
-    for (const SliceBox& b : hulls) h.push_back(make_hull(b, cam.forward));
+    for (const SliceBox& b : hulls) h.push_back(make_hull(b, cam));
     // Union-find over interpenetrating pairs; the ordered pairs kept for the clusters' order.
     std::vector<uint32_t> parent(n);
     for (uint32_t i = 0; i < n; ++i) parent[i] = i;
@@ -217,11 +235,15 @@ std::optional<Visibility> visibility_order(const std::vector<SliceBox>& hulls, c
     std::vector<std::pair<uint32_t, uint32_t>> ordered;  // (first, second)
     for (uint32_t i = 0; i < n; ++i)
         for (uint32_t j = i + 1; j < n; ++j) {
-            int o = 0;
-            // Depth intervals apart: the nearer comes first along every ray.
-            if (h[i].hi <= h[j].lo) o = 1;
-            else if (h[j].hi <= h[i].lo) o = -1;
-            else if ((o = face_order(h[i], h[j], cam)) == 0) o = -face_order(h[j], h[i], cam);
+            // No ray meets both where their pictures do not overlap: no order needed (and an
+            // order made up for them could contradict the others).
+            if (!h[i].screen.overlaps(h[j].screen)) continue;
+            // A face plane between them, else depth intervals apart (the nearer first along
+            // every ray), else they interpenetrate.
+            int o = face_order(h[i], h[j], cam);
+            if (o == 0) o = -face_order(h[j], h[i], cam);
+            if (o == 0 && h[i].hi <= h[j].lo) o = 1;
+            if (o == 0 && h[j].hi <= h[i].lo) o = -1;
             if (o == 0) parent[root(i)] = root(j);
             else ordered.emplace_back(o > 0 ? i : j, o > 0 ? j : i);
         }
@@ -229,34 +251,82 @@ std::optional<Visibility> visibility_order(const std::vector<SliceBox>& hulls, c
     v.cluster_of.resize(n);
     std::vector<uint32_t> cluster_id(n, UINT32_MAX);
     uint32_t clusters = 0;
-    std::vector<double> near(n, std::numeric_limits<double>::max());
     for (uint32_t i = 0; i < n; ++i) {
         const uint32_t r = root(i);
         if (cluster_id[r] == UINT32_MAX) cluster_id[r] = clusters++;
         v.cluster_of[i] = cluster_id[r];
-        near[v.cluster_of[i]] = std::min(near[v.cluster_of[i]], h[i].lo);
     }
-    std::vector<std::vector<uint32_t>> after(clusters);
-    std::vector<uint32_t> before_count(clusters, 0);
+    // The order between clusters can be cyclic where a cluster is not convex (two
+    // interpenetrating volumes, and a brick of a third in front of one and behind the other):
+    // the clusters of each strongly connected component merge (drawn plane by plane together,
+    // always right), which leaves an order without cycles.
+    std::vector<std::vector<uint32_t>> after(clusters), before(clusters);
     for (auto [a, b] : ordered) {
         const uint32_t ca = v.cluster_of[a], cb = v.cluster_of[b];
         if (ca == cb) continue;
         after[ca].push_back(cb);
+        before[cb].push_back(ca);
+    }
+    // Kosaraju, without recursion: finish order on `after`, then components on `before`.
+    std::vector<uint32_t> finish;
+    std::vector<uint8_t> seen(clusters, 0);
+    std::vector<std::pair<uint32_t, std::size_t>> stack;
+    for (uint32_t s0 = 0; s0 < clusters; ++s0) {
+        if (seen[s0]) continue;
+        seen[s0] = 1;
+        stack.push_back({s0, 0});
+        while (!stack.empty()) {
+            auto& [c, e] = stack.back();
+            if (e < after[c].size()) {
+                const uint32_t k = after[c][e++];
+                if (!seen[k]) seen[k] = 1, stack.push_back({k, 0});
+            } else {
+                finish.push_back(c);
+                stack.pop_back();
+            }
+        }
+    }
+    std::vector<uint32_t> component(clusters, UINT32_MAX);
+    uint32_t components = 0;
+    for (auto it = finish.rbegin(); it != finish.rend(); ++it) {
+        if (component[*it] != UINT32_MAX) continue;
+        std::vector<uint32_t> todo = {*it};
+        component[*it] = components;
+        while (!todo.empty()) {
+            const uint32_t c = todo.back();
+            todo.pop_back();
+            for (uint32_t k : before[c])
+                if (component[k] == UINT32_MAX) component[k] = components, todo.push_back(k);
+        }
+        ++components;
+    }
+    std::vector<double> comp_near(components, std::numeric_limits<double>::max());
+    for (uint32_t i = 0; i < n; ++i) {
+        v.cluster_of[i] = component[v.cluster_of[i]];
+        comp_near[v.cluster_of[i]] = std::min(comp_near[v.cluster_of[i]], h[i].lo);
+    }
+    std::vector<std::vector<uint32_t>> comp_after(components);
+    std::vector<uint32_t> before_count(components, 0);
+    for (auto [a, b] : ordered) {
+        const uint32_t ca = v.cluster_of[a], cb = v.cluster_of[b];
+        if (ca == cb) continue;
+        comp_after[ca].push_back(cb);
         ++before_count[cb];
     }
     // Kahn's algorithm; among the ready, the nearest first (stable frames).
     std::vector<uint32_t> ready;
-    for (uint32_t c = 0; c < clusters; ++c)
+    for (uint32_t c = 0; c < components; ++c)
         if (before_count[c] == 0) ready.push_back(c);
     while (!ready.empty()) {
-        auto it = std::min_element(ready.begin(), ready.end(), [&](uint32_t a, uint32_t b) { return near[a] < near[b]; });
+        auto it = std::min_element(ready.begin(), ready.end(),
+                                   [&](uint32_t a, uint32_t b) { return comp_near[a] < comp_near[b]; });
         const uint32_t c = *it;
         ready.erase(it);
         v.rank.push_back(c);
-        for (uint32_t k : after[c])
+        for (uint32_t k : comp_after[c])
             if (--before_count[k] == 0) ready.push_back(k);
     }
-    if (v.rank.size() != clusters) return std::nullopt;  // a cycle
+    if (v.rank.size() != components) return std::nullopt;  // cannot happen: components have no cycle
     return v;
 }
 
