@@ -195,8 +195,8 @@ TEST(EarlyTermination, FrontToBackMatchesBackToFront) {
 
 // The mask stops rays: a white constant cube seen along an axis, opacity per slice a; with the
 // stop at opacity 0.5 and the mask refreshed after every slice, each ray ends with opacity in
-// [0.5, 0.5 + a] (fragments behind the stop are not blended); without the stop it reaches
-// the analytic 1 - (1 - a)^n. Bound 1e-4 on both (RGBA32F).
+// [0.5, 0.5 + a] (fragments behind the stop fail the stencil test: counted); without
+// the stop it reaches the analytic 1 - (1 - a)^n. Bound 1e-4 on both (RGBA32F).
 TEST(EarlyTermination, MaskStopsRaysAtTheThreshold) {
     auto ctx = make_context();
     WorkerPool pool(2);
@@ -215,6 +215,7 @@ TEST(EarlyTermination, MaskStopsRaysAtTheThreshold) {
     cam.zoom = 2;
     PreparedScene s = scene_of(spec, make_constant_cube({16, 16, 16}, 1.0f), cam, r, pool);
     const double a = s.volumes[0].textures.rgba.texel(8, 8, 8)[3] / 255.0;  // per slice: spacing 1 voxel = Δ0
+    uint64_t shaded[2] = {0, 0};
     for (double eps : {0.0, 0.5}) {
         s.scene.render.compositing.eps = eps;
         s.scene.render.compositing.every = 1;
@@ -222,7 +223,9 @@ TEST(EarlyTermination, MaskStopsRaysAtTheThreshold) {
         Renderer renderer(*ctx, {r.width, r.height, FramebufferFormat::Rgba32f, r.background});
         renderer.set_modes(render_modes(s));
         renderer.set_scene(draw_volumes(s, gpu), draw_boxes(s, gpu));
+        renderer.set_counting(true);
         FrameInfo info = renderer.render(scene_camera(s), s.centre, r.spacing * s.delta0, s.delta0);
+        shaded[eps > 0] = info.fragments_passed;
         std::vector<float> px = renderer.read_back_float();
         const float centre = px[4 * (12 * r.width + 12)];
         const uint32_t n = info.planes;
@@ -236,6 +239,14 @@ TEST(EarlyTermination, MaskStopsRaysAtTheThreshold) {
             EXPECT_LE(centre, 0.5 + a + 1e-4);
         }
     }
+    // The fragments behind the stop failed the mask's stencil test, which runs before the
+    // fragment shader (it writes neither depth nor stencil): opacity 0.5 takes
+    // ceil(log 0.5 / log(1 - a)) = 7 of the 16 slices, so well under 0.7 of the fragments pass;
+    // counted by a precise occlusion query. (lavapipe's pipeline statistics count fragment
+    // shader invocations as rasterised, before that test, so they cannot show it.)
+    std::cout << "fragments past the mask: " << shaded[0] << " without the stop, " << shaded[1] << " with it\n";
+    EXPECT_GT(shaded[1], 0u);
+    EXPECT_LT(double(shaded[1]), 0.7 * double(shaded[0]));
     expect_no_validation_messages(*ctx);
 }
 

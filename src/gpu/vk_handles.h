@@ -52,6 +52,7 @@ using UniqueDescriptorSetLayout = DeviceHandle<VkDescriptorSetLayout, vkDestroyD
 using UniqueDescriptorPool = DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool>;
 using UniqueRenderPass = DeviceHandle<VkRenderPass, vkDestroyRenderPass>;
 using UniqueFramebuffer = DeviceHandle<VkFramebuffer, vkDestroyFramebuffer>;
+using UniqueQueryPool = DeviceHandle<VkQueryPool, vkDestroyQueryPool>;
 using UniqueCommandPool = DeviceHandle<VkCommandPool, vkDestroyCommandPool>;
 using UniqueFence = DeviceHandle<VkFence, vkDestroyFence>;
 using UniqueSemaphore = DeviceHandle<VkSemaphore, vkDestroySemaphore>;

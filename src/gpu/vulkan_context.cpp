@@ -54,6 +54,8 @@ VulkanContext::VulkanContext(const ContextOptions& options)
         VkPhysicalDeviceFeatures supported{}, features{};
         vkGetPhysicalDeviceFeatures(physical_, &supported);
         features.textureCompressionBC = supported.textureCompressionBC;
+        // Tests count the fragments the early-termination mask lets through.
+        features.occlusionQueryPrecise = supported.occlusionQueryPrecise;
         std::vector<const char*> dev_exts;
         if (options.swapchain) dev_exts.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
         VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};

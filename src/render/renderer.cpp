@@ -46,6 +46,28 @@ struct Renderer::Impl {
     std::optional<RenderTarget> accumulation;  // projection modes
     std::optional<ProjectionResolve> resolve;
     std::optional<EarlyTermination> early;     // composite, front to back
+    bool counting = false;
+    UniqueQueryPool queries;                   // occlusion, one per slice pass, when counting
+    uint32_t query_capacity = 0, queries_used = 0;
+
+    void ensure_queries(uint32_t n) {
+        if (queries && query_capacity >= n) return;
+        VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+        qi.queryType = VK_QUERY_TYPE_OCCLUSION;
+        qi.queryCount = std::max<uint32_t>(n, 64);
+        VkQueryPool pool = VK_NULL_HANDLE;
+        vk_check(vkCreateQueryPool(ctx.device(), &qi, nullptr, &pool), "vkCreateQueryPool");
+        queries = UniqueQueryPool(ctx.device(), pool);
+        query_capacity = qi.queryCount;
+    }
+    // Brackets the slices of one pass with a query when counting.
+    template <class Draw>
+    void counted(VkCommandBuffer cb, Draw draw) {
+        if (!counting) return draw();
+        vkCmdBeginQuery(cb, queries, queries_used, VK_QUERY_CONTROL_PRECISE_BIT);
+        draw();
+        vkCmdEndQuery(cb, queries, queries_used++);
+    }
 
     bool front_to_back() const {
         return modes.blend == BlendMode::Composite && !modes.section && modes.compositing.front_to_back;
@@ -230,6 +252,17 @@ void Renderer::set_modes(const RenderModes& modes) {
 
 const RenderModes& Renderer::modes() const { return impl_->modes; }
 
+void Renderer::set_counting(bool on) {
+    Impl& m = *impl_;
+    if (on) {
+        VkPhysicalDeviceFeatures f{};
+        vkGetPhysicalDeviceFeatures(m.ctx.physical_device(), &f);
+        if (!f.occlusionQueryPrecise)
+            throw Error("device " + m.ctx.device_name() + " has no precise occlusion queries");
+    }
+    m.counting = on;
+}
+
 void Renderer::set_clip_planes(std::vector<ClipPlane> planes) { impl_->modes.clip_planes = std::move(planes); }
 
 FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 scene_centre, double step, double delta0) {
@@ -271,6 +304,12 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
 
     const glm::vec3 bg = target_.background;
     const uint32_t all = uint32_t(geo.vertices.size());
+    m.queries_used = 0;
+    if (m.counting) {
+        const uint32_t passes = std::max<uint32_t>(uint32_t(geo.segment_starts.size()), 1);
+        m.ensure_queries(passes);
+        vkCmdResetQueryPool(cb, m.queries, 0, passes);
+    }
     if (f2b) {
         // Slices under the picture, nearest first; every `every` planes the mask stops the
         // rays that are opaque (eps 0: none stop).
@@ -281,20 +320,22 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
                 m.early->begin(cb, false);
                 ++info.mask_refreshes;
             }
-            m.draw_slices(cb, m.early->slice_pass(), geo, pc, info, geo.segment_starts[seg], geo.segment_starts[seg + 1],
-                          true);
+            m.counted(cb, [&] {
+                m.draw_slices(cb, m.early->slice_pass(), geo, pc, info, geo.segment_starts[seg],
+                              geo.segment_starts[seg + 1], true);
+            });
         }
         m.early->finish(cb, bg);
         return info;
     }
     if (m.modes.blend == BlendMode::Composite || m.volumes.empty()) {
         m.begin_pass(cb, m.target, {{bg.r, bg.g, bg.b, 1.0f}});
-        m.draw_slices(cb, m.target.pass, geo, pc, info, 0, all, false);
+        m.counted(cb, [&] { m.draw_slices(cb, m.target.pass, geo, pc, info, 0, all, false); });
         vkCmdEndRenderPass(cb);
         return info;
     }
     m.begin_pass(cb, *m.accumulation, {{0, 0, 0, 0}});
-    m.draw_slices(cb, m.accumulation->pass, geo, pc, info, 0, all, false);
+    m.counted(cb, [&] { m.draw_slices(cb, m.accumulation->pass, geo, pc, info, 0, all, false); });
     vkCmdEndRenderPass(cb);
     m.begin_pass(cb, m.target, {{bg.r, bg.g, bg.b, 1.0f}});
     m.resolve->record(cb, m.target.width, m.target.height, m.modes.blend, bg, m.modes.window_level,
@@ -308,6 +349,14 @@ FrameInfo Renderer::render(const Camera& cam, glm::dvec3 scene_centre, double st
     auto t0 = std::chrono::steady_clock::now();
     impl_->ctx.submit_and_wait("the frame", [&](VkCommandBuffer cb) { info = record(cb, cam, scene_centre, step, delta0); });
     info.gpu_ms = ms_since(t0) - info.geometry_ms;
+    Impl& m = *impl_;
+    if (m.counting && m.queries_used > 0) {
+        std::vector<uint64_t> counts(m.queries_used);
+        vk_check(vkGetQueryPoolResults(m.ctx.device(), m.queries, 0, m.queries_used, counts.size() * sizeof(uint64_t),
+                                       counts.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+                 "vkGetQueryPoolResults");
+        for (uint64_t c : counts) info.fragments_passed += c;
+    }
     return info;
 }
 

@@ -59,6 +59,7 @@ struct RenderModes {
 struct FrameInfo {
     uint32_t planes = 0, polygons = 0, draw_calls = 0;
     uint32_t mask_refreshes = 0;  // front to back: early-termination mask updates
+    uint64_t fragments_passed = 0;  // slice fragments past the mask's stencil test (render() with counting on)
     double geometry_ms = 0;  // CPU time building slice polygons
     double gpu_ms = 0;       // submit to fence, headless only
 };
@@ -88,6 +89,11 @@ public:
     // The vertex buffer is written now, so the command buffer must be submitted before the
     // next record().
     FrameInfo record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 scene_centre, double step, double delta0);
+
+    // Counts the slice fragments that pass the stencil test (all of them back to front) into
+    // FrameInfo::fragments_passed: an occlusion query, render() only. Throws voltex::Error
+    // where the device cannot count exactly (no occlusionQueryPrecise).
+    void set_counting(bool on);
 
     // record() + submit + wait.
     FrameInfo render(const Camera& cam, glm::dvec3 scene_centre, double step, double delta0);
