@@ -59,7 +59,12 @@ SlicePolygon cut_corners(const SliceBox& box, const std::array<glm::dvec3, 8>& w
     std::array<double, 12> angle{};
     for (std::size_t i = 0; i < n; ++i) {
         glm::dvec3 q = hits[i].world - centroid;
-        angle[i] = std::atan2(glm::dot(q, v), glm::dot(q, u));
+        // A pseudo-angle: monotone in atan2(y, x) over the same range (-2, 2] for (-pi, pi],
+        // so the same order and the same first vertex, without the transcendental (this runs
+        // for every polygon of every frame).
+        const double x = glm::dot(q, u), y = glm::dot(q, v), l1 = std::abs(x) + std::abs(y);
+        const double r = l1 > 0 ? x / l1 : 1;
+        angle[i] = y >= 0 ? 1 - r : r - 1;
     }
     // Insertion sort by angle: six elements, no allocation.
     for (std::size_t i = 1; i < n; ++i)
