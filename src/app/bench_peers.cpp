@@ -131,8 +131,7 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
         // each interpolated sample.
         ReferenceImage pre, post;
         for (uint32_t f = 0; f <= frames; ++f) {
-            CameraParams cp = s.scene.camera;
-            cp.azimuth_deg += 360.0 * (f == 0 ? 0 : f - 1) / frames;
+            const CameraParams cp = orbit_frame(s.scene.camera, f, frames);
             const Camera cam = make_orbit_camera(cp, s.centre, s.radius, r.width, r.height);
             if (f == 1) {
                 pre = render_scene_reference(who[0].scene, cam, 0.25, pool);

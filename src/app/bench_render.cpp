@@ -70,8 +70,7 @@ void bench_skipping(VulkanContext& ctx, std::vector<Side>& sides, uint32_t frame
         for (std::size_t i = 0; i < sides.size(); ++i)
             for (Run& run : runs[i]) {
                 PreparedScene& s = *sides[i].scene;
-                CameraParams cam = s.scene.camera;
-                cam.azimuth_deg += 360.0 * (f == 0 ? 0 : f - 1) / frames;
+                const CameraParams cam = orbit_frame(s.scene.camera, f, frames);
                 Camera c = make_orbit_camera(cam, s.centre, s.radius, s.scene.render.width, s.scene.render.height);
                 FrameInfo info = run.renderer->render(c, s.centre, s.scene.render.spacing * s.delta0, s.delta0);
                 if (f == 0) continue;
@@ -177,8 +176,7 @@ int bench_render(const CommandArgs& argv) {
     for (uint32_t f = 0; f <= frames; ++f)
         for (auto& side : sides) {
             PreparedScene& s = *side.scene;
-            CameraParams cam = s.scene.camera;
-            cam.azimuth_deg += 360.0 * (f == 0 ? 0 : f - 1) / frames;
+            const CameraParams cam = orbit_frame(s.scene.camera, f, frames);
             Camera c = make_orbit_camera(cam, s.centre, s.radius, s.scene.render.width, s.scene.render.height);
             FrameInfo info = side.renderer->render(c, s.centre, s.scene.render.spacing * s.delta0, s.delta0);
             if (f == 0) continue;  // warm-up

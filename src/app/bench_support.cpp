@@ -59,4 +59,9 @@ std::string with_suffix(const std::string& path, const std::string& suffix) {
     return path.substr(0, dot) + "-" + suffix + path.substr(dot);
 }
 
+CameraParams orbit_frame(CameraParams camera, uint32_t frame, uint32_t frames) {
+    camera.azimuth_deg += 360.0 * (frame == 0 ? 0 : frame - 1) / frames;
+    return camera;
+}
+
 }  // namespace voltex

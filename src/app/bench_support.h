@@ -1,8 +1,11 @@
 // What every benchmark table states about how it was measured (docs/architecture.md, section 7), and
 // small helpers the bench commands share.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <vector>
+
+#include "render/camera.h"
 
 namespace voltex {
 
@@ -18,6 +21,10 @@ std::vector<unsigned> parse_threads(const std::string& s);
 // or beside it (build/data/..., ../shared/data/...), so tables committed to docs/ name no
 // machine's folders; other paths (Debian's /usr/share/...) as they are.
 std::string shown_path(const std::string& path);
+
+// The camera of orbit frame `frame` of `frames`: frame 0 (the warm-up) and 1 at the scene's
+// azimuth, each later frame 360 / frames degrees further.
+CameraParams orbit_frame(CameraParams camera, uint32_t frame, uint32_t frames);
 
 // "F.png" -> "F-suffix.png"
 std::string with_suffix(const std::string& path, const std::string& suffix);

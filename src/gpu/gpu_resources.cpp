@@ -75,9 +75,8 @@ VkMemoryRequirements image_requirements(VulkanContext& ctx, const ImageDesc& des
     return req;
 }
 
-void transition_image(VkCommandBuffer cb, VkImage image, VkImageLayout from, VkImageLayout to,
-                      VkPipelineStageFlags src_stage, VkAccessFlags src_access,
-                      VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+VkImageMemoryBarrier image_barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                                   VkAccessFlags src_access, VkAccessFlags dst_access) {
     VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
     b.oldLayout = from;
     b.newLayout = to;
@@ -86,7 +85,14 @@ void transition_image(VkCommandBuffer cb, VkImage image, VkImageLayout from, VkI
     b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.image = image;
-    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    b.subresourceRange = {aspect, 0, 1, 0, 1};
+    return b;
+}
+
+void transition_image(VkCommandBuffer cb, VkImage image, VkImageLayout from, VkImageLayout to,
+                      VkPipelineStageFlags src_stage, VkAccessFlags src_access,
+                      VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+    const VkImageMemoryBarrier b = image_barrier(image, VK_IMAGE_ASPECT_COLOR_BIT, from, to, src_access, dst_access);
     vkCmdPipelineBarrier(cb, src_stage, dst_stage, 0, 0, nullptr, 0, nullptr, 1, &b);
 }
 

@@ -40,6 +40,11 @@ GpuImage create_image(VulkanContext& ctx, const ImageDesc& desc, std::string pur
 // requirements, destroys it. Used by `voltex memory` and the budget check.
 VkMemoryRequirements image_requirements(VulkanContext& ctx, const ImageDesc& desc);
 
+// A barrier over all of `image` (one mip level, one layer) of `aspect`, for
+// vkCmdPipelineBarrier calls that carry several.
+VkImageMemoryBarrier image_barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                                   VkAccessFlags src_access, VkAccessFlags dst_access);
+
 // Records a layout transition of all of `image` (one mip level, one layer, colour aspect).
 void transition_image(VkCommandBuffer cb, VkImage image, VkImageLayout from, VkImageLayout to,
                       VkPipelineStageFlags src_stage, VkAccessFlags src_access,

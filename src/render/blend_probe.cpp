@@ -6,6 +6,7 @@
 
 #include <glm/gtc/packing.hpp>
 
+#include "gpu/render_pass.h"
 #include "render/slice_pipelines.h"
 #include "shaders/probe_frag.h"
 #include "shaders/resolve_vert.h"
@@ -68,10 +69,7 @@ HalfBlendRounding run_probe(VulkanContext& ctx) {
         rb.clearValueCount = 1;
         rb.pClearValues = &clear;
         vkCmdBeginRenderPass(cb, &rb, VK_SUBPASS_CONTENTS_INLINE);
-        VkViewport vp{0, 0, 4, 4, 0, 1};
-        VkRect2D sc{{0, 0}, {4, 4}};
-        vkCmdSetViewport(cb, 0, 1, &vp);
-        vkCmdSetScissor(cb, 0, 1, &sc);
+        set_full_viewport(cb, 4, 4);
         vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
         const float colour[4] = {kColour, kColour, kColour, kAlpha};
         vkCmdPushConstants(cb, layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16, colour);

@@ -2,6 +2,7 @@
 
 #include <array>
 
+#include "gpu/render_pass.h"
 #include "render/slice_pipelines.h"
 #include "shaders/background_under_frag.h"
 #include "shaders/resolve_vert.h"
@@ -26,91 +27,26 @@ ImageDesc stencil_desc(VkFormat f, uint32_t width, uint32_t height) {
     return d;
 }
 
-VkAttachmentDescription stencil_attachment(VkFormat f, VkAttachmentLoadOp load, VkImageLayout initial) {
-    VkAttachmentDescription a{};
-    a.format = f;
-    a.samples = VK_SAMPLE_COUNT_1_BIT;
-    a.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // no depth is used
-    a.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    a.stencilLoadOp = load;
-    a.stencilStoreOp = VK_ATTACHMENT_STORE_OP_STORE;
-    a.initialLayout = initial;
-    a.finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
-    return a;
-}
-
 // The slice pass: colour and stencil cleared (the first of a frame) or kept.
 UniqueRenderPass make_slice_pass(VkDevice dev, VkFormat color, VkFormat stencil, bool first) {
-    std::array<VkAttachmentDescription, 2> att{};
-    att[0].format = color;
-    att[0].samples = VK_SAMPLE_COUNT_1_BIT;
-    att[0].loadOp = first ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD;
-    att[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    att[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    att[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    att[0].initialLayout = first ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    att[0].finalLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    att[1] = stencil_attachment(stencil, first ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD,
-                                first ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
-    VkAttachmentReference cref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-    VkAttachmentReference sref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
-    VkSubpassDescription sub{};
-    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    sub.colorAttachmentCount = 1;
-    sub.pColorAttachments = &cref;
-    sub.pDepthStencilAttachment = &sref;
-    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    ci.attachmentCount = uint32_t(att.size());
-    ci.pAttachments = att.data();
-    ci.subpassCount = 1;
-    ci.pSubpasses = &sub;
-    VkRenderPass rp = VK_NULL_HANDLE;
-    vk_check(vkCreateRenderPass(dev, &ci, nullptr, &rp), "vkCreateRenderPass");
-    return UniqueRenderPass(dev, rp);
+    PassDesc d;
+    d.format = color;
+    d.load = first ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD;
+    d.initial = first ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    d.final = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    d.stencil_format = stencil;
+    d.stencil_load = d.load;
+    d.stencil_initial = first ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    return make_render_pass(dev, d);
 }
 
+// The mask pass: the stencil alone, kept.
 UniqueRenderPass make_mask_pass(VkDevice dev, VkFormat stencil) {
-    VkAttachmentDescription att =
-        stencil_attachment(stencil, VK_ATTACHMENT_LOAD_OP_LOAD, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
-    VkAttachmentReference sref{0, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
-    VkSubpassDescription sub{};
-    sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    sub.pDepthStencilAttachment = &sref;
-    VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    ci.attachmentCount = 1;
-    ci.pAttachments = &att;
-    ci.subpassCount = 1;
-    ci.pSubpasses = &sub;
-    VkRenderPass rp = VK_NULL_HANDLE;
-    vk_check(vkCreateRenderPass(dev, &ci, nullptr, &rp), "vkCreateRenderPass");
-    return UniqueRenderPass(dev, rp);
-}
-
-UniqueFramebuffer make_framebuffer(VkDevice dev, VkRenderPass pass, std::initializer_list<VkImageView> views,
-                                   uint32_t width, uint32_t height) {
-    VkFramebufferCreateInfo ci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    ci.renderPass = pass;
-    ci.attachmentCount = uint32_t(views.size());
-    ci.pAttachments = views.begin();
-    ci.width = width;
-    ci.height = height;
-    ci.layers = 1;
-    VkFramebuffer fb = VK_NULL_HANDLE;
-    vk_check(vkCreateFramebuffer(dev, &ci, nullptr, &fb), "vkCreateFramebuffer");
-    return UniqueFramebuffer(dev, fb);
-}
-
-VkImageMemoryBarrier image_barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
-                                   VkAccessFlags src, VkAccessFlags dst) {
-    VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    b.oldLayout = from;
-    b.newLayout = to;
-    b.srcAccessMask = src;
-    b.dstAccessMask = dst;
-    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = image;
-    b.subresourceRange = {aspect, 0, 1, 0, 1};
-    return b;
+    PassDesc d;
+    d.stencil_format = stencil;
+    d.stencil_load = VK_ATTACHMENT_LOAD_OP_LOAD;
+    d.stencil_initial = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+    return make_render_pass(dev, d);
 }
 
 VkStencilOpState stencil_op(VkCompareOp compare, VkStencilOp pass, uint32_t write_mask, uint32_t reference) {
@@ -164,47 +100,14 @@ EarlyTermination::EarlyTermination(VulkanContext& ctx, const RenderTarget& targe
     slice_fb_ = make_framebuffer(dev, first_pass_, {target.image.view, stencil_.view}, target.width, target.height);
     mask_fb_ = make_framebuffer(dev, mask_pass_, {stencil_.view}, target.width, target.height);
 
-    VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-    si.magFilter = si.minFilter = VK_FILTER_NEAREST;
-    si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    VkSampler s = VK_NULL_HANDLE;
-    vk_check(vkCreateSampler(dev, &si, nullptr, &s), "vkCreateSampler");
-    sampler_ = UniqueSampler(dev, s);
-
-    VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    li.bindingCount = 1;
-    li.pBindings = &b;
-    VkDescriptorSetLayout sl = VK_NULL_HANDLE;
-    vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &sl), "vkCreateDescriptorSetLayout");
-    set_layout_ = UniqueDescriptorSetLayout(dev, sl);
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
-    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pi.maxSets = 1;
-    pi.poolSizeCount = 1;
-    pi.pPoolSizes = &size;
-    VkDescriptorPool pool = VK_NULL_HANDLE;
-    vk_check(vkCreateDescriptorPool(dev, &pi, nullptr, &pool), "vkCreateDescriptorPool");
-    pool_ = UniqueDescriptorPool(dev, pool);
-    VkDescriptorSetLayout layouts[1] = {set_layout_};
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = pool;
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = layouts;
-    vk_check(vkAllocateDescriptorSets(dev, &ai, &set_), "vkAllocateDescriptorSets");
-    VkDescriptorImageInfo image{sampler_, target.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = set_;
-    w.dstBinding = 0;
-    w.descriptorCount = 1;
-    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-    w.pImageInfo = &image;
-    vkUpdateDescriptorSets(dev, 1, &w, 0, nullptr);
+    sampler_ = make_sampler(dev, VK_FILTER_NEAREST);
+    samplers_ = make_sampler_set(dev, 1);
+    write_sampler_set(dev, samplers_.set, {{sampler_, target.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}});
 
     vertex_ = make_shader_module(dev, spv_resolve_vert, sizeof(spv_resolve_vert));
     mask_fragment_ = make_shader_module(dev, spv_termination_mask_frag, sizeof(spv_termination_mask_frag));
     background_fragment_ = make_shader_module(dev, spv_background_under_frag, sizeof(spv_background_under_frag));
-    mask_layout_ = make_pipeline_layout(dev, set_layout_, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16});
+    mask_layout_ = make_pipeline_layout(dev, samplers_.layout, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16});
     background_layout_ = make_pipeline_layout(dev, VK_NULL_HANDLE, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16});
 
     // The mask: every surviving fragment sets the bit.
@@ -248,10 +151,7 @@ void EarlyTermination::begin(VkCommandBuffer cb, bool first) {
     rb.clearValueCount = first ? 2 : 0;
     rb.pClearValues = clear.data();
     vkCmdBeginRenderPass(cb, &rb, VK_SUBPASS_CONTENTS_INLINE);
-    VkViewport viewport{0, 0, float(target_.width), float(target_.height), 0, 1};
-    VkRect2D scissor{{0, 0}, {target_.width, target_.height}};
-    vkCmdSetViewport(cb, 0, 1, &viewport);
-    vkCmdSetScissor(cb, 0, 1, &scissor);
+    set_full_viewport(cb, target_.width, target_.height);
 }
 
 void EarlyTermination::refresh_mask(VkCommandBuffer cb, float threshold) {
@@ -273,12 +173,9 @@ void EarlyTermination::refresh_mask(VkCommandBuffer cb, float threshold) {
     rb.framebuffer = mask_fb_;
     rb.renderArea = {{0, 0}, {target_.width, target_.height}};
     vkCmdBeginRenderPass(cb, &rb, VK_SUBPASS_CONTENTS_INLINE);
-    VkViewport viewport{0, 0, float(target_.width), float(target_.height), 0, 1};
-    VkRect2D scissor{{0, 0}, {target_.width, target_.height}};
-    vkCmdSetViewport(cb, 0, 1, &viewport);
-    vkCmdSetScissor(cb, 0, 1, &scissor);
+    set_full_viewport(cb, target_.width, target_.height);
     vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, mask_pipeline_);
-    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, mask_layout_, 0, 1, &set_, 0, nullptr);
+    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, mask_layout_, 0, 1, &samplers_.set, 0, nullptr);
     const float push[4] = {threshold, 0, 0, 0};
     vkCmdPushConstants(cb, mask_layout_, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), push);
     vkCmdDraw(cb, 3, 1, 0, 0);
@@ -301,12 +198,9 @@ void EarlyTermination::finish(VkCommandBuffer cb, glm::vec3 background) {
     vkCmdPushConstants(cb, background_layout_, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), push);
     vkCmdDraw(cb, 3, 1, 0, 0);
     vkCmdEndRenderPass(cb);
-    VkImageMemoryBarrier b = image_barrier(target_.image.image, VK_IMAGE_ASPECT_COLOR_BIT,
-                                           VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                                           VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
-                                           VK_ACCESS_TRANSFER_READ_BIT);
-    vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
-                         nullptr, 0, nullptr, 1, &b);
+    transition_image(cb, target_.image.image, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                     VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                     VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
 }
 
 }  // namespace voltex

@@ -13,6 +13,7 @@
 
 #include "gpu/gpu_resources.h"
 #include "render/render_target.h"
+#include "render/slice_pipelines.h"
 
 namespace voltex {
 
@@ -41,9 +42,7 @@ private:
     UniqueRenderPass first_pass_, next_pass_, mask_pass_;
     UniqueFramebuffer slice_fb_, mask_fb_;
     UniqueSampler sampler_;
-    UniqueDescriptorSetLayout set_layout_;
-    UniqueDescriptorPool pool_;
-    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    SamplerSet samplers_;  // the colour target, for the mask pass
     UniquePipelineLayout mask_layout_, background_layout_;
     UniqueShaderModule vertex_, mask_fragment_, background_fragment_;
     UniquePipeline mask_pipeline_, background_pipeline_;

@@ -32,12 +32,10 @@ private:
     VulkanContext& ctx_;
     VkImageView accumulation_;
     UniqueSampler nearest_, linear_;
-    UniqueDescriptorSetLayout set_layout_;
+    SamplerSet samplers_;  // the accumulation and the TF table
     UniquePipelineLayout layout_;
     UniqueShaderModule vertex_, fragment_;
     UniquePipeline pipeline_;
-    UniqueDescriptorPool pool_;
-    VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 
 }  // namespace voltex

@@ -18,6 +18,4 @@ std::optional<BlendMode> parse_blend(const std::string& s) {
     return std::nullopt;
 }
 
-const char* order_name(const Compositing& c) { return c.front_to_back ? "front-to-back" : "back-to-front"; }
-
 }  // namespace voltex

@@ -28,7 +28,11 @@ struct Compositing {
     uint32_t every = 32;     // slices between mask refreshes
     bool operator==(const Compositing&) const = default;
 };
-const char* order_name(const Compositing& c);  // "front-to-back", "back-to-front"
+// Whether a frame composites front to back behind the termination mask: composite blending,
+// not a section view (drawn as a projection), and the order asks for it.
+inline bool uses_termination_mask(BlendMode blend, bool section, const Compositing& c) {
+    return blend == BlendMode::Composite && !section && c.front_to_back;
+}
 
 // Blinn-Phong with a headlight: colour * (ambient + diffuse |n.l|) + specular |n.h|^shininess,
 // faded out where the gradient is small (classify/scalar_fields.h).

@@ -55,7 +55,7 @@ RenderTarget create_render_target(VulkanContext& ctx, uint32_t width, uint32_t h
     d.usage = kRenderTargetUsage;  // sampled: by a later pass, or by the early-termination mask
     t.image = create_image(ctx, d, purpose, MemoryKind::RenderTarget);
 
-    ColorPassDesc p;
+    PassDesc p;
     p.format = format;
     p.load = VK_ATTACHMENT_LOAD_OP_CLEAR;
     p.initial = VK_IMAGE_LAYOUT_UNDEFINED;
@@ -69,19 +69,9 @@ RenderTarget create_render_target(VulkanContext& ctx, uint32_t width, uint32_t h
     const bool sampled = final_layout == VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     p.dependency.dstStageMask = sampled ? VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT : VK_PIPELINE_STAGE_TRANSFER_BIT;
     p.dependency.dstAccessMask = sampled ? VK_ACCESS_SHADER_READ_BIT : VK_ACCESS_TRANSFER_READ_BIT;
-    t.pass = make_color_pass(ctx.device(), p);
+    t.pass = make_render_pass(ctx.device(), p);
 
-    VkImageView view = t.image.view;
-    VkFramebufferCreateInfo ci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    ci.renderPass = t.pass;
-    ci.attachmentCount = 1;
-    ci.pAttachments = &view;
-    ci.width = width;
-    ci.height = height;
-    ci.layers = 1;
-    VkFramebuffer fb = VK_NULL_HANDLE;
-    vk_check(vkCreateFramebuffer(ctx.device(), &ci, nullptr, &fb), "vkCreateFramebuffer");
-    t.framebuffer = UniqueFramebuffer(ctx.device(), fb);
+    t.framebuffer = make_framebuffer(ctx.device(), t.pass, {t.image.view}, width, height);
     return t;
 }
 

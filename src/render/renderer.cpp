@@ -8,6 +8,7 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include "gpu/render_pass.h"
 #include "render/early_termination.h"
 #include "render/projection_resolve.h"
 #include "render/slice_pipelines.h"
@@ -70,7 +71,7 @@ struct Renderer::Impl {
     }
 
     bool front_to_back() const {
-        return modes.blend == BlendMode::Composite && !modes.section && modes.compositing.front_to_back;
+        return uses_termination_mask(modes.blend, modes.section.has_value(), modes.compositing);
     }
 
     Impl(VulkanContext& c, const TargetDesc& t)
@@ -177,10 +178,7 @@ struct Renderer::Impl {
         rb.clearValueCount = 1;
         rb.pClearValues = &cv;
         vkCmdBeginRenderPass(cb, &rb, VK_SUBPASS_CONTENTS_INLINE);
-        VkViewport viewport{0, 0, float(t.width), float(t.height), 0, 1};
-        VkRect2D scissor{{0, 0}, {t.width, t.height}};
-        vkCmdSetViewport(cb, 0, 1, &viewport);
-        vkCmdSetScissor(cb, 0, 1, &scissor);
+        set_full_viewport(cb, t.width, t.height);
     }
 
     // The vertices [first, end) of the geometry, in its order, into the pass that is open.

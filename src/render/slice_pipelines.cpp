@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstddef>
+#include <vector>
 
 #include "render/early_termination.h"
 #include "render/slice_geometry.h"
@@ -42,6 +43,58 @@ UniqueShaderModule make_shader_module(VkDevice dev, const uint32_t* code, std::s
     VkShaderModule m = VK_NULL_HANDLE;
     vk_check(vkCreateShaderModule(dev, &ci, nullptr, &m), "vkCreateShaderModule");
     return UniqueShaderModule(dev, m);
+}
+
+UniqueSampler make_sampler(VkDevice dev, VkFilter filter) {
+    VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    si.magFilter = si.minFilter = filter;
+    si.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    si.maxLod = 0.0f;
+    VkSampler s = VK_NULL_HANDLE;
+    vk_check(vkCreateSampler(dev, &si, nullptr, &s), "vkCreateSampler");
+    return UniqueSampler(dev, s);
+}
+
+SamplerSet make_sampler_set(VkDevice dev, uint32_t bindings) {
+    SamplerSet out;
+    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
+    for (uint32_t i = 0; i < bindings; ++i)
+        b[i] = {i, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    li.bindingCount = bindings;
+    li.pBindings = b.data();
+    VkDescriptorSetLayout sl = VK_NULL_HANDLE;
+    vk_check(vkCreateDescriptorSetLayout(dev, &li, nullptr, &sl), "vkCreateDescriptorSetLayout");
+    out.layout = UniqueDescriptorSetLayout(dev, sl);
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, bindings};
+    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pi.maxSets = 1;
+    pi.poolSizeCount = 1;
+    pi.pPoolSizes = &size;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    vk_check(vkCreateDescriptorPool(dev, &pi, nullptr, &pool), "vkCreateDescriptorPool");
+    out.pool = UniqueDescriptorPool(dev, pool);
+    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    ai.descriptorPool = pool;
+    ai.descriptorSetCount = 1;
+    ai.pSetLayouts = &sl;
+    vk_check(vkAllocateDescriptorSets(dev, &ai, &out.set), "vkAllocateDescriptorSets");
+    return out;
+}
+
+void write_sampler_set(VkDevice dev, VkDescriptorSet set, std::initializer_list<VkDescriptorImageInfo> images) {
+    std::vector<VkWriteDescriptorSet> w;
+    for (const VkDescriptorImageInfo& image : images) {
+        VkWriteDescriptorSet x{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        x.dstSet = set;
+        x.dstBinding = uint32_t(w.size());
+        x.descriptorCount = 1;
+        x.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        x.pImageInfo = &image;
+        w.push_back(x);
+    }
+    vkUpdateDescriptorSets(dev, uint32_t(w.size()), w.data(), 0, nullptr);
 }
 
 UniquePipelineLayout make_pipeline_layout(VkDevice dev, VkDescriptorSetLayout set_layout, VkPushConstantRange push) {
@@ -127,15 +180,7 @@ SlicePipelines::SlicePipelines(VulkanContext& ctx) : ctx_(ctx) {
     vertex_ = make_shader_module(dev, spv_slice_vert, sizeof(spv_slice_vert));
     fragment_ = make_shader_module(dev, spv_slice_frag, sizeof(spv_slice_frag));
 
-    VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-    si.magFilter = VK_FILTER_LINEAR;
-    si.minFilter = VK_FILTER_LINEAR;
-    si.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-    si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    si.maxLod = 0.0f;
-    VkSampler s = VK_NULL_HANDLE;
-    vk_check(vkCreateSampler(dev, &si, nullptr, &s), "vkCreateSampler");
-    sampler_ = UniqueSampler(dev, s);
+    sampler_ = make_sampler(dev, VK_FILTER_LINEAR);
 }
 
 VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass, bool front_to_back) {

@@ -4,6 +4,7 @@
 // scene first needs it.
 #pragma once
 #include <compare>
+#include <initializer_list>
 #include <map>
 #include <tuple>
 
@@ -55,6 +56,20 @@ private:
 };
 
 UniqueShaderModule make_shader_module(VkDevice dev, const uint32_t* code, std::size_t bytes);
+
+// A sampler without mipmaps that clamps to the edge.
+UniqueSampler make_sampler(VkDevice dev, VkFilter filter);
+
+// One descriptor set of `bindings` combined image samplers (bindings 0..n-1, fragment stage),
+// with its layout and the pool it lives in: what the full-screen passes sample through.
+struct SamplerSet {
+    UniqueDescriptorSetLayout layout;
+    UniqueDescriptorPool pool;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+};
+SamplerSet make_sampler_set(VkDevice dev, uint32_t bindings);
+// Writes `images` to bindings 0, 1, ... of `set` (SHADER_READ_ONLY_OPTIMAL images).
+void write_sampler_set(VkDevice dev, VkDescriptorSet set, std::initializer_list<VkDescriptorImageInfo> images);
 
 // A pipeline layout of at most one descriptor set layout (VK_NULL_HANDLE: none) and one push
 // constant range: what every pipeline here takes.

@@ -146,8 +146,7 @@ RenderModes render_modes(const RenderSpec& r) {
 }
 
 uint64_t mask_bytes(VulkanContext& ctx, const RenderSpec& r) {
-    const bool masked = r.blend == BlendMode::Composite && !r.section && r.compositing.front_to_back;
-    return masked ? termination_mask_bytes(ctx, r.width, r.height) : 0;
+    return uses_termination_mask(r.blend, r.section.has_value(), r.compositing) ? termination_mask_bytes(ctx, r.width, r.height) : 0;
 }
 
 RenderModes render_modes(const PreparedScene& scene) {

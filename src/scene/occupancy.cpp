@@ -71,8 +71,6 @@ OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {
     return s;
 }
 
-std::size_t OccupancyGrid::count() const { return std::size_t(std::count(occupied.begin(), occupied.end(), 1)); }
-
 OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const TransferFunction& tf, ValueRange range) {
     if (cell == 0 || cell % kOccupancyBlock != 0)
         throw Error("occupancy cells must be a positive multiple of 4 voxels, not " + std::to_string(cell));

@@ -46,7 +46,6 @@ struct OccupancyGrid {
     uint32_t cell = 16;
     std::array<uint32_t, 3> cells{};
     std::vector<uint8_t> occupied;
-    std::size_t count() const;
 };
 OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const TransferFunction& tf, ValueRange range);
 

@@ -18,7 +18,7 @@ UniqueSemaphore make_semaphore(VkDevice dev) {
 
 // Loads what the blit wrote, lets the UI draw over it, and leaves the image ready to present.
 UniqueRenderPass make_overlay_pass(VkDevice dev, VkFormat format) {
-    ColorPassDesc d;
+    PassDesc d;
     d.format = format;
     d.load = VK_ATTACHMENT_LOAD_OP_LOAD;
     d.initial = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
@@ -30,7 +30,7 @@ UniqueRenderPass make_overlay_pass(VkDevice dev, VkFormat format) {
     d.dependency.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     d.dependency.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
     d.dependency.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-    return make_color_pass(dev, d);
+    return make_render_pass(dev, d);
 }
 
 Rgba8Image to_rgba(const uint8_t* src, VkExtent2D extent, VkFormat format) {
@@ -90,17 +90,8 @@ void Presenter::create_per_image_objects() {
     framebuffers_.clear();
     rendered_.clear();
     for (std::size_t i = 0; i < swapchain_.images.size(); ++i) {
-        VkImageView view = swapchain_.views[i];
-        VkFramebufferCreateInfo ci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-        ci.renderPass = overlay_pass_;
-        ci.attachmentCount = 1;
-        ci.pAttachments = &view;
-        ci.width = swapchain_.extent.width;
-        ci.height = swapchain_.extent.height;
-        ci.layers = 1;
-        VkFramebuffer fb = VK_NULL_HANDLE;
-        vk_check(vkCreateFramebuffer(dev, &ci, nullptr, &fb), "vkCreateFramebuffer");
-        framebuffers_.emplace_back(dev, fb);
+        framebuffers_.push_back(make_framebuffer(dev, overlay_pass_, {swapchain_.views[i]}, swapchain_.extent.width,
+                                                 swapchain_.extent.height));
         rendered_.push_back(make_semaphore(dev));
     }
 }
