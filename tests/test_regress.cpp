@@ -35,11 +35,11 @@ TEST(RegressSuite, DefaultsPathsAndOptions) {
           {"name": "b", "scene": "/abs/b.json", "golden": "b.png", "tolerance": {"max_fraction": 0.01, "psnr": null},
            "options": {"width": 256, "spacing": 0.25, "encoding": "rgba8", "orthographic": true,
                        "background": [0, 0.5, 1], "tf": "grayscale"}}]})",
-                          "/work/suites/s.json");
+                          "/data/suites/s.json");
     EXPECT_EQ(s.name, "mine");
     ASSERT_EQ(s.cases.size(), 2u);
-    EXPECT_EQ(s.cases[0].scene, "/work/suites/scenes/a.json");
-    EXPECT_EQ(s.cases[0].golden, "/work/suites/golden/a.png");
+    EXPECT_EQ(s.cases[0].scene, "/data/suites/scenes/a.json");
+    EXPECT_EQ(s.cases[0].golden, "/data/suites/golden/a.png");
     EXPECT_EQ(s.cases[0].tolerance.max_diff, 3);
     EXPECT_EQ(s.cases[0].tolerance.min_psnr, 40);
     EXPECT_EQ(s.cases[1].scene, "/abs/b.json");
