@@ -11,9 +11,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size < kOptions) return 0;
     voltex::RawOptions o;
     for (int i = 0; i < 3; ++i) o.dims[i] = int64_t(data[2 * i]) | int64_t(data[2 * i + 1]) << 8;
-    const voltex::VoxelType types[] = {voltex::VoxelType::U8, voltex::VoxelType::I16,
-                                       voltex::VoxelType::U16, voltex::VoxelType::F32};
-    o.type = types[data[6] % 4];
+    const voltex::VoxelType types[] = {voltex::VoxelType::U8, voltex::VoxelType::I16, voltex::VoxelType::U16,
+                                       voltex::VoxelType::F32, voltex::VoxelType::I8};
+    o.type = types[data[6] % 5];
     o.big_endian = data[7] & 1;
     const bool gzip = data[7] & 2;
     o.offset = uint64_t(data[8]) | uint64_t(data[9]) << 8;

@@ -74,7 +74,7 @@ std::vector<int32_t> slice_values(const Volume& v, uint32_t z, double offset = 0
 // A crop of the Shepp-Logan phantom scaled to `scale` and stored as `type`.
 Volume phantom_as(VoxelType type, float scale, std::array<uint32_t, 3> size) {
     Volume v = crop(make_shepp_logan_3d(32), {8, 8, 14}, size);
-    for (float& x : v.values) x *= scale;
+    for (float& x : v.f32()) x *= scale;
     return convert_type(v, type);
 }
 
@@ -113,7 +113,7 @@ void nifti_seeds(const std::string& real, const Volume& crop_u8, const std::stri
     put16(f, 46, int(crop_u8.dims[2]));
     put16(f, 70, 2);  // uint8
     put16(f, 72, 8);  // bitpix
-    for (float x : crop_u8.values) f.push_back(uint8_t(x));
+    for (float x : values_of(crop_u8)) f.push_back(uint8_t(x));
     write_seed("nifti", name + ".nii", f);
     write_seed("nifti", name + ".nii.gz", gzip(f));
 }
@@ -121,7 +121,7 @@ void nifti_seeds(const std::string& real, const Volume& crop_u8, const std::stri
 void raw_seeds(const Volume& ct) {
     // Options: dims (3 x u16 LE), type index, flags (bit 0 big endian, bit 1 gzip), offset, spacing.
     std::vector<uint8_t> data;
-    for (float x : ct.values) {
+    for (float x : values_of(ct)) {
         const auto v = uint16_t(int16_t(x));
         data.push_back(uint8_t(v >> 8));
         data.push_back(uint8_t(v & 0xFF));
@@ -196,7 +196,8 @@ void ktx2_seeds(const Volume& engine) {
         t.encoding = e;
         t.dims = {8, 8, 2};
         t.bytes.resize(encoded_size(e, t.dims));
-        for (std::size_t i = 0; i < t.bytes.size(); ++i) t.bytes[i] = uint8_t(engine.values[i % engine.values.size()]);
+        const std::vector<float> values = values_of(engine);
+        for (std::size_t i = 0; i < t.bytes.size(); ++i) t.bytes[i] = uint8_t(values[i % values.size()]);
         write_ktx2(t, seed_path("ktx2", std::string(e == Encoding::Bc3 ? "bc3" : "rgba8") + ".ktx2"),
                    {{"voltex.source", "engine.nii.gz"}});
     }

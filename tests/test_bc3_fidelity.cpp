@@ -177,10 +177,8 @@ TEST(Bc3Fidelity, StraightColourIsDefinedWhereTheFilterReachesIt) {
     WorkerPool pool(2);
     // Values 0 (transparent), 1 (faint red), 2 (opaque blue) in a row of three 4-voxel tiles:
     // 0 0 0 0 | 0 0 1 2 | 2 2 2 2.
-    Volume v;
-    v.dims = {12, 1, 1};
-    v.values = {0, 0, 0, 0, 0, 0, 1, 2, 2, 2, 2, 2};
-    v.type = VoxelType::U8;
+    const std::vector<float> values = {0, 0, 0, 0, 0, 0, 1, 2, 2, 2, 2, 2};
+    const Volume v = volume_of({12, 1, 1}, VoxelType::U8, values);
     TransferFunction tf = parse_transfer_function(R"({"space": "data",
         "color": [[0, 0, 1, 0], [0.5, 0, 1, 0], [1, 1, 0, 0], [1.5, 1, 0, 0], [2, 0, 0, 1]],
         "opacity": [[0, 0], [0.5, 0], [1, 0.012], [1.5, 0.012], [2, 0.8]]})",

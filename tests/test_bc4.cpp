@@ -106,7 +106,7 @@ TEST(Bc4, SseMatchesScalarAndThreadCountsAgree) {
         Volume slab = crop(brain, {0, 0, brain.dims[2] / 2 - 4}, {brain.dims[0], brain.dims[1], 8});
         ScalarTexels s;
         s.dims = slab.dims;
-        for (float v : slab.values) s.values.push_back(uint16_t(std::lround(v * 257.0)));
+        for (float v : values_of(slab)) s.values.push_back(uint16_t(std::lround(v * 257.0)));
         inputs.push_back(std::move(s));
     }
     for (const ScalarTexels& s : inputs)

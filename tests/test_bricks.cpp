@@ -224,7 +224,7 @@ TEST(Bricks, VolumeOverTheDeviceLimitIsBrickedAndRendered) {
     WorkerPool pool;
     Volume v = make_constant_cube({limit + 100, 6, 6}, 1.0f);
     for (uint32_t x = 0; x < v.dims[0]; ++x)  // a ramp so that seams would show
-        for (uint32_t i = 0; i < 36; ++i) v.values[i * v.dims[0] + x] = float(x % 997) / 997.0f;
+        for (uint32_t i = 0; i < 36; ++i) v.f32()[i * v.dims[0] + x] = float(x % 997) / 997.0f;
     VolumeSpec spec;
     spec.tf = tf_file("tf_ramp", R"({"color": [[0, 0, 0, 1], [1, 1, 1, 0]], "opacity": [[0, 0.2], [1, 0.6]]})");
     spec.encoding = Encoding::Rgba8;

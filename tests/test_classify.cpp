@@ -58,32 +58,33 @@ TEST(TransferFunction, PresetsLoad) {
 }
 
 TEST(Classify, PremultipliedAndIdenticalForEveryThreadCount) {
-    Volume v;
-    v.dims = {37, 21, 9};
-    v.type = VoxelType::I16;
-    v.values.resize(v.voxel_count());
-    for (std::size_t i = 0; i < v.values.size(); ++i) v.values[i] = float(int(i * 7919 % 3000) - 1000);
+    std::vector<float> values(37 * 21 * 9);
+    for (std::size_t i = 0; i < values.size(); ++i) values[i] = float(int(i * 7919 % 3000) - 1000);
+    Volume v = volume_of({37, 21, 9}, VoxelType::I16, values);
     TransferFunction tf = load_transfer_function("ct-bone");
     WorkerPool one(1), three(3);
-    RgbaVolume a = classify(v, tf, one), b = classify(v, tf, three);
-    ASSERT_EQ(a.rgba, b.rgba);
-    for (std::size_t i = 0; i < v.voxel_count(); ++i) {
-        const uint8_t* t = &a.rgba[4 * i];
-        ASSERT_LE(t[0], t[3]);
-        ASSERT_LE(t[1], t[3]);
-        ASSERT_LE(t[2], t[3]);
-        // The lookup table gives exactly what a direct evaluation gives.
-        auto direct = classify_value(tf, v.values[i], value_range(v));
-        ASSERT_EQ(t[3], direct[3]);
-        ASSERT_EQ(t[0], direct[0]);
+    // As stored, and through a rescale (a transform beside the i16 samples, not a float copy).
+    for (Rescale rescale : {Rescale{1, 0}, Rescale{0.75, 212.5}}) {
+        v.rescale = rescale;
+        RgbaVolume a = classify(v, tf, one), b = classify(v, tf, three);
+        ASSERT_EQ(a.rgba, b.rgba);
+        for (std::size_t i = 0; i < v.voxel_count(); ++i) {
+            const uint8_t* t = &a.rgba[4 * i];
+            ASSERT_LE(t[0], t[3]);
+            ASSERT_LE(t[1], t[3]);
+            ASSERT_LE(t[2], t[3]);
+            // The lookup table gives exactly what a direct evaluation of the value gives.
+            auto direct = classify_value(tf, float(rescale.apply(values[i])), value_range(v));
+            ASSERT_EQ(t[3], direct[3]) << rescale.slope;
+            ASSERT_EQ(t[0], direct[0]) << rescale.slope;
+        }
     }
 }
 
 TEST(Classify, NormalizedSpaceUsesTheValueRange) {
     Volume v;
     v.dims = {3, 1, 1};
-    v.type = VoxelType::F32;
-    v.values = {100.f, 150.f, 200.f};
+    v.samples = std::vector<float>{100.f, 150.f, 200.f};
     auto tf = parse_transfer_function(R"({"color": [[0, 1, 1, 1]], "opacity": [[0, 0], [1, 1]]})", "n.json");
     WorkerPool pool(1);
     RgbaVolume r = classify(v, tf, pool);

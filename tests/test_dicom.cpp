@@ -88,9 +88,9 @@ std::vector<std::string> plain_names(std::size_t n, const std::string& prefix = 
 void expect_same_voxels(const Volume& got, const Volume& want, double scale = 1, double offset = 0) {
     ASSERT_EQ(got.dims, want.dims);
     std::size_t bad = 0;
-    for (std::size_t i = 0; i < want.values.size(); ++i) {
-        if (got.values[i] != float(want.values[i] * scale + offset) && bad++ < 5) {
-            ADD_FAILURE() << "voxel " << i << ": " << got.values[i] << " != " << want.values[i] * scale + offset;
+    for (std::size_t i = 0; i < want.sample_count(); ++i) {
+        if (got.value(i) != float(want.value(i) * scale + offset) && bad++ < 5) {
+            ADD_FAILURE() << "voxel " << i << ": " << got.value(i) << " != " << want.value(i) * scale + offset;
         }
     }
     EXPECT_EQ(bad, 0u);
@@ -138,7 +138,7 @@ TEST(Dicom, ShuffledFilesAreOrderedByPosition) {
     EXPECT_NEAR(v.spacing[2], 2.0, 1e-9);
     EXPECT_NEAR(v.origin[0], -16.25, 1e-9);  // first pixel centre minus half a pixel
     EXPECT_NEAR(v.origin[2], 9.0, 1e-9);
-    EXPECT_EQ(v.type, VoxelType::I16);
+    EXPECT_EQ(v.type(), VoxelType::I16);
 
     // One file of the series stands for the whole series.
     const Volume w = read_volume(dir.file(names[5]), quiet());
@@ -183,8 +183,10 @@ TEST(Dicom, SignedDataWithRescaleGivesHounsfieldUnits) {
     });
     const Volume v = read_volume(dir.str(), quiet());
     expect_same_voxels(v, src, 1, -2024);
-    EXPECT_EQ(v.type, VoxelType::I16);
-    float lo = *std::min_element(v.values.begin(), v.values.end());
+    EXPECT_EQ(v.type(), VoxelType::I16);
+    EXPECT_EQ(v.rescale.intercept, -1000);
+    const std::vector<float> values = values_of(v);
+    float lo = *std::min_element(values.begin(), values.end());
     EXPECT_LT(lo, -1000.0f);  // air in Hounsfield units
 }
 
@@ -199,7 +201,10 @@ TEST(Dicom, UnsignedDataWithFractionalSlope) {
     });
     const Volume v = read_volume(dir.str(), quiet());
     expect_same_voxels(v, src, 0.5, -10);
-    EXPECT_EQ(v.type, VoxelType::F32);
+    // The stored u16 samples, the rescale kept beside them as a transform (no float copy).
+    EXPECT_EQ(v.type(), VoxelType::U16);
+    EXPECT_EQ(v.rescale.slope, 0.5);
+    EXPECT_EQ(v.rescale.intercept, -10);
 }
 
 TEST(Dicom, EightBitUnsigned) {
@@ -213,9 +218,9 @@ TEST(Dicom, EightBitUnsigned) {
     });
     const Volume v = read_volume(dir.str(), quiet());
     ASSERT_EQ(v.dims, src.dims);
-    EXPECT_EQ(v.type, VoxelType::U8);
-    for (std::size_t i = 0; i < v.values.size(); i += 97) {
-        ASSERT_EQ(v.values[i], float(std::lround(src.values[i] / 16.0)));
+    EXPECT_EQ(v.type(), VoxelType::U8);
+    for (std::size_t i = 0; i < v.sample_count(); i += 97) {
+        ASSERT_EQ(v.value(i), float(std::lround(src.value(i) / 16.0)));
     }
 }
 

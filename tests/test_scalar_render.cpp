@@ -112,9 +112,8 @@ TEST(ScalarRender, ShadedSphereIsLambertian) {
             for (uint32_t x = 0; x < n; ++x) {
                 const double r = glm::length(glm::dvec3(x, y, z) + 0.5 - double(n) / 2);
                 // A surface two voxels wide, so central differences give the radial normal.
-                v.values[(std::size_t(z) * n + y) * n + x] = float(std::clamp((radius - r) / 2 + 0.5, 0.0, 1.0));
+                v.f32()[(std::size_t(z) * n + y) * n + x] = float(std::clamp((radius - r) / 2 + 0.5, 0.0, 1.0));
             }
-    v.type = VoxelType::F32;
     const std::string tf = write_tf("opaque_sphere", R"({"space": "normalized",
         "color": [[0, 1, 1, 1], [1, 1, 1, 1]], "opacity": [[0, 0], [0.5, 0], [0.5, 1], [1, 1]]})");
     CameraParams cam;
@@ -213,12 +212,12 @@ TEST(ScalarRender, WindowRuleKeepsPrecisionWhereANarrowTfLooks) {
     WorkerPool pool;
     const uint32_t n = 48;
     Volume v = make_constant_cube({n, n, n}, 0.0f);
-    v.type = VoxelType::U16;
     for (uint32_t z = 0; z < n; ++z)
         for (uint32_t y = 0; y < n; ++y)
             for (uint32_t x = 0; x < n; ++x)  // smooth, 2768 .. 62768
-                v.values[(std::size_t(z) * n + y) * n + x] =
+                v.f32()[(std::size_t(z) * n + y) * n + x] =
                     float(std::round(32768 + 30000 * std::sin(0.11 * x) * std::cos(0.07 * y + 0.05 * z)));
+    v = convert_type(v, VoxelType::U16);
     const std::string tf = write_tf("narrow", R"({"space": "data",
         "color": [[0, 1, 0.8, 0.6], [65535, 1, 0.8, 0.6]],
         "opacity": [[0, 0], [30000, 0], [30300, 0.5], [30600, 0], [65535, 0]]})");

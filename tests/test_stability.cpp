@@ -265,14 +265,12 @@ CameraParams axis_ortho() {
 }
 
 Volume two_halves(VoxelType type, float lo, float hi, uint32_t n = 8) {
-    Volume v;
-    v.dims = {n, n, n};
-    v.type = type;
-    v.source = std::string("two-halves-") + voxel_type_name(type);
-    v.values.resize(v.voxel_count());
+    std::vector<float> values(static_cast<std::size_t>(n) * n * n);
     for (uint32_t z = 0; z < n; ++z)
         for (uint32_t y = 0; y < n; ++y)
-            for (uint32_t x = 0; x < n; ++x) v.values[(std::size_t(z) * n + y) * n + x] = x < n / 2 ? lo : hi;
+            for (uint32_t x = 0; x < n; ++x) values[(std::size_t(z) * n + y) * n + x] = x < n / 2 ? lo : hi;
+    Volume v = volume_of({n, n, n}, type, values);
+    v.source = std::string("two-halves-") + voxel_type_name(type);
     return v;
 }
 
@@ -449,14 +447,14 @@ TEST(Stability, OpaqueTransferFunctionFirstSampleWins) {
         "opacity": [[0, 1], [255, 1]]})");
     spec.encoding = Encoding::Rgba8;
     auto volume = [] {
-        Volume v;
-        v.dims = {8, 8, 8};
-        v.type = VoxelType::U8;
-        v.source = "front-slab";
-        v.values.resize(v.voxel_count());
+        std::vector<uint8_t> samples(512);
         for (uint32_t z = 0; z < 8; ++z)
             for (uint32_t y = 0; y < 8; ++y)
-                for (uint32_t x = 0; x < 8; ++x) v.values[(z * 8 + y) * 8 + x] = y < 2 ? 200.0f : 50.0f;
+                for (uint32_t x = 0; x < 8; ++x) samples[(z * 8 + y) * 8 + x] = y < 2 ? 200 : 50;
+        Volume v;
+        v.dims = {8, 8, 8};
+        v.source = "front-slab";
+        v.samples = samples;
         return v;
     };
     for (double spacing : {0.25, 0.5, 1.0}) {
@@ -588,10 +586,9 @@ TEST(Stability, TinyAndOddShapedVolumesMatchReference) {
         for (const Case& c : cases) {
             Volume v;
             v.dims = c.dims;
-            v.type = VoxelType::F32;
             v.source = "odd";
-            v.values.resize(v.voxel_count());
-            for (std::size_t i = 0; i < v.values.size(); ++i) v.values[i] = float((i * 7919) % 13) / 12.0f;
+            allocate_samples(v, VoxelType::F32);
+            for (std::size_t i = 0; i < v.voxel_count(); ++i) v.f32()[i] = float((i * 7919) % 13) / 12.0f;
             VolumeSpec spec;
             spec.tf = tf;
             spec.encoding = enc;
@@ -644,16 +641,15 @@ TEST(Stability, VolumeLongerThanTheDeviceLimitIsBrickedAndMatchesReference) {
     const uint32_t n = std::max(5000u, max_dim + 100);
     Volume v;
     v.dims = {n, 2, 2};
-    v.type = VoxelType::F32;
     v.source = "long";
-    v.values.resize(v.voxel_count());
+    allocate_samples(v, VoxelType::F32);
     // Transparent except a band of 48 voxels around the first seam, which bricking puts at
     // max_dim - 1 (a first brick of max_dim - 1 interior voxels plus its border).
     const uint32_t seam = max_dim - 1;
     for (uint32_t z = 0; z < 2; ++z)
         for (uint32_t y = 0; y < 2; ++y)
             for (uint32_t x = 0; x < n; ++x)
-                v.values[(z * 2 + y) * n + x] =
+                v.f32()[(z * 2 + y) * n + x] =
                     (x + 24 >= seam && x < seam + 24) ? 0.6f + 0.4f * std::sin(0.4f * float(x) + float(y + 2 * z)) : 0.0f;
     std::string tf = write_tf("long", R"({"space": "normalized",
         "color": [[0, 1, 1, 1], [0.2, 1, 0.3, 0.1], [1, 0.1, 0.4, 1]], "opacity": [[0, 0], [0.1, 0], [0.2, 0.03], [1, 0.12]]})");
@@ -774,7 +770,7 @@ TEST(Stability, NanAndInfVoxelsAreRejectedWithTheFileNamed) {
     for (int k = 0; k < 3; ++k)
         for (bool gzip : {false, true}) {
             Volume v = make_constant_cube({4, 3, 2}, 0.5f);
-            v.values[7] = bad_values[k];
+            v.f32()[7] = bad_values[k];
             const std::string path = output_dir() + "/stability_" + names[k] + (gzip ? "_gz" : "") + ".nrrd";
             write_nrrd(v, path, gzip);
             try {
@@ -789,7 +785,7 @@ TEST(Stability, NanAndInfVoxelsAreRejectedWithTheFileNamed) {
         }
     for (int k = 0; k < 3; ++k) {
         Volume v = make_constant_cube({4, 3, 2}, 0.5f);
-        v.values[3] = bad_values[k];
+        v.f32()[3] = bad_values[k];
         v.source = std::string("in-memory-") + names[k];
         TransferFunction tf = load_transfer_function("grayscale");
         try {

@@ -56,9 +56,9 @@ std::string slice_name(uint32_t z) {
 void expect_same(const Volume& got, const Volume& want, double scale = 1, double offset = 0) {
     ASSERT_EQ(got.dims, want.dims);
     std::size_t bad = 0;
-    for (std::size_t i = 0; i < want.values.size(); ++i) {
-        const float expected = float(want.values[i] * scale + offset);
-        if (got.values[i] != expected && bad++ < 5) ADD_FAILURE() << "voxel " << i << ": " << got.values[i] << " != " << expected;
+    for (std::size_t i = 0; i < want.sample_count(); ++i) {
+        const float expected = float(want.value(i) * scale + offset);
+        if (got.value(i) != expected && bad++ < 5) ADD_FAILURE() << "voxel " << i << ": " << got.value(i) << " != " << expected;
     }
     EXPECT_EQ(bad, 0u);
 }
@@ -97,7 +97,7 @@ TEST(TiffStack, EightBitSlicesInNaturalOrder) {
     std::ofstream(dir.file("notes.txt")) << "not a slice";  // other files are ignored
     const Volume v = read_volume(dir.str(), with_spacing({0.1, 0.1, 0.25}));
     expect_same(v, src);
-    EXPECT_EQ(v.type, VoxelType::U8);
+    EXPECT_EQ(v.type(), VoxelType::U8);
     EXPECT_EQ(v.spacing, (std::array<double, 3>{0.1, 0.1, 0.25}));
     EXPECT_EQ(v.source, dir.str());
 }
@@ -116,7 +116,7 @@ TEST(TiffStack, SixteenBitSignedFloatCompressedAndTiled) {
         {16, 2, 100, -12000, {5 /* LZW */, 0}, VoxelType::I16},
         {32, 3, 0.25, -3.5, {8 /* deflate */, 0}, VoxelType::F32},
         {16, 1, 1, 0, {8, 16 /* tiles of 16 */}, VoxelType::U16},
-        {8, 2, 1, -128, {1, 32}, VoxelType::F32},
+        {8, 2, 1, -128, {1, 32}, VoxelType::I8},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(std::to_string(c.bits) + "/" + std::to_string(c.format) + " compression " +
@@ -127,7 +127,7 @@ TEST(TiffStack, SixteenBitSignedFloatCompressedAndTiled) {
         }
         const Volume v = read_volume(dir.str(), ReadOptions{});
         expect_same(v, src, c.scale, c.offset);
-        EXPECT_EQ(v.type, c.type);
+        EXPECT_EQ(v.type(), c.type);
         EXPECT_EQ(v.spacing, (std::array<double, 3>{1, 1, 1}));
     }
 }

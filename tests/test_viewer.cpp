@@ -99,13 +99,13 @@ const std::string kSmall = "--width 256 --height 256";
 Volume noise_volume(uint32_t n) {
     Volume v;
     v.dims = {n, n, n};
-    v.type = VoxelType::U16;
-    v.values.resize(v.voxel_count());
+    std::vector<uint16_t> samples(v.voxel_count());
     uint32_t state = 12345;
-    for (float& x : v.values) {
+    for (uint16_t& x : samples) {
         state = state * 1664525u + 1013904223u;
-        x = float(state >> 20);  // 0 .. 4095
+        x = uint16_t(state >> 20);  // 0 .. 4095
     }
+    v.samples = std::move(samples);
     v.source = "noise";
     return v;
 }

@@ -167,33 +167,35 @@ std::vector<uint8_t> nifti_header(const NiftiSpec& s) {
 }
 
 Volume small_volume(VoxelType type, std::array<uint32_t, 3> dims = {5, 4, 3}) {
-    Volume v;
-    v.dims = dims;
-    v.type = type;
+    std::vector<float> values(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        const float k = float(i);
+        switch (type) {
+            case VoxelType::U8: values[i] = float((i * 37) % 256); break;
+            case VoxelType::I8: values[i] = float(int(i * 37 % 256) - 128); break;
+            case VoxelType::I16: values[i] = k * 517.0f - 30000.0f; break;
+            case VoxelType::U16: values[i] = i == 0 ? 65535.0f : k * 1021.0f; break;
+            case VoxelType::F32: values[i] = k * 0.37f - 3.5f; break;
+        }
+    }
+    Volume v = volume_of(dims, type, values);
     v.spacing = {0.5, 0.75, 2.0};
     v.origin = {-10.0, 3.25, 7.0};
     v.source = "test";
-    v.values.resize(v.voxel_count());
-    for (std::size_t i = 0; i < v.values.size(); ++i) {
-        const float k = float(i);
-        switch (type) {
-            case VoxelType::U8: v.values[i] = float((i * 37) % 256); break;
-            case VoxelType::I16: v.values[i] = k * 517.0f - 30000.0f; break;
-            case VoxelType::U16: v.values[i] = i == 0 ? 65535.0f : k * 1021.0f; break;
-            case VoxelType::F32: v.values[i] = k * 0.37f - 3.5f; break;
-        }
-    }
     return v;
 }
 
+// Same dims, type, geometry, rescale and stored samples (the variant compares type and bytes).
 void expect_same_volume(const Volume& a, const Volume& b) {
     EXPECT_EQ(a.dims, b.dims);
-    EXPECT_EQ(a.type, b.type);
+    EXPECT_EQ(a.type(), b.type());
     for (int i = 0; i < 3; ++i) {
         EXPECT_DOUBLE_EQ(a.spacing[i], b.spacing[i]) << "axis " << i;
         EXPECT_DOUBLE_EQ(a.origin[i], b.origin[i]) << "axis " << i;
     }
-    EXPECT_EQ(a.values, b.values);
+    EXPECT_EQ(a.rescale.slope, b.rescale.slope);
+    EXPECT_EQ(a.rescale.intercept, b.rescale.intercept);
+    EXPECT_TRUE(a.samples == b.samples);
 }
 
 // ---- real files ---------------------------------------------------------------------------
@@ -202,7 +204,7 @@ TEST(RealFiles, Ch2BetterNifti) {
     VOLTEX_REQUIRE(fs::exists(kCh2Better), kCh2Better << " (package mricron-data)");
     const Volume v = read_volume(kCh2Better, nullptr);
     EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{301, 370, 316}));
-    EXPECT_EQ(v.type, VoxelType::U8);
+    EXPECT_EQ(v.type(), VoxelType::U8);
     for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(v.spacing[i], 0.5);
     // qform_code 1, qoffset (-75, -107, -69.5) = centre of voxel 0; origin is its corner.
     EXPECT_DOUBLE_EQ(v.origin[0], -75.25);
@@ -219,7 +221,7 @@ TEST(RealFiles, EngineNifti) {
     VOLTEX_REQUIRE(fs::exists(path), path);
     const Volume v = read_volume(path, nullptr);
     EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{256, 256, 128}));
-    EXPECT_EQ(v.type, VoxelType::U8);
+    EXPECT_EQ(v.type(), VoxelType::U8);
     for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(v.spacing[i], 1.0);
     EXPECT_DOUBLE_EQ(v.origin[0], -127.5);
     EXPECT_DOUBLE_EQ(v.origin[1], -127.5);
@@ -229,12 +231,12 @@ TEST(RealFiles, EngineNifti) {
     EXPECT_EQ(r.max, 255.0f);
     double sum = 0;
     std::size_t zeros = 0;
-    for (float x : v.values) {
+    for (float x : values_of(v)) {
         sum += x;
         zeros += x == 0;
     }
-    EXPECT_NEAR(sum / double(v.values.size()), 20.69, 0.01);  // data README: mean 20.7
-    EXPECT_NEAR(double(zeros) / double(v.values.size()), 0.81, 0.005);
+    EXPECT_NEAR(sum / double(v.sample_count()), 20.69, 0.01);  // data README: mean 20.7
+    EXPECT_NEAR(double(zeros) / double(v.sample_count()), 0.81, 0.005);
 }
 
 TEST(RealFiles, CTheadRawBigEndian) {
@@ -247,14 +249,14 @@ TEST(RealFiles, CTheadRawBigEndian) {
     o.spacing = {1, 1, 2};
     const Volume v = read_volume(path, &o);
     EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{256, 256, 113}));
-    EXPECT_EQ(v.type, VoxelType::I16);
+    EXPECT_EQ(v.type(), VoxelType::I16);
     EXPECT_DOUBLE_EQ(v.spacing[2], 2.0);
     const ValueRange r = value_range(v);
     EXPECT_EQ(r.min, 0.0f);
     EXPECT_EQ(r.max, 3272.0f);
     double sum = 0;
-    for (float x : v.values) sum += x;
-    EXPECT_NEAR(sum / double(v.values.size()), 379.5, 0.1);
+    for (float x : values_of(v)) sum += x;
+    EXPECT_NEAR(sum / double(v.sample_count()), 379.5, 0.1);
 
     expect_error([&] { read_volume(path, nullptr); }, {path, "--raw-dims", "--raw-type"});
     o.dims = {256, 256, 112};  // one slice short of the file
@@ -382,7 +384,7 @@ TEST(VolumeBasics, NamesSizesAndDims) {
 
     Volume v;
     v.dims = {3, 1, 1};
-    v.values = {2.0f, -1.0f, std::numeric_limits<float>::quiet_NaN()};
+    v.samples = std::vector<float>{2.0f, -1.0f, std::numeric_limits<float>::quiet_NaN()};
     const ValueRange r = value_range(v);
     EXPECT_EQ(r.min, -1.0f);
     EXPECT_EQ(r.max, 2.0f);
@@ -398,7 +400,7 @@ TEST(VolumeBasics, NamesSizesAndDims) {
     EXPECT_EQ(parse_voxel_type("uint16"), VoxelType::U16);
     EXPECT_EQ(parse_voxel_type("f32"), VoxelType::F32);
     EXPECT_EQ(parse_voxel_type("float"), VoxelType::F32);
-    expect_error([] { parse_voxel_type("int32"); }, {"'int32'", "u8, i16, u16 or f32"});
+    expect_error([] { parse_voxel_type("int32"); }, {"'int32'", "u8, i8, i16, u16 or f32"});
 }
 
 // ---- raw ----------------------------------------------------------------------------------
@@ -422,17 +424,117 @@ TEST(RawReader, LittleBigGzipAndOffset) {
     o.offset = 0;
     o.big_endian = true;
     const Volume b = read_volume(dir.file("be.raw.gz"), &o);
-    ASSERT_EQ(a.values.size(), 24u);
-    for (int i = 0; i < 24; ++i) EXPECT_EQ(a.values[i], float(uint16_t(i * 2731)));
-    EXPECT_EQ(a.values, b.values);
+    ASSERT_EQ(a.sample_count(), 24u);
+    for (int i = 0; i < 24; ++i) EXPECT_EQ(a.value(i), float(uint16_t(i * 2731)));
+    EXPECT_EQ(values_of(a), values_of(b));
     EXPECT_DOUBLE_EQ(a.spacing[2], 3.0);
     EXPECT_EQ(a.at(3, 2, 1), float(uint16_t(23 * 2731)));
 
     // The same bytes as i16 are signed.
     o.type = VoxelType::I16;
     const Volume c = read_raw(dir.file("be.raw.gz"), o);
-    EXPECT_EQ(c.values[23], float(int16_t(uint16_t(23 * 2731))));
-    EXPECT_LT(c.values[23], 0.0f);
+    EXPECT_EQ(c.value(23), float(int16_t(uint16_t(23 * 2731))));
+    EXPECT_LT(c.value(23), 0.0f);
+}
+
+// Every reader that takes raw samples (raw, NRRD, NIfTI) into every native type, both byte
+// orders: the stored samples come back bit for bit in the file's own type (no float copy), the
+// extremes of each type included.
+TEST(NativeTypes, EveryReaderEveryTypeBothEndians) {
+    TempDir dir;
+    struct Case {
+        VoxelType type;
+        const char* nrrd;
+        int16_t nifti, bitpix;
+        std::vector<double> values;  // 8 samples
+    };
+    const std::vector<Case> cases = {
+        {VoxelType::U8, "uchar", 2, 8, {0, 1, 127, 128, 200, 254, 255, 7}},
+        {VoxelType::I8, "signed char", 256, 8, {-128, -1, 0, 1, 127, -100, 55, 3}},
+        {VoxelType::U16, "ushort", 512, 16, {0, 1, 255, 256, 32768, 65534, 65535, 4097}},
+        {VoxelType::I16, "short", 4, 16, {-32768, -1, 0, 1, 32767, -1024, 3071, 258}},
+        {VoxelType::F32, "float", 16, 32, {-3.4e38, -1.25, 0, 1e-38, 0.1, 3.4e38, 65536.5, -7}},
+    };
+    for (const Case& c : cases)
+        for (bool big : {false, true}) {
+            SCOPED_TRACE(std::string(voxel_type_name(c.type)) + (big ? " big" : " little"));
+            Packer samples{big, {}};
+            for (double x : c.values) {
+                switch (c.type) {
+                    case VoxelType::U8: samples.u8(uint8_t(x)); break;
+                    case VoxelType::I8: samples.u8(uint8_t(int8_t(x))); break;
+                    case VoxelType::U16: samples.u16(uint16_t(x)); break;
+                    case VoxelType::I16: samples.i16(int16_t(x)); break;
+                    case VoxelType::F32: samples.f32(float(x)); break;
+                }
+            }
+            Volume want = volume_of({2, 2, 2}, c.type, std::vector<float>(c.values.begin(), c.values.end()));
+            const std::string name = std::string(voxel_type_name(c.type)) + (big ? "-be" : "-le");
+            std::vector<Volume> got;
+            // raw
+            write_bytes(dir.file(name + ".raw"), samples.bytes);
+            RawOptions o;
+            o.dims = {2, 2, 2};
+            o.type = c.type;
+            o.big_endian = big;
+            got.push_back(read_volume(dir.file(name + ".raw"), &o));
+            // NRRD, attached data
+            std::string header = std::string("NRRD0004\ntype: ") + c.nrrd + "\ndimension: 3\nsizes: 2 2 2\n" +
+                                 "encoding: raw\nendian: " + (big ? "big" : "little") + "\n\n";
+            std::vector<uint8_t> nrrd(header.begin(), header.end());
+            nrrd.insert(nrrd.end(), samples.bytes.begin(), samples.bytes.end());
+            write_bytes(dir.file(name + ".nrrd"), nrrd);
+            got.push_back(read_volume(dir.file(name + ".nrrd"), nullptr));
+            // NIfTI
+            NiftiSpec n;
+            n.big_endian = big;
+            n.dim = {3, 2, 2, 2, 1, 1, 1, 1};
+            n.datatype = c.nifti;
+            n.bitpix = c.bitpix;
+            Packer nii{big, nifti_header(n)};
+            nii.bytes.insert(nii.bytes.end(), samples.bytes.begin(), samples.bytes.end());
+            write_bytes(dir.file(name + ".nii"), nii.bytes);
+            got.push_back(read_volume(dir.file(name + ".nii"), nullptr));
+            for (const Volume& v : got) {
+                SCOPED_TRACE(v.source);
+                EXPECT_EQ(v.type(), c.type);
+                EXPECT_TRUE(v.samples == want.samples);
+                EXPECT_EQ(v.sample_bytes(), 8 * voxel_type_size(c.type));  // the file's bytes, no more
+                EXPECT_TRUE(v.rescale.identity());
+                for (std::size_t i = 0; i < 8; ++i) EXPECT_EQ(v.value(i), float(c.values[i])) << i;
+            }
+        }
+}
+
+// A rescale is a transform beside the stored samples: crop and resampling keep it, value_range
+// and the values follow it (a negative slope flips the range), a scene's rescale composes with
+// the file's.
+TEST(NativeTypes, RescaleIsATransform) {
+    Volume v = volume_of({4, 2, 2}, VoxelType::U8, std::vector<float>{0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140, 255});
+    v.rescale = {-0.5, 100};
+    const ValueRange r = value_range(v);
+    EXPECT_EQ(r.min, -27.5f);  // 255 stored
+    EXPECT_EQ(r.max, 100.0f);  // 0 stored
+    EXPECT_EQ(v.at(1, 0, 0), 95.0f);
+    const Volume c = crop(v, {1, 0, 0}, {2, 2, 2});
+    EXPECT_EQ(c.type(), VoxelType::U8);
+    EXPECT_EQ(c.rescale.slope, -0.5);
+    EXPECT_EQ(c.at(0, 0, 0), 95.0f);
+    const Volume up = resample_trilinear(v, {8, 2, 2});
+    EXPECT_EQ(up.type(), VoxelType::U8);
+    EXPECT_EQ(up.rescale.intercept, 100);
+    // Interpolated stored values, rounded in the stored type, then rescaled: a linear map
+    // commutes with the interpolation up to that rounding (half a stored step, 0.25 here).
+    for (uint32_t x = 0; x < 8; ++x) {
+        const double p = std::clamp((x + 0.5) / 2 - 0.5, 0.0, 3.0);
+        EXPECT_NEAR(up.at(x, 0, 0), 100 - 0.5 * (10 * p), 0.25 + 1e-6) << x;
+    }
+    expect_error([&] {
+        Volume bad = v;
+        bad.rescale = {0, 1};
+        bad.source = "zero.nii";
+        check_finite_values(bad);
+    }, {"zero.nii", "slope"});
 }
 
 TEST(RawReader, SizeMismatchesAndBadInput) {
@@ -499,7 +601,7 @@ TEST(ReadVolume, UnknownExtension) {
 
 TEST(Nrrd, RoundTripEveryTypeRawAndGzip) {
     TempDir dir;
-    for (VoxelType t : {VoxelType::U8, VoxelType::I16, VoxelType::U16, VoxelType::F32}) {
+    for (VoxelType t : {VoxelType::U8, VoxelType::I8, VoxelType::I16, VoxelType::U16, VoxelType::F32}) {
         for (bool gz : {false, true}) {
             SCOPED_TRACE(std::string(voxel_type_name(t)) + (gz ? " gzip" : " raw"));
             const Volume v = small_volume(t);
@@ -517,7 +619,7 @@ TEST(Nrrd, RoundTripEveryTypeRawAndGzip) {
         EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
         ++files;
     }
-    EXPECT_EQ(files, 8);
+    EXPECT_EQ(files, 10);
 }
 
 TEST(Nrrd, LargerGzipRoundTrip) {
@@ -525,7 +627,7 @@ TEST(Nrrd, LargerGzipRoundTrip) {
     const Volume v = make_shepp_logan_3d(40);
     write_nrrd(v, dir.file("sl.nrrd"), true);
     expect_same_volume(v, read_nrrd(dir.file("sl.nrrd")));
-    EXPECT_LT(fs::file_size(dir.file("sl.nrrd")), v.values.size() * 4 / 4);
+    EXPECT_LT(fs::file_size(dir.file("sl.nrrd")), v.sample_count() * 4 / 4);
 }
 
 TEST(Nrrd, DetachedBigEndianWithSpaceDirections) {
@@ -552,7 +654,7 @@ TEST(Nrrd, DetachedBigEndianWithSpaceDirections) {
         SCOPED_TRACE(name);
         const Volume v = read_volume(dir.file(name), nullptr);
         EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{2, 3, 4}));
-        EXPECT_EQ(v.type, VoxelType::I16);
+        EXPECT_EQ(v.type(), VoxelType::I16);
         EXPECT_NEAR(v.spacing[0], 1.0, 1e-12);
         EXPECT_NEAR(v.spacing[1], 1.0, 1e-12);
         EXPECT_DOUBLE_EQ(v.spacing[2], 2.5);
@@ -565,8 +667,8 @@ TEST(Nrrd, DetachedBigEndianWithSpaceDirections) {
         const double expect[3][4] = {{-0.6, 0.8, 0, -1}, {-0.8, -0.6, 0, -2}, {0, 0, 2.5, 3}};
         for (int row = 0; row < 3; ++row)
             for (int col = 0; col < 4; ++col) EXPECT_NEAR(m[col][row], expect[row][col], 1e-12) << row << "," << col;
-        ASSERT_EQ(v.values.size(), 24u);
-        for (int i = 0; i < 24; ++i) EXPECT_EQ(v.values[i], float(i * 1000 - 12000));
+        ASSERT_EQ(v.sample_count(), 24u);
+        for (int i = 0; i < 24; ++i) EXPECT_EQ(v.value(i), float(i * 1000 - 12000));
     }
 }
 
@@ -580,8 +682,8 @@ TEST(Nrrd, OldVersionSpacingsCommentsKeyValuesCrlf) {
     for (uint8_t i = 0; i < 6; ++i) bytes.push_back(uint8_t(250 + i));
     write_bytes(dir.file("old.nrrd"), bytes);
     const Volume v = read_volume(dir.file("old.nrrd"), nullptr);
-    EXPECT_EQ(v.type, VoxelType::U8);
-    EXPECT_EQ(v.values, (std::vector<float>{250, 251, 252, 253, 254, 255}));
+    EXPECT_EQ(v.type(), VoxelType::U8);
+    EXPECT_EQ(values_of(v), (std::vector<float>{250, 251, 252, 253, 254, 255}));
     EXPECT_DOUBLE_EQ(v.spacing[0], 0.5);  // sign dropped
     EXPECT_DOUBLE_EQ(v.spacing[1], 1.0);  // nan: unknown
     EXPECT_DOUBLE_EQ(v.spacing[2], 4.0);
@@ -594,7 +696,7 @@ TEST(Nrrd, ByteSkipMinusOneReadsTheEnd) {
                        "byte skip: -1\ndata file: tail.raw\n";
     write_text(dir.file("t.nhdr"), text);
     write_bytes(dir.file("tail.raw"), {9, 9, 9, 1, 2, 3, 4});
-    EXPECT_EQ(read_nrrd(dir.file("t.nhdr")).values, (std::vector<float>{1, 2, 3, 4}));
+    EXPECT_EQ(values_of(read_nrrd(dir.file("t.nhdr"))), (std::vector<float>{1, 2, 3, 4}));
 }
 
 // A valid attached header with one field replaced (or added when absent).
@@ -641,7 +743,7 @@ TEST(Nrrd, MalformedFiles) {
         ADD_FAILURE() << "double accepted";
     } catch (const Error& e) {
         EXPECT_EQ(std::string(e.what()),
-                  p + ": NRRD field 'type': 'double' is not supported (u8, i16, u16, f32)");
+                  p + ": NRRD field 'type': 'double' is not supported (u8, i8, i16, u16, f32)");
     }
     check("type", "int", 96, {"bad.nrrd", "'type'", "'int'"});
     check("type", "block", 48, {"bad.nrrd", "'type'", "'block'"});
@@ -736,7 +838,7 @@ TEST(Nifti, LittleEndianU8WithQform) {
         SCOPED_TRACE(name);
         const Volume v = read_volume(dir.file(name), nullptr);
         EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 2}));
-        EXPECT_EQ(v.type, VoxelType::U8);
+        EXPECT_EQ(v.type(), VoxelType::U8);
         EXPECT_DOUBLE_EQ(v.spacing[0], double(0.8f));
         EXPECT_DOUBLE_EQ(v.spacing[1], 1.5);
         EXPECT_DOUBLE_EQ(v.spacing[2], 2.0);
@@ -761,8 +863,12 @@ TEST(Nifti, BigEndianI16WithSlope) {
     for (int i = 0; i < 8; ++i) data.i16(int16_t(i * 1000 - 4000));
     write_bytes(dir.file("be.nii"), data.bytes);
     const Volume v = read_nifti(dir.file("be.nii"));
-    EXPECT_EQ(v.type, VoxelType::F32);  // scaled values are no longer the stored integers
-    for (int i = 0; i < 8; ++i) EXPECT_EQ(v.values[i], float(i * 1000 - 4000) * 2 - 1);
+    // The stored i16 samples, scl_slope and scl_inter kept as the transform to values.
+    EXPECT_EQ(v.type(), VoxelType::I16);
+    EXPECT_EQ(v.rescale.slope, 2);
+    EXPECT_EQ(v.rescale.intercept, -1);
+    EXPECT_EQ(std::get<std::vector<int16_t>>(v.samples)[1], -3000);
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(v.value(i), float(i * 1000 - 4000) * 2 - 1);
 
     // Slope 1 / intercept 0 and slope 0 both mean "no scaling": the type stays i16.
     for (float slope : {1.0f, 0.0f}) {
@@ -772,8 +878,8 @@ TEST(Nifti, BigEndianI16WithSlope) {
         for (int i = 0; i < 8; ++i) d2.i16(int16_t(i * 1000 - 4000));
         write_bytes(dir.file("be2.nii"), d2.bytes);
         const Volume w = read_nifti(dir.file("be2.nii"));
-        EXPECT_EQ(w.type, VoxelType::I16);
-        EXPECT_EQ(w.values[0], -4000.0f);
+        EXPECT_EQ(w.type(), VoxelType::I16);
+        EXPECT_EQ(w.value(0), -4000.0f);
     }
 }
 
@@ -790,7 +896,7 @@ TEST(Nifti, OtherDatatypesAndFourDimensions) {
          [](int i) { return float(60000 + i); }},
         {16, VoxelType::F32, [](Packer& p, int i) { p.f32(float(i) * 0.25f - 1); },
          [](int i) { return float(i) * 0.25f - 1; }},
-        {256, VoxelType::F32, [](Packer& p, int i) { p.u8(uint8_t(int8_t(-100 + i))); },
+        {256, VoxelType::I8, [](Packer& p, int i) { p.u8(uint8_t(int8_t(-100 + i))); },
          [](int i) { return float(-100 + i); }},
         {8, VoxelType::F32, [](Packer& p, int i) { p.u32(uint32_t(-1000000 + i)); },
          [](int i) { return float(-1000000 + i); }},
@@ -806,9 +912,9 @@ TEST(Nifti, OtherDatatypesAndFourDimensions) {
             for (int i = 0; i < 4; ++i) c.put(p, i);
             write_bytes(dir.file("t.nii"), p.bytes);
             const Volume v = read_nifti(dir.file("t.nii"));
-            EXPECT_EQ(v.type, c.expected);
+            EXPECT_EQ(v.type(), c.expected);
             EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{2, 2, 1}));
-            for (int i = 0; i < 4; ++i) EXPECT_EQ(v.values[i], c.value(i));
+            for (int i = 0; i < 4; ++i) EXPECT_EQ(v.value(i), c.value(i));
         }
     }
 }
@@ -997,8 +1103,8 @@ TEST(AtomicFile, WritesReplacesAndCleansUp) {
 TEST(Phantoms, ConstantCube) {
     const Volume v = make_constant_cube({3, 4, 5}, 0.25f);
     EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{3, 4, 5}));
-    EXPECT_EQ(v.values.size(), 60u);
-    for (float x : v.values) EXPECT_EQ(x, 0.25f);
+    EXPECT_EQ(v.sample_count(), 60u);
+    for (float x : values_of(v)) EXPECT_EQ(x, 0.25f);
     EXPECT_THROW(make_constant_cube({0, 4, 5}, 1.0f), Error);
     EXPECT_THROW(make_constant_cube({1, 1, 1}, std::nanf("")), Error);
 }
@@ -1021,7 +1127,8 @@ TEST(Phantoms, SphericalShellRadii) {
     EXPECT_EQ(v.at(29, 16, 16), 0.25f);     // r ~ 13.5: shell 3
     EXPECT_EQ(v.at(31, 31, 31), 0.0f);      // corner: outside
     for (uint32_t x = 0; x < n; ++x) EXPECT_EQ(v.at(x, 16, 16), expected(x, 16, 16)) << x;
-    std::set<float> distinct(v.values.begin(), v.values.end());
+    const std::vector<float> values = values_of(v);
+    std::set<float> distinct(values.begin(), values.end());
     EXPECT_EQ(distinct, (std::set<float>{0.0f, 0.25f, 0.5f, 0.75f, 1.0f}));
     // Symmetric about the centre in every axis.
     for (uint32_t z = 0; z < n; z += 3) {
@@ -1038,7 +1145,7 @@ TEST(Phantoms, SheppLogan) {
     const uint32_t n = 64;
     const Volume v = make_shepp_logan_3d(n);
     EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{n, n, n}));
-    EXPECT_EQ(v.type, VoxelType::F32);
+    EXPECT_EQ(v.type(), VoxelType::F32);
     const ValueRange r = value_range(v);
     EXPECT_EQ(r.min, 0.0f);
     EXPECT_EQ(r.max, 1.0f);
@@ -1068,26 +1175,23 @@ TEST(Phantoms, SheppLogan) {
             }
         }
     }
-    EXPECT_GT(skull, v.values.size() / 100);
-    EXPECT_LT(differ, v.values.size() / 50);
+    EXPECT_GT(skull, v.sample_count() / 100);
+    EXPECT_LT(differ, v.sample_count() / 50);
 }
 
 // ---- resampling ---------------------------------------------------------------------------
 
 Volume ramp(std::array<uint32_t, 3> dims, VoxelType type = VoxelType::F32) {
-    Volume v;
-    v.dims = dims;
-    v.type = type;
+    std::vector<float> values;
+    for (uint32_t z = 0; z < dims[2]; ++z) {
+        for (uint32_t y = 0; y < dims[1]; ++y) {
+            for (uint32_t x = 0; x < dims[0]; ++x) values.push_back(float(x + 10 * y + 100 * z));
+        }
+    }
+    Volume v = volume_of(dims, type, values);
     v.spacing = {1, 2, 3};
     v.origin = {10, 20, 30};
     v.source = "ramp";
-    v.values.resize(v.voxel_count());
-    std::size_t i = 0;
-    for (uint32_t z = 0; z < dims[2]; ++z) {
-        for (uint32_t y = 0; y < dims[1]; ++y) {
-            for (uint32_t x = 0; x < dims[0]; ++x) v.values[i++] = float(x + 10 * y + 100 * z);
-        }
-    }
     return v;
 }
 
@@ -1134,21 +1238,20 @@ TEST(Resample, Downsample2) {
     // u8 volumes stay u8-exact: 0.5 averages round.
     Volume u;
     u.dims = {2, 1, 1};
-    u.type = VoxelType::U8;
-    u.values = {1, 2};
-    EXPECT_EQ(downsample2(u).values, (std::vector<float>{2}));
+    u.samples = std::vector<uint8_t>{1, 2};
+    EXPECT_EQ(values_of(downsample2(u)), (std::vector<float>{2}));
 }
 
 TEST(Resample, TrilinearIdentityAndLinearRamp) {
     const Volume v = ramp({5, 4, 3});
     const Volume same = resample_trilinear(v, v.dims);
-    EXPECT_EQ(same.values, v.values);
+    EXPECT_EQ(values_of(same), values_of(v));
     EXPECT_EQ(same.spacing, v.spacing);
 
     const Volume up = resample_trilinear(v, {10, 8, 6});
     for (unsigned threads : {1u, 2u, 3u}) {  // rows shared among threads: the same values
         WorkerPool pool(threads);
-        EXPECT_EQ(resample_trilinear(v, {10, 8, 6}, &pool).values, up.values) << threads << " threads";
+        EXPECT_TRUE(resample_trilinear(v, {10, 8, 6}, &pool).samples == up.samples) << threads << " threads";
         // And the range of a region, scanned in row chunks by the pool: that of one pass.
         const Region region{{1, 2, 0}, {9, 6, 6}};
         const ValueRange one = region_range(up, region), shared = region_range(up, region, &pool);
@@ -1189,30 +1292,37 @@ TEST(Resample, TrilinearIdentityAndLinearRamp) {
 TEST(Resample, ConvertType) {
     Volume v;
     v.dims = {6, 1, 1};
-    v.type = VoxelType::F32;
-    v.values = {-5.0f, 0.4f, 0.5f, 254.6f, 300.0f, -32769.0f};
+    v.samples = std::vector<float>{-5.0f, 0.4f, 0.5f, 254.6f, 300.0f, -32769.0f};
     const Volume u8 = convert_type(v, VoxelType::U8);
-    EXPECT_EQ(u8.type, VoxelType::U8);
-    EXPECT_EQ(u8.values, (std::vector<float>{0, 0, 1, 255, 255, 0}));
+    EXPECT_EQ(u8.type(), VoxelType::U8);
+    EXPECT_EQ(values_of(u8), (std::vector<float>{0, 0, 1, 255, 255, 0}));
     const Volume i16 = convert_type(v, VoxelType::I16);
-    EXPECT_EQ(i16.values, (std::vector<float>{-5, 0, 1, 255, 300, -32768}));
+    EXPECT_EQ(values_of(i16), (std::vector<float>{-5, 0, 1, 255, 300, -32768}));
     const Volume u16 = convert_type(v, VoxelType::U16);
-    EXPECT_EQ(u16.values, (std::vector<float>{0, 0, 1, 255, 300, 0}));
-    EXPECT_EQ(convert_type(v, VoxelType::F32).values, v.values);
+    EXPECT_EQ(values_of(u16), (std::vector<float>{0, 0, 1, 255, 300, 0}));
+    EXPECT_EQ(values_of(convert_type(v, VoxelType::F32)), values_of(v));
+    // A rescaled volume converts its values, and the copy has no rescale.
+    Volume r = volume_of({3, 1, 1}, VoxelType::U8, std::vector<float>{0, 10, 255});
+    r.rescale = {-2, 100};
+    const Volume ri = convert_type(r, VoxelType::I16);
+    EXPECT_EQ(values_of(ri), (std::vector<float>{100, 80, -410}));
+    EXPECT_TRUE(ri.rescale.identity());
 }
 
 // ---- info ---------------------------------------------------------------------------------
 
 TEST(VolumeInfo, HistogramAndDescription) {
+    // u16 samples 1000, 500, 499 with a rescale of 0.1: values 100, 50 and 49.9 (as float), read
+    // through the transform.
     Volume v;
     v.dims = {2, 3, 4};
-    v.type = VoxelType::U8;
     v.spacing = {0.5, 0.5, 2};
     v.source = "tiny.nrrd";
-    v.values.assign(24, 0.0f);
-    v.values[0] = 100;
-    v.values[1] = 50;
-    v.values[2] = 49.9f;
+    std::vector<uint16_t> stored(24, 0);
+    stored[0] = 1000, stored[1] = 500, stored[2] = 499;
+    v.samples = stored;
+    v.rescale = {0.1, 0};
+    EXPECT_EQ(v.value(2), 49.9f);
     EXPECT_EQ(histogram(v, 2, {0, 100}), (std::vector<uint64_t>{22, 2}));
     EXPECT_EQ(histogram(v, 4, {40, 60}), (std::vector<uint64_t>{0, 1, 1, 0}));  // others out
     EXPECT_EQ(histogram(v, 1, {0, 0}), (std::vector<uint64_t>{21}));
@@ -1221,7 +1331,8 @@ TEST(VolumeInfo, HistogramAndDescription) {
 
     const std::string text = describe_volume(v, 4);
     for (const char* part : {"file:          tiny.nrrd", "dims:          2 x 3 x 4 (24 voxels)",
-                             "type:          u8", "spacing:       0.5 x 0.5 x 2",
+                             "type:          u16 (48 bytes held)", "rescale:       value = 0.1 x stored + 0",
+                             "spacing:       0.5 x 0.5 x 2",
                              "physical size: 1 x 1.5 x 8",
                              "patient frame: none in the header", "value range:   0 .. 100",
                              "mean:          8.32917", "at minimum:    87.5% of voxels",
@@ -1232,7 +1343,7 @@ TEST(VolumeInfo, HistogramAndDescription) {
     EXPECT_NE(text.find(std::string(40, '#')), std::string::npos) << text;
     std::size_t lines = 0;
     for (char c : text) lines += c == '\n';
-    EXPECT_EQ(lines, 11u + 4u);
+    EXPECT_EQ(lines, 12u + 4u);
 }
 
 }  // namespace

@@ -62,9 +62,9 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
     // The scalars once, for every VTK job.
     const std::string raw = work_dir + "/peer-volume.f32";
     {
+        const std::vector<float> values = values_of(v0.scalars);  // VTK's script reads floats
         std::ofstream o(raw, std::ios::binary);
-        o.write(reinterpret_cast<const char*>(v0.scalars.values.data()),
-                std::streamsize(v0.scalars.values.size() * sizeof(float)));
+        o.write(reinterpret_cast<const char*>(values.data()), std::streamsize(values.size() * sizeof(float)));
         if (!o) throw Error("--peers: cannot write " + raw);
     }
     std::ostringstream csv;

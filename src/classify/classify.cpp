@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
+#include <variant>
 
 namespace voltex {
 namespace {
@@ -9,10 +11,6 @@ namespace {
 uint8_t to_byte(float v) {
     return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
 }
-
-// Integer-valued volumes with a modest value range get an exact lookup table: one TF
-// evaluation per distinct value instead of one per voxel.
-constexpr double kMaxLutEntries = 1 << 20;
 
 // The TF's coordinate of a value: the value itself, or its place in the range.
 float tf_coordinate(const TransferFunction& tf, float value, ValueRange range) {
@@ -41,36 +39,42 @@ std::array<uint8_t, 4> classify_value(const TransferFunction& tf, float value, V
 
 namespace {
 
-// The value of each voxel through a LUT for integer data, the TF for the rest; `entry`
-// turns a TF sample (straight colour) into the stored bytes.
+// The value of each voxel through an exact LUT over the stored values for integer samples
+// (one TF evaluation per distinct stored value, at most 65,536), the TF for f32; `entry` turns
+// a TF sample (straight colour) into the stored bytes.
 template <typename Entry>
 RgbaVolume classify_with(const Volume& v, const TransferFunction& tf, WorkerPool& pool, Entry entry) {
     check_finite_values(v);
     RgbaVolume out;
     out.dims = v.dims;
     out.rgba.resize(4 * v.voxel_count());
-    ValueRange range = normalization_range(v);
-    bool integral = v.type != VoxelType::F32 && std::floor(range.min) == range.min &&
-                    double(range.max) - double(range.min) < kMaxLutEntries;
+    const ValueRange range = normalization_range(v);
     auto at = [&](float value) { return entry(evaluate(tf, tf_coordinate(tf, value, range))); };
-    std::vector<std::array<uint8_t, 4>> lut;
-    if (integral) {
-        lut.resize(std::size_t(range.max - range.min) + 1);
-        for (std::size_t i = 0; i < lut.size(); ++i) lut[i] = at(range.min + float(i));
-    }
-    pool.parallel_for(v.voxel_count(), 1 << 16, [&](std::size_t begin, std::size_t end) {
-        uint8_t* dst = out.rgba.data() + 4 * begin;
-        for (std::size_t i = begin; i < end; ++i, dst += 4) {
-            std::array<uint8_t, 4> c;
-            if (integral) {
-                double k = std::clamp(double(v.values[i]) - range.min, 0.0, double(lut.size() - 1));
-                c = lut[std::size_t(k)];
-            } else {
-                c = at(v.values[i]);
+    std::visit(
+        [&](const auto& samples) {
+            using T = typename std::decay_t<decltype(samples)>::value_type;
+            std::vector<std::array<uint8_t, 4>> lut;
+            T lo{};
+            if constexpr (std::is_integral_v<T>) {
+                T hi{};
+                if (!samples.empty()) lo = hi = samples[0];
+                for (T x : samples) lo = std::min(lo, x), hi = std::max(hi, x);
+                lut.resize(std::size_t(int(hi) - int(lo)) + 1);
+                for (std::size_t i = 0; i < lut.size(); ++i) lut[i] = at(v.rescaled(double(int(lo) + int(i))));
             }
-            std::copy(c.begin(), c.end(), dst);
-        }
-    });
+            pool.parallel_for(samples.size(), 1 << 16, [&](std::size_t begin, std::size_t end) {
+                uint8_t* dst = out.rgba.data() + 4 * begin;
+                for (std::size_t i = begin; i < end; ++i, dst += 4) {
+                    std::array<uint8_t, 4> c;
+                    if constexpr (std::is_integral_v<T>)
+                        c = lut[std::size_t(int(samples[i]) - int(lo))];
+                    else
+                        c = at(v.rescaled(double(samples[i])));
+                    std::copy(c.begin(), c.end(), dst);
+                }
+            });
+        },
+        v.samples);
     return out;
 }
 

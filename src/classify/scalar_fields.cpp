@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <variant>
 
 namespace voltex {
 namespace {
@@ -18,26 +20,34 @@ ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
     const std::size_t rows = std::size_t(r.dims[1]) * r.dims[2];
     std::vector<std::pair<float, float>> part((rows + kRows - 1) / kRows,
                                               {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
-    auto scan = [&](std::size_t begin, std::size_t end) {
-        for (std::size_t c = begin / kRows; c * kRows < end; ++c) {
-            float lo = part[c].first, hi = part[c].second;
-            for (std::size_t row = std::max(begin, c * kRows); row < std::min(end, (c + 1) * kRows); ++row) {
-                const std::size_t y = row % r.dims[1], z = row / r.dims[1];
-                const float* p = &v.values[((r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] + r.origin[0]];
-                for (uint32_t x = 0; x < r.dims[0]; ++x) {
-                    if (!std::isfinite(p[x])) continue;
-                    lo = std::min(lo, p[x]), hi = std::max(hi, p[x]);
+    // Extremes of the stored samples, rescaled at the end (a negative slope swaps them).
+    std::visit(
+        [&](const auto& samples) {
+            auto scan = [&](std::size_t begin, std::size_t end) {
+                for (std::size_t c = begin / kRows; c * kRows < end; ++c) {
+                    float lo = part[c].first, hi = part[c].second;
+                    for (std::size_t row = std::max(begin, c * kRows); row < std::min(end, (c + 1) * kRows); ++row) {
+                        const std::size_t y = row % r.dims[1], z = row / r.dims[1];
+                        const auto* p =
+                            &samples[((r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] + r.origin[0]];
+                        for (uint32_t x = 0; x < r.dims[0]; ++x) {
+                            const float f = float(p[x]);
+                            if (!std::isfinite(f)) continue;
+                            lo = std::min(lo, f), hi = std::max(hi, f);
+                        }
+                    }
+                    part[c] = {lo, hi};
                 }
-            }
-            part[c] = {lo, hi};
-        }
-    };
-    if (pool) pool->parallel_for(rows, kRows, scan);
-    else scan(0, rows);
+            };
+            if (pool) pool->parallel_for(rows, kRows, scan);
+            else scan(0, rows);
+        },
+        v.samples);
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
     for (const auto& [a, b] : part) lo = std::min(lo, a), hi = std::max(hi, b);
     if (lo > hi) return {};
-    return {lo, hi};
+    const float a = v.rescaled(lo), b = v.rescaled(hi);
+    return {std::min(a, b), std::max(a, b)};
 }
 
 ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool) {
@@ -45,15 +55,34 @@ ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindo
     t.dims = r.dims;
     t.values.resize(t.voxel_count());
     const double scale = 1.0 / w.width();
-    pool.parallel_for(std::size_t(r.dims[1]) * r.dims[2], 64, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t row = begin; row < end; ++row) {
-            const uint32_t y = uint32_t(row % r.dims[1]), z = uint32_t(row / r.dims[1]);
-            const float* src = &v.values[(std::size_t(r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] +
-                                         r.origin[0]];
-            uint16_t* dst = &t.values[row * r.dims[0]];
-            for (uint32_t x = 0; x < r.dims[0]; ++x) dst[x] = quantise((src[x] - w.lo) * scale);
-        }
-    });
+    auto level = [&](double stored) { return quantise((double(v.rescaled(stored)) - w.lo) * scale); };
+    std::visit(
+        [&](const auto& samples) {
+            using T = typename std::decay_t<decltype(samples)>::value_type;
+            // 8- and 16-bit samples: an exact table of every stored value's level, where the
+            // region is large enough to pay for it (small bricks compute each level).
+            std::vector<uint16_t> lut;
+            const bool table = std::is_integral_v<T> && t.voxel_count() >= (std::size_t(4) << (8 * sizeof(T)));
+            if (table) {
+                lut.resize(std::size_t(1) << (8 * sizeof(T)));
+                for (std::size_t k = 0; k < lut.size(); ++k) lut[k] = level(double(T(k)));
+            }
+            pool.parallel_for(std::size_t(r.dims[1]) * r.dims[2], 64, [&](std::size_t begin, std::size_t end) {
+                for (std::size_t row = begin; row < end; ++row) {
+                    const uint32_t y = uint32_t(row % r.dims[1]), z = uint32_t(row / r.dims[1]);
+                    const T* src = &samples[(std::size_t(r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] +
+                                            r.origin[0]];
+                    uint16_t* dst = &t.values[row * r.dims[0]];
+                    if constexpr (std::is_integral_v<T>)
+                        if (table) {
+                            for (uint32_t x = 0; x < r.dims[0]; ++x) dst[x] = lut[std::make_unsigned_t<T>(src[x])];
+                            continue;
+                        }
+                    for (uint32_t x = 0; x < r.dims[0]; ++x) dst[x] = level(double(src[x]));
+                }
+            });
+        },
+        v.samples);
     return t;
 }
 

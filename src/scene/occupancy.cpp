@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
+#include <variant>
 
 #include "util/error.h"
 
@@ -58,16 +60,23 @@ OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {
     const std::size_t n = std::size_t(s.blocks[0]) * s.blocks[1] * s.blocks[2];
     s.lo.assign(n, 0);
     s.hi.assign(n, 0);
-    for_each_block(s, pool, [&](std::size_t i, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1, uint32_t z0,
-                                uint32_t z1) {
-        float lo = std::numeric_limits<float>::max(), hi = -lo;
-        for (uint32_t z = z0; z < z1; ++z)
-            for (uint32_t y = y0; y < y1; ++y) {
-                const float* row = &v.values[(std::size_t(z) * v.dims[1] + y) * v.dims[0]];
-                for (uint32_t x = x0; x < x1; ++x) lo = std::min(lo, row[x]), hi = std::max(hi, row[x]);
-            }
-        s.lo[i] = lo, s.hi[i] = hi;
-    });
+    std::visit(
+        [&](const auto& samples) {
+            using T = typename std::decay_t<decltype(samples)>::value_type;
+            for_each_block(s, pool, [&](std::size_t i, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1, uint32_t z0,
+                                        uint32_t z1) {
+                T lo = samples[(std::size_t(z0) * v.dims[1] + y0) * v.dims[0] + x0], hi = lo;
+                for (uint32_t z = z0; z < z1; ++z)
+                    for (uint32_t y = y0; y < y1; ++y) {
+                        const T* row = &samples[(std::size_t(z) * v.dims[1] + y) * v.dims[0]];
+                        for (uint32_t x = x0; x < x1; ++x) lo = std::min(lo, row[x]), hi = std::max(hi, row[x]);
+                    }
+                // Values, not stored samples: a negative slope swaps the ends.
+                const float a = v.rescaled(double(lo)), b = v.rescaled(double(hi));
+                s.lo[i] = std::min(a, b), s.hi[i] = std::max(a, b);
+            });
+        },
+        v.samples);
     return s;
 }
 

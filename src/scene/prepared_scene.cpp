@@ -23,13 +23,9 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The scene's rescale after the file's own: a transform beside the samples, never a copy.
 void apply_rescale(Volume& v, double slope, double intercept) {
-    if (slope == 1 && intercept == 0) return;
-    for (float& x : v.values) x = float(slope * x + intercept);
-    // Integral slope and intercept keep integer values integer: keep the type so that
-    // classification can still use its exact lookup table.
-    bool integral = slope == std::floor(slope) && intercept == std::floor(intercept);
-    if (!integral) v.type = VoxelType::F32;
+    v.rescale = {slope * v.rescale.slope, slope * v.rescale.intercept + intercept};
 }
 
 Region image_region(const BrickPlan& p) { return {p.image_origin, p.image_dims}; }
@@ -272,12 +268,12 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     check_finite_values(vol);
     pv.dims = vol.dims;
     pv.spacing = vol.spacing;
-    pv.type = vol.type;
+    pv.type = vol.type();
     pv.range = value_range(vol);
     pv.box.unit_to_world =
         volume_unit_to_world(spec, vol.dims, vol.spacing, crop_offset, vol.index_to_patient, vol.source);
     pv.cache_dir = options.cache_dir;
-    TransferFunction tf = load_transfer_function(spec.tf.empty() ? default_tf_for(vol.type) : spec.tf);
+    TransferFunction tf = load_transfer_function(spec.tf.empty() ? default_tf_for(vol) : spec.tf);
     if (!vol.source.empty())
         pv.identity = file_identity(vol.source) + "|" + std::to_string(spec.rescale_slope) + "|" +
                       std::to_string(spec.rescale_intercept) + "|" +

@@ -61,7 +61,7 @@ struct PreparedVolume {
     std::string identity;               // what decides the texels besides TF and encoding
     std::string cache_dir;              // encoded-texture cache; empty: none
 
-    bool editable() const { return !scalars.values.empty(); }
+    bool editable() const { return !scalars.empty(); }
 };
 
 // Encoded bytes of the bricks left out because they are empty, and of the borders the

@@ -1,6 +1,7 @@
 #include "scene/scene.h"
 
 #include <charconv>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -457,8 +458,12 @@ Scene default_scene() {
     return s;
 }
 
-std::string default_tf_for(VoxelType t) {
-    return t == VoxelType::I16 ? "ct-bone" : "grayscale";
+std::string default_tf_for(const Volume& v) {
+    const VoxelType t = v.type();
+    const double lowest = t == VoxelType::I16 ? -32768.0 : 0.0;
+    const bool hounsfield = (t == VoxelType::I16 || t == VoxelType::U16) &&
+                            std::min(v.rescale.apply(lowest), v.rescale.apply(65535.0 + lowest)) < 0;
+    return hounsfield ? "ct-bone" : "grayscale";
 }
 
 Encoding resolve_encoding(const VolumeSpec& v, const RenderSpec& r) {

@@ -102,8 +102,9 @@ Scene load_scene_file(const std::string& path);
 // The built-in default scene: the CT head shipped in assets/volumes.
 Scene default_scene();
 
-// The default TF for a volume of this type: CT presets for signed data, grayscale otherwise.
-std::string default_tf_for(VoxelType t);
+// The default TF for a volume: the CT preset for 16-bit data whose values reach below zero
+// (signed samples, or a rescale to Hounsfield units), grayscale otherwise.
+std::string default_tf_for(const Volume& v);
 
 // The encoding a volume gets: its own, or for auto bc3-gradient when shading is on and bc4
 // when it is off.

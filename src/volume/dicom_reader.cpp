@@ -10,6 +10,8 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "util/error.h"
 #include "volume/dicom_slice.h"
@@ -335,33 +337,22 @@ void resample_slice(const std::vector<float>& in, uint32_t columns, uint32_t row
     }
 }
 
-// The narrowest voxel type that holds every decoded value exactly; without any rescale, the
-// stored type.
-struct TypeChooser {
-    bool rescaled = false, integral = true, is_signed = false, eight_bit = false;
-    float lo = std::numeric_limits<float>::infinity(), hi = -std::numeric_limits<float>::infinity();
-
-    void add(const DicomSlice& s) {
-        rescaled = rescaled || s.slope != 1 || s.intercept != 0;
-        is_signed = s.is_signed;
-        eight_bit = s.bits_allocated == 8;
-        for (float v : s.values) {
-            integral = integral && v == std::floor(v);
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-        }
-    }
-    VoxelType type() const {
-        if (!rescaled) {
-            if (is_signed) return VoxelType::I16;  // int8 too: there is no I8, and I16 holds it
-            return eight_bit ? VoxelType::U8 : VoxelType::U16;
-        }
-        if (!integral) return VoxelType::F32;
-        if (lo >= -32768 && hi <= 32767) return VoxelType::I16;
-        if (lo >= 0 && hi <= 65535) return VoxelType::U16;
-        return VoxelType::F32;
-    }
+// How the series is held: its stored type with the slices' one rescale as the transform, or
+// f32 values with each slice's own rescale applied when slices disagree (rare, but legal).
+struct Storage {
+    VoxelType type = VoxelType::F32;
+    Rescale rescale;
 };
+
+Storage storage_of(const std::vector<DicomSlice>& slices) {
+    const DicomSlice& first = slices.front();
+    for (const DicomSlice& s : slices)
+        if (s.slope != first.slope || s.intercept != first.intercept) return {};
+    const bool eight = first.bits_allocated == 8;
+    const VoxelType type = first.is_signed ? (eight ? VoxelType::I8 : VoxelType::I16)
+                                           : (eight ? VoxelType::U8 : VoxelType::U16);
+    return {type, {first.slope, first.intercept}};
+}
 
 }  // namespace
 
@@ -395,27 +386,35 @@ Volume read_dicom_series(const std::string& path, const std::string& series, con
     v.index_to_patient = g.index_to_patient;
     v.source = path;
     const std::size_t per_slice = std::size_t(first.columns) * first.rows;
-    v.values.resize(per_slice * slices.size());
-    TypeChooser types;
+    const Storage storage = storage_of(slices);
+    allocate_samples(v, storage.type);
+    v.rescale = storage.rescale;
+    std::vector<float> shifted(g.resample ? per_slice : 0);
     for (std::size_t k = 0; k < g.order.size(); ++k) {
         const DicomSlice& header = slices[g.order[k]];
         const DicomSlice s = read_slice(header.source, true);
-        if (s.rows != header.rows || s.columns != header.columns ||
-            s.bits_allocated != header.bits_allocated) {
+        if (s.rows != header.rows || s.columns != header.columns || s.bits_allocated != header.bits_allocated ||
+            s.is_signed != header.is_signed || s.slope != header.slope || s.intercept != header.intercept) {
             throw file_error(s.source, "changed while it was being read");
         }
-        types.add(s);
-        float* out = v.values.data() + k * per_slice;
+        const std::vector<float>* stored = &s.values;
         if (g.resample) {
-            resample_slice(s.values, s.columns, s.rows, g.shift[k], out);
-        } else {
-            std::copy(s.values.begin(), s.values.end(), out);
+            resample_slice(s.values, s.columns, s.rows, g.shift[k], shifted.data());
+            stored = &shifted;
         }
-    }
-    v.type = types.type();
-    if (g.resample && v.type != VoxelType::F32) {
-        // Interpolated values between integers; keep the invariant of integer volumes.
-        for (float& x : v.values) x = std::round(x);
+        // Interpolated values between integers are rounded: an integer volume holds only what
+        // its type stores.
+        std::visit(
+            [&](auto& out) {
+                using T = typename std::decay_t<decltype(out)>::value_type;
+                T* dst = out.data() + k * per_slice;
+                if constexpr (std::is_same_v<T, float>) {
+                    for (std::size_t i = 0; i < per_slice; ++i) dst[i] = float((*stored)[i] * s.slope + s.intercept);
+                } else {
+                    for (std::size_t i = 0; i < per_slice; ++i) dst[i] = T(representable((*stored)[i], storage.type));
+                }
+            },
+            v.samples);
     }
     check_finite_values(v);
     return v;

@@ -235,8 +235,9 @@ void read_header_fields(const gdcm::File& file, DicomSlice& s) {
     }
 }
 
-// Stored samples (host order from GDCM) to rescaled floats. Bits above BitsStored may hold
-// overlays or garbage, so they are masked off and signed values sign-extended from there.
+// Stored samples (host order from GDCM) to floats, not rescaled (exact: at most 16 bits). Bits
+// above BitsStored may hold overlays or garbage, so they are masked off and signed values
+// sign-extended from there.
 void convert_pixels(const std::vector<char>& buffer, DicomSlice& s) {
     const std::size_t count = std::size_t(s.rows) * s.columns;
     s.values.resize(count);
@@ -253,7 +254,7 @@ void convert_pixels(const std::vector<char>& buffer, DicomSlice& s) {
         }
         raw &= mask;
         const double stored = s.is_signed && (raw & sign) ? double(raw) - double(mask) - 1.0 : double(raw);
-        s.values[i] = static_cast<float>(stored * s.slope + s.intercept);
+        s.values[i] = static_cast<float>(stored);
     }
 }
 

@@ -28,12 +28,13 @@ struct DicomSlice {
     std::optional<std::array<double, 3>> position;     // ImagePositionPatient (mm)
     std::optional<std::array<double, 2>> pixel_spacing; // PixelSpacing: between rows, columns
     double slope = 1, intercept = 0;        // RescaleSlope / RescaleIntercept
-    std::vector<float> values;              // rows*columns, x fastest, rescaled; filled only
-                                            // when pixels are decoded
+    std::vector<float> values;              // rows*columns, x fastest, stored values (masked,
+                                            // sign-extended, not rescaled); filled only when
+                                            // pixels are decoded
 };
 
-// Parses one Part 10 file held in memory. With `decode_pixels`, also decodes and rescales its
-// pixels (value = stored * slope + intercept). Throws voltex::Error "SOURCE: problem" naming
+// Parses one Part 10 file held in memory. With `decode_pixels`, also decodes its pixels (the
+// stored values; value = stored * slope + intercept). Throws voltex::Error "SOURCE: problem" naming
 // the DICOM field for anything voltex does not read: colour or multi-frame images, bit depths
 // other than 8 and 16, pixel data shorter than Rows x Columns, and what
 // check_dicom_structure() rejects.

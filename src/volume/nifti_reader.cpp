@@ -82,8 +82,8 @@ StoredType stored_type(int code, const std::string& path) {
         case 4: return {2, VoxelType::I16};
         case 512: return {2, VoxelType::U16};
         case 16: return {4, VoxelType::F32};
-        case 256: return {1, VoxelType::F32};  // int8: no I8 voxel type
-        case 8: return {4, VoxelType::F32};    // int32: no I32 voxel type
+        case 256: return {1, VoxelType::I8};
+        case 8: return {4, VoxelType::F32};    // int32: no I32 voxel type (exact to 2^24)
         default:
             throw file_error(path, "NIfTI datatype " + std::to_string(code) + " (" +
                                        datatype_name(code) +
@@ -198,32 +198,26 @@ Volume read_nifti(const std::string& path) {
 
     Volume v;
     v.dims = {uint32_t(dims[0]), uint32_t(dims[1]), uint32_t(dims[2])};
-    v.type = stored.reported;
     v.source = path;
     for (int i = 0; i < 3; ++i) {
         v.spacing[i] = spacing_from(h.f32(kPixdim + 4 * std::size_t(i + 1)));
     }
 
-    v.values.resize(count);
+    allocate_samples(v, stored.reported);
     const std::span<const uint8_t> data(content.bytes.data() + offset, needed);
-    if (datatype == 256) {
-        for (std::size_t i = 0; i < count; ++i) v.values[i] = static_cast<int8_t>(data[i]);
-    } else if (datatype == 8) {
+    if (datatype == 8) {
         const HeaderView samples{data.data(), h.big_endian};
-        for (std::size_t i = 0; i < count; ++i) {
-            v.values[i] = float(static_cast<int32_t>(samples.u32(4 * i)));
-        }
+        std::vector<float>& f = v.f32();
+        for (std::size_t i = 0; i < count; ++i) f[i] = float(static_cast<int32_t>(samples.u32(4 * i)));
     } else {
-        decode_samples(data, v.type, h.big_endian, v.values);
+        decode_samples(data, h.big_endian, v.samples);
     }
 
+    // scl_slope 0 (or not finite) means no scaling, by the standard.
     const float slope = h.f32(kSclSlope);
     float inter = h.f32(kSclInter);
     if (!std::isfinite(inter)) inter = 0;
-    if (std::isfinite(slope) && slope != 0 && !(slope == 1 && inter == 0)) {
-        for (float& x : v.values) x = x * slope + inter;
-        v.type = VoxelType::F32;
-    }
+    if (std::isfinite(slope) && slope != 0) v.rescale = {slope, inter};
 
     std::array<double, 3> centre{0, 0, 0};
     if (h.i16(kQformCode) > 0) {

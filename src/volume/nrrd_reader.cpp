@@ -97,10 +97,12 @@ int64_t int_field(const std::string& path, const std::string& field, std::string
 }
 
 VoxelType type_field(const std::string& path, std::string_view value) {
-    // All NRRD spellings of the four types voltex keeps (format spec, "type" field).
+    // All NRRD spellings of the five types voltex keeps (format spec, "type" field).
     static const std::pair<const char*, VoxelType> kNames[] = {
         {"uchar", VoxelType::U8},           {"unsigned char", VoxelType::U8},
         {"uint8", VoxelType::U8},           {"uint8_t", VoxelType::U8},
+        {"signed char", VoxelType::I8},     {"int8", VoxelType::I8},
+        {"int8_t", VoxelType::I8},
         {"short", VoxelType::I16},          {"short int", VoxelType::I16},
         {"signed short", VoxelType::I16},   {"signed short int", VoxelType::I16},
         {"int16", VoxelType::I16},          {"int16_t", VoxelType::I16},
@@ -112,7 +114,7 @@ VoxelType type_field(const std::string& path, std::string_view value) {
     for (const auto& [spelling, type] : kNames) {
         if (name == spelling) return type;
     }
-    field_error(path, "type", "'" + name + "' is not supported (u8, i16, u16, f32)");
+    field_error(path, "type", "'" + name + "' is not supported (u8, i8, i16, u16, f32)");
 }
 
 // One "(x,y,z)" vector; spaces inside the parentheses are tolerated.
@@ -371,7 +373,6 @@ Volume read_nrrd(const std::string& path) {
 
     Volume v;
     v.dims = {uint32_t(sizes[0]), uint32_t(sizes[1]), uint32_t(sizes[2])};
-    v.type = *h.type;
     v.source = path;
     if (h.directions) {
         for (int i = 0; i < 3; ++i) {
@@ -399,8 +400,8 @@ Volume read_nrrd(const std::string& path) {
         }
         if (std::abs(glm::determinant(glm::dmat3(m))) > 1e-12) v.index_to_patient = m;
     }
-    v.values.resize(count);
-    decode_samples(bytes, v.type, h.big_endian.value_or(false), v.values);
+    allocate_samples(v, *h.type);
+    decode_samples(bytes, h.big_endian.value_or(false), v.samples);
     check_finite_values(v);
     return v;
 }

@@ -5,6 +5,8 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -21,6 +23,7 @@ constexpr std::size_t kChunkSamples = std::size_t(1) << 18;
 const char* nrrd_type_name(VoxelType t) {
     switch (t) {
         case VoxelType::U8: return "uchar";
+        case VoxelType::I8: return "signed char";
         case VoxelType::I16: return "short";
         case VoxelType::U16: return "ushort";
         case VoxelType::F32: return "float";
@@ -35,36 +38,30 @@ std::string number(double x) {
     return std::string(buf, result.ptr);
 }
 
-template <typename T>
-T rounded(float x, float lo, float hi) {
-    return static_cast<T>(std::round(std::clamp(x, lo, hi)));
-}
+// NRRD has no rescale field: a rescaled volume is written as its float values.
+VoxelType written_type(const Volume& v) { return v.rescale.identity() ? v.type() : VoxelType::F32; }
 
-// Little-endian bytes of `values` in `type`.
-void encode_samples(std::span<const float> values, VoxelType type, std::vector<uint8_t>& out) {
-    out.resize(values.size() * voxel_type_size(type));
+// Little-endian bytes of samples [begin, begin + n) as written_type(v).
+void encode_samples(const Volume& v, std::size_t begin, std::size_t n, std::vector<uint8_t>& out) {
+    out.resize(n * voxel_type_size(written_type(v)));
     uint8_t* p = out.data();
-    for (float x : values) {
-        switch (type) {
-            case VoxelType::U8: *p++ = rounded<uint8_t>(x, 0.0f, 255.0f); break;
-            case VoxelType::I16:
-            case VoxelType::U16: {
-                const uint16_t u =
-                    type == VoxelType::I16
-                        ? static_cast<uint16_t>(rounded<int16_t>(x, -32768.0f, 32767.0f))
-                        : rounded<uint16_t>(x, 0.0f, 65535.0f);
-                *p++ = static_cast<uint8_t>(u & 0xff);
-                *p++ = static_cast<uint8_t>(u >> 8);
-                break;
-            }
-            case VoxelType::F32: {
-                uint32_t u = 0;
-                std::memcpy(&u, &x, 4);
-                for (int i = 0; i < 4; ++i) *p++ = static_cast<uint8_t>(u >> (8 * i));
-                break;
-            }
-        }
+    auto put = [&](auto x) {
+        using T = decltype(x);
+        std::array<uint8_t, sizeof(T)> b;
+        std::memcpy(b.data(), &x, sizeof(T));
+        if constexpr (std::endian::native == std::endian::big) std::reverse(b.begin(), b.end());
+        std::memcpy(p, b.data(), sizeof(T));
+        p += sizeof(T);
+    };
+    if (!v.rescale.identity()) {
+        for (std::size_t i = begin; i < begin + n; ++i) put(v.value(i));
+        return;
     }
+    std::visit(
+        [&](const auto& s) {
+            for (std::size_t i = begin; i < begin + n; ++i) put(s[i]);
+        },
+        v.samples);
 }
 
 struct DeflateGuard {
@@ -74,10 +71,9 @@ struct DeflateGuard {
 
 void write_raw_samples(const Volume& v, std::ostream& out) {
     std::vector<uint8_t> chunk;
-    const std::span<const float> values(v.values);
-    for (std::size_t begin = 0; begin < values.size(); begin += kChunkSamples) {
-        encode_samples(values.subspan(begin, std::min(kChunkSamples, values.size() - begin)),
-                       v.type, chunk);
+    const std::size_t count = v.sample_count();
+    for (std::size_t begin = 0; begin < count; begin += kChunkSamples) {
+        encode_samples(v, begin, std::min(kChunkSamples, count - begin), chunk);
         out.write(reinterpret_cast<const char*>(chunk.data()),
                   static_cast<std::streamsize>(chunk.size()));
     }
@@ -92,14 +88,14 @@ void write_gzip_samples(const Volume& v, std::ostream& out, const std::string& p
     DeflateGuard guard{&zs};
     std::vector<uint8_t> chunk;
     std::vector<uint8_t> packed(std::size_t(1) << 20);
-    const std::span<const float> values(v.values);
+    const std::size_t count = v.sample_count();
     std::size_t begin = 0;
     bool last = false;
     while (!last) {
-        const std::size_t n = std::min(kChunkSamples, values.size() - begin);
-        encode_samples(values.subspan(begin, n), v.type, chunk);
+        const std::size_t n = std::min(kChunkSamples, count - begin);
+        encode_samples(v, begin, n, chunk);
         begin += n;
-        last = begin == values.size();
+        last = begin == count;
         zs.next_in = chunk.data();
         zs.avail_in = static_cast<uInt>(chunk.size());
         // Drain until zlib has taken the whole chunk (and, at the end, closed the stream).
@@ -118,12 +114,12 @@ void write_gzip_samples(const Volume& v, std::ostream& out, const std::string& p
 }  // namespace
 
 void write_nrrd(const Volume& v, const std::string& path, bool gzip) {
-    if (v.voxel_count() == 0 || v.values.size() != v.voxel_count()) {
+    if (v.voxel_count() == 0 || v.sample_count() != v.voxel_count()) {
         throw file_error(path, "cannot write a volume of dims " + dims_text(v.dims) + " with " +
-                                   std::to_string(v.values.size()) + " values");
+                                   std::to_string(v.sample_count()) + " values");
     }
     std::string header = "NRRD0004\n# written by voltex\n";
-    header += std::string("type: ") + nrrd_type_name(v.type) + "\n";
+    header += std::string("type: ") + nrrd_type_name(written_type(v)) + "\n";
     header += "dimension: 3\nspace dimension: 3\n";
     header += "sizes: " + std::to_string(v.dims[0]) + " " + std::to_string(v.dims[1]) + " " +
               std::to_string(v.dims[2]) + "\n";

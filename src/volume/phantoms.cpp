@@ -15,9 +15,8 @@ Volume blank(std::array<uint32_t, 3> dims, const std::string& name) {
     check_dims({dims[0], dims[1], dims[2]}, name);
     Volume v;
     v.dims = dims;
-    v.type = VoxelType::F32;
     v.source = name;
-    v.values.resize(v.voxel_count());
+    allocate_samples(v, VoxelType::F32);
     return v;
 }
 
@@ -60,7 +59,7 @@ Mat3 euler_zxz(double phi_deg, double theta_deg, double psi_deg) {
 Volume make_constant_cube(std::array<uint32_t, 3> dims, float value) {
     if (!std::isfinite(value)) throw Error("phantom:constant-cube: value must be finite");
     Volume v = blank(dims, "phantom:constant-cube");
-    std::fill(v.values.begin(), v.values.end(), value);
+    std::fill(v.f32().begin(), v.f32().end(), value);
     return v;
 }
 
@@ -71,12 +70,13 @@ Volume make_spherical_shells(uint32_t n, int shells) {
     const double centre = n / 2.0;
     const double width = centre / shells;
     std::size_t i = 0;
+    std::vector<float>& out = v.f32();
     for (uint32_t z = 0; z < n; ++z) {
         for (uint32_t y = 0; y < n; ++y) {
             for (uint32_t x = 0; x < n; ++x, ++i) {
                 const double r = std::hypot(x + 0.5 - centre, y + 0.5 - centre, z + 0.5 - centre);
                 const auto s = static_cast<int>(std::floor(r / width));
-                v.values[i] = s < shells ? float(shells - s) / float(shells) : 0.0f;
+                out[i] = s < shells ? float(shells - s) / float(shells) : 0.0f;
             }
         }
     }
@@ -98,6 +98,7 @@ Volume make_shepp_logan_3d(uint32_t n) {
     for (const Ellipsoid& e : kSheppLogan) shapes.push_back({e, euler_zxz(e.phi, e.theta, e.psi)});
 
     std::size_t i = 0;
+    std::vector<float>& out = v.f32();
     for (uint32_t z = 0; z < n; ++z) {
         for (uint32_t y = 0; y < n; ++y) {
             for (uint32_t x = 0; x < n; ++x, ++i) {
@@ -112,7 +113,7 @@ Volume make_shepp_logan_3d(uint32_t n) {
                     }
                     if (q <= 1.0) sum += s.e.value;
                 }
-                v.values[i] = static_cast<float>(std::max(sum, 0.0));
+                out[i] = static_cast<float>(std::max(sum, 0.0));
             }
         }
     }

@@ -4,7 +4,9 @@
 #include <bit>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "util/error.h"
 #include "volume/file_bytes.h"
@@ -35,38 +37,31 @@ bool has_gz_suffix(const std::string& path) {
 
 VoxelType parse_voxel_type(const std::string& text) {
     if (text == "u8" || text == "uint8") return VoxelType::U8;
+    if (text == "i8" || text == "int8") return VoxelType::I8;
     if (text == "i16" || text == "int16") return VoxelType::I16;
     if (text == "u16" || text == "uint16") return VoxelType::U16;
     if (text == "f32" || text == "float") return VoxelType::F32;
-    throw Error("unknown voxel type '" + text + "' (use u8, i16, u16 or f32)");
+    throw Error("unknown voxel type '" + text + "' (use u8, i8, i16, u16 or f32)");
 }
 
-void decode_samples(std::span<const uint8_t> bytes, VoxelType type, bool big_endian,
-                    std::span<float> out) {
-    const std::size_t size = voxel_type_size(type);
-    if (bytes.size() != out.size() * size) {
-        throw Error("internal: decode_samples got " + std::to_string(bytes.size()) +
-                    " bytes for " + std::to_string(out.size()) + " samples");
-    }
-    const uint8_t* p = bytes.data();
-    switch (type) {
-        case VoxelType::U8:
-            for (std::size_t i = 0; i < out.size(); ++i) out[i] = p[i];
-            break;
-        case VoxelType::I16:
-            for (std::size_t i = 0; i < out.size(); ++i) {
-                out[i] = static_cast<int16_t>(load16(p + 2 * i, big_endian));
+void decode_samples(std::span<const uint8_t> bytes, bool big_endian, VoxelSamples& out) {
+    std::visit(
+        [&](auto& s) {
+            using T = typename std::decay_t<decltype(s)>::value_type;
+            if (bytes.size() != s.size() * sizeof(T)) {
+                throw Error("internal: decode_samples got " + std::to_string(bytes.size()) + " bytes for " +
+                            std::to_string(s.size()) + " samples");
             }
-            break;
-        case VoxelType::U16:
-            for (std::size_t i = 0; i < out.size(); ++i) out[i] = load16(p + 2 * i, big_endian);
-            break;
-        case VoxelType::F32:
-            for (std::size_t i = 0; i < out.size(); ++i) {
-                out[i] = std::bit_cast<float>(load32(p + 4 * i, big_endian));
+            const uint8_t* p = bytes.data();
+            if constexpr (sizeof(T) == 1) {
+                std::memcpy(s.data(), p, s.size());
+            } else if constexpr (sizeof(T) == 2) {
+                for (std::size_t i = 0; i < s.size(); ++i) s[i] = static_cast<T>(load16(p + 2 * i, big_endian));
+            } else {
+                for (std::size_t i = 0; i < s.size(); ++i) s[i] = std::bit_cast<float>(load32(p + 4 * i, big_endian));
             }
-            break;
-    }
+        },
+        out);
 }
 
 Volume read_raw(const std::string& path, const RawOptions& options) {
@@ -94,11 +89,9 @@ Volume read_raw(const std::string& path, const RawOptions& options) {
     Volume v;
     v.dims = {uint32_t(options.dims[0]), uint32_t(options.dims[1]), uint32_t(options.dims[2])};
     v.spacing = options.spacing;
-    v.type = options.type;
     v.source = path;
-    v.values.resize(count);
-    decode_samples(std::span(content.bytes).subspan(options.offset, needed), options.type,
-                   options.big_endian, v.values);
+    allocate_samples(v, options.type);
+    decode_samples(std::span(content.bytes).subspan(options.offset, needed), options.big_endian, v.samples);
     check_finite_values(v);
     return v;
 }

@@ -19,7 +19,7 @@ struct RawOptions {
     uint64_t offset = 0;  // bytes to skip before the first sample (after gunzip for .gz)
 };
 
-// "u8", "i16", "u16", "f32" and the long spellings "uint8", "int16", "uint16", "float".
+// "u8", "i8", "i16", "u16", "f32" and the long spellings "uint8", "int8", "int16", "uint16", "float".
 // Throws voltex::Error for anything else.
 VoxelType parse_voxel_type(const std::string& text);
 
@@ -28,10 +28,9 @@ VoxelType parse_voxel_type(const std::string& text);
 // wrong, and both are errors rather than guesses.
 Volume read_raw(const std::string& path, const RawOptions& options);
 
-// Decodes samples of `type` from `bytes` into `out` (bytes.size() must be
-// out.size() * voxel_type_size(type)). Byte order is the file's; the host is little endian or
-// big endian, it does not matter, since bytes are assembled explicitly.
-void decode_samples(std::span<const uint8_t> bytes, VoxelType type, bool big_endian,
-                    std::span<float> out);
+// Decodes `bytes` into `out`, allocated for its type and count (bytes.size() must be
+// count * the type's size), in the host's byte order. Byte order is the file's; the host is
+// little endian or big endian, it does not matter, since bytes are assembled explicitly.
+void decode_samples(std::span<const uint8_t> bytes, bool big_endian, VoxelSamples& out);
 
 }  // namespace voltex

@@ -11,33 +11,34 @@
 namespace voltex {
 namespace {
 
-// Rounds and clamps `x` to what `type` stores (f32: unchanged).
-float representable(float x, VoxelType type) {
-    switch (type) {
-        case VoxelType::U8: return std::round(std::clamp(x, 0.0f, 255.0f));
-        case VoxelType::I16: return std::round(std::clamp(x, -32768.0f, 32767.0f));
-        case VoxelType::U16: return std::round(std::clamp(x, 0.0f, 65535.0f));
-        case VoxelType::F32: return x;
-    }
-    return x;
-}
-
 Volume like(const Volume& v, std::array<uint32_t, 3> dims) {
     Volume out;
     out.dims = dims;
     out.spacing = v.spacing;
     out.origin = v.origin;
-    out.type = v.type;
+    out.rescale = v.rescale;
     out.source = v.source;
-    out.values.resize(out.voxel_count());
+    allocate_samples(out, v.type());
     return out;
 }
 
+// Calls f(in, out) with the typed samples of `v` and of `out`, which has v's type. Averages and
+// interpolants are taken of the stored samples: the rescale is linear, so it commutes with them.
+template <typename F>
+void with_samples(const Volume& v, Volume& out, F f) {
+    std::visit(
+        [&](const auto& in) {
+            using Samples = std::decay_t<decltype(in)>;
+            f(in, std::get<Samples>(out.samples));
+        },
+        v.samples);
+}
+
 void check_input(const Volume& v, const char* operation) {
-    if (v.voxel_count() == 0 || v.values.size() != v.voxel_count()) {
+    if (v.voxel_count() == 0 || v.sample_count() != v.voxel_count()) {
         throw file_error(v.source, std::string(operation) + ": volume of dims " +
                                        dims_text(v.dims) + " has " +
-                                       std::to_string(v.values.size()) + " values");
+                                       std::to_string(v.sample_count()) + " values");
     }
 }
 
@@ -75,16 +76,18 @@ Volume crop(const Volume& v, std::array<uint32_t, 3> begin, std::array<uint32_t,
         out.index_to_patient = *v.index_to_patient * glm::dmat4(glm::dvec4(1, 0, 0, 0), glm::dvec4(0, 1, 0, 0),
                                                                 glm::dvec4(0, 0, 1, 0),
                                                                 glm::dvec4(begin[0], begin[1], begin[2], 1));
-    std::size_t i = 0;
-    for (uint32_t z = 0; z < size[2]; ++z) {
-        for (uint32_t y = 0; y < size[1]; ++y) {
-            const std::size_t row =
-                (std::size_t(begin[2] + z) * v.dims[1] + begin[1] + y) * v.dims[0] + begin[0];
-            std::copy_n(v.values.begin() + static_cast<std::ptrdiff_t>(row), size[0],
-                        out.values.begin() + static_cast<std::ptrdiff_t>(i));
-            i += size[0];
+    with_samples(v, out, [&](const auto& in, auto& dst) {
+        std::size_t i = 0;
+        for (uint32_t z = 0; z < size[2]; ++z) {
+            for (uint32_t y = 0; y < size[1]; ++y) {
+                const std::size_t row =
+                    (std::size_t(begin[2] + z) * v.dims[1] + begin[1] + y) * v.dims[0] + begin[0];
+                std::copy_n(in.begin() + static_cast<std::ptrdiff_t>(row), size[0],
+                            dst.begin() + static_cast<std::ptrdiff_t>(i));
+                i += size[0];
+            }
         }
-    }
+    });
     return out;
 }
 
@@ -108,26 +111,27 @@ Volume downsample2(const Volume& v) {
         if (v.dims[a] == 1) return std::array<uint32_t, 2>{0, 0};
         return std::array<uint32_t, 2>{2 * o, std::min(2 * o + 1, v.dims[a] - 1)};
     };
-    std::size_t i = 0;
-    for (uint32_t z = 0; z < dims[2]; ++z) {
-        const auto zs = span_of(2, z);
-        for (uint32_t y = 0; y < dims[1]; ++y) {
-            const auto ys = span_of(1, y);
-            for (uint32_t x = 0; x < dims[0]; ++x, ++i) {
-                const auto xs = span_of(0, x);
-                double sum = 0;
-                int count = 0;
-                for (uint32_t zz = zs[0]; zz <= zs[1]; ++zz) {
-                    for (uint32_t yy = ys[0]; yy <= ys[1]; ++yy) {
-                        for (uint32_t xx = xs[0]; xx <= xs[1]; ++xx, ++count) {
-                            sum += v.at(xx, yy, zz);
-                        }
-                    }
+    const VoxelType type = v.type();
+    with_samples(v, out, [&](const auto& in, auto& dst) {
+        using T = typename std::decay_t<decltype(dst)>::value_type;
+        auto at = [&](uint32_t x, uint32_t y, uint32_t z) { return in[(std::size_t(z) * v.dims[1] + y) * v.dims[0] + x]; };
+        std::size_t i = 0;
+        for (uint32_t z = 0; z < dims[2]; ++z) {
+            const auto zs = span_of(2, z);
+            for (uint32_t y = 0; y < dims[1]; ++y) {
+                const auto ys = span_of(1, y);
+                for (uint32_t x = 0; x < dims[0]; ++x, ++i) {
+                    const auto xs = span_of(0, x);
+                    double sum = 0;
+                    int count = 0;
+                    for (uint32_t zz = zs[0]; zz <= zs[1]; ++zz)
+                        for (uint32_t yy = ys[0]; yy <= ys[1]; ++yy)
+                            for (uint32_t xx = xs[0]; xx <= xs[1]; ++xx, ++count) sum += at(xx, yy, zz);
+                    dst[i] = T(representable(static_cast<float>(sum / count), type));
                 }
-                out.values[i] = representable(static_cast<float>(sum / count), v.type);
             }
         }
-    }
+    });
     return out;
 }
 
@@ -150,32 +154,41 @@ Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims, Wor
     const std::vector<Tap> ty = taps(v.dims[1], new_dims[1]);
     const std::vector<Tap> tz = taps(v.dims[2], new_dims[2]);
     auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
-    // One output row (y, z) at a time; rows are independent, so any split gives the same bytes.
-    auto rows = [&](std::size_t begin, std::size_t end) {
-        for (std::size_t row = begin; row < end; ++row) {
-            const Tap& z = tz[row / new_dims[1]];
-            const Tap& y = ty[row % new_dims[1]];
-            std::size_t i = row * new_dims[0];
-            for (const Tap& x : tx) {
-                const double c00 = lerp(v.at(x.i0, y.i0, z.i0), v.at(x.i1, y.i0, z.i0), x.t);
-                const double c10 = lerp(v.at(x.i0, y.i1, z.i0), v.at(x.i1, y.i1, z.i0), x.t);
-                const double c01 = lerp(v.at(x.i0, y.i0, z.i1), v.at(x.i1, y.i0, z.i1), x.t);
-                const double c11 = lerp(v.at(x.i0, y.i1, z.i1), v.at(x.i1, y.i1, z.i1), x.t);
-                const double c = lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
-                out.values[i++] = representable(static_cast<float>(c), v.type);
+    const VoxelType type = v.type();
+    with_samples(v, out, [&](const auto& in, auto& dst) {
+        using T = typename std::decay_t<decltype(dst)>::value_type;
+        auto at = [&](uint32_t x, uint32_t y, uint32_t z) {
+            return double(in[(std::size_t(z) * v.dims[1] + y) * v.dims[0] + x]);
+        };
+        // One output row (y, z) at a time; rows are independent, so any split gives the same bytes.
+        auto rows = [&](std::size_t begin, std::size_t end) {
+            for (std::size_t row = begin; row < end; ++row) {
+                const Tap& z = tz[row / new_dims[1]];
+                const Tap& y = ty[row % new_dims[1]];
+                std::size_t i = row * new_dims[0];
+                for (const Tap& x : tx) {
+                    const double c00 = lerp(at(x.i0, y.i0, z.i0), at(x.i1, y.i0, z.i0), x.t);
+                    const double c10 = lerp(at(x.i0, y.i1, z.i0), at(x.i1, y.i1, z.i0), x.t);
+                    const double c01 = lerp(at(x.i0, y.i0, z.i1), at(x.i1, y.i0, z.i1), x.t);
+                    const double c11 = lerp(at(x.i0, y.i1, z.i1), at(x.i1, y.i1, z.i1), x.t);
+                    const double c = lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
+                    dst[i++] = T(representable(static_cast<float>(c), type));
+                }
             }
-        }
-    };
-    const std::size_t row_count = std::size_t(new_dims[1]) * new_dims[2];
-    if (pool) pool->parallel_for(row_count, 64, rows);
-    else rows(0, row_count);
+        };
+        const std::size_t row_count = std::size_t(new_dims[1]) * new_dims[2];
+        if (pool) pool->parallel_for(row_count, 64, rows);
+        else rows(0, row_count);
+    });
     return out;
 }
 
 Volume convert_type(const Volume& v, VoxelType type) {
-    Volume out = v;
-    out.type = type;
-    for (float& x : out.values) x = representable(x, type);
+    Volume out = volume_of(v.dims, type, values_of(v));
+    out.spacing = v.spacing;
+    out.origin = v.origin;
+    out.index_to_patient = v.index_to_patient;
+    out.source = v.source;
     return out;
 }
 

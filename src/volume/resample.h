@@ -2,9 +2,10 @@
 // conversion between voxel types. All keep the volume where it was in world space (origin is
 // the corner of voxel (0,0,0)) and keep `source`.
 //
-// One invariant throughout: a volume whose type is an integer type holds only values that type
-// can store, so results of averaging or interpolation are rounded (half away from zero) and
-// clamped for u8/i16/u16 volumes; f32 volumes keep the exact float results.
+// All work on the stored samples and keep the type and the rescale. One invariant throughout: a
+// volume whose type is an integer type holds only values that type can store, so results of
+// averaging or interpolation are rounded (half away from zero) and clamped for the integer
+// types; f32 volumes keep the exact float results.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -29,7 +30,8 @@ Volume downsample2(const Volume& v);
 // are shared among its threads (the same values whatever the thread count).
 Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims, WorkerPool* pool = nullptr);
 
-// Values clamped to `type`'s range and rounded (integer types) or copied (f32).
+// The values (rescale applied) clamped to `type`'s range and rounded (integer types) or copied
+// (f32); the result has no rescale.
 Volume convert_type(const Volume& v, VoxelType type);
 
 }  // namespace voltex

@@ -127,7 +127,7 @@ VoxelType page_type(TIFF* tif, const std::string& source) {
                   "is " + std::to_string(photometric) + "; voltex reads min-is-black (1) slices only");
     }
     if (bits == 8 && format == SAMPLEFORMAT_UINT) return VoxelType::U8;
-    if (bits == 8 && format == SAMPLEFORMAT_INT) return VoxelType::F32;  // no I8 voxel type
+    if (bits == 8 && format == SAMPLEFORMAT_INT) return VoxelType::I8;
     if (bits == 16 && format == SAMPLEFORMAT_UINT) return VoxelType::U16;
     if (bits == 16 && format == SAMPLEFORMAT_INT) return VoxelType::I16;
     if (bits == 32 && format == SAMPLEFORMAT_IEEEFP) return VoxelType::F32;
@@ -136,31 +136,10 @@ VoxelType page_type(TIFF* tif, const std::string& source) {
                   "; voltex reads 8- or 16-bit integers (SampleFormat 1 or 2) and 32-bit floats (3)");
 }
 
-template <typename T>
-void convert(const uint8_t* src, std::size_t count, float* dst) {
-    for (std::size_t i = 0; i < count; ++i) {
-        T v;
-        std::memcpy(&v, src + i * sizeof(T), sizeof(T));
-        dst[i] = static_cast<float>(v);
-    }
-}
-
-// `count` samples of libtiff's decoded (host byte order) data to floats.
-void to_float(const uint8_t* src, std::size_t count, uint16_t bits, uint16_t format, float* dst) {
-    if (bits == 8) {
-        if (format == SAMPLEFORMAT_INT) convert<int8_t>(src, count, dst);
-        else convert<uint8_t>(src, count, dst);
-    } else if (bits == 16) {
-        if (format == SAMPLEFORMAT_INT) convert<int16_t>(src, count, dst);
-        else convert<uint16_t>(src, count, dst);
-    } else {
-        convert<float>(src, count, dst);
-    }
-}
-
-// Decodes the current page into `out` (width * height floats, x fastest, top row first).
+// Decodes the current page into `out` (width * height samples of the page's type, host byte
+// order as libtiff gives them, x fastest, top row first).
 void read_page(TIFF* tif, const Messages& m, const std::string& source, uint32_t width,
-               uint32_t height, uint64_t file_bytes, float* out) {
+               uint32_t height, uint64_t file_bytes, uint8_t* out) {
     uint16_t bits = 8, format = SAMPLEFORMAT_UINT;
     TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bits);
     TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &format);
@@ -183,8 +162,8 @@ void read_page(TIFF* tif, const Messages& m, const std::string& source, uint32_t
                               "cannot decode the tile at " + std::to_string(tx) + "," + std::to_string(ty));
                 const uint32_t w = std::min(tw, width - tx), h = std::min(th, height - ty);
                 for (uint32_t y = 0; y < h; ++y) {
-                    to_float(tile.data() + std::size_t(y) * tw * sample, w, bits, format,
-                             out + std::size_t(ty + y) * width + tx);
+                    std::memcpy(out + (std::size_t(ty + y) * width + tx) * sample,
+                                tile.data() + std::size_t(y) * tw * sample, std::size_t(w) * sample);
                 }
             }
         }
@@ -197,7 +176,7 @@ void read_page(TIFF* tif, const Messages& m, const std::string& source, uint32_t
     for (uint32_t y = 0; y < height; ++y) {
         check_libtiff(TIFFReadScanline(tif, row.data(), y, 0) >= 0, m, source,
                       "cannot decode row " + std::to_string(y));
-        to_float(row.data(), width, bits, format, out + std::size_t(y) * width);
+        std::memcpy(out + std::size_t(y) * width * sample, row.data(), std::size_t(width) * sample);
     }
 }
 
@@ -210,25 +189,30 @@ void append_pages(TIFF* tif, Messages& m, const std::string& source, uint64_t fi
         if (!TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &width)) tag_error(source, "ImageWidth", "is missing");
         if (!TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &height)) tag_error(source, "ImageLength", "is missing");
         const VoxelType type = page_type(tif, source);
-        const bool first_page = v.values.empty();
+        const bool first_page = v.empty();
         if (first_page) {
             v.dims = {width, height, 0};
-            v.type = type;
-        } else if (width != v.dims[0] || height != v.dims[1] || type != v.type) {
+            allocate_samples(v, type);
+        } else if (width != v.dims[0] || height != v.dims[1] || type != v.type()) {
             throw file_error(source, "page " + std::to_string(TIFFCurrentDirectory(tif)) + " is " +
                                          std::to_string(width) + "x" + std::to_string(height) + " " +
                                          voxel_type_name(type) + ", but the slices of " + first_file +
                                          " are " + dims_text(std::array<uint32_t, 3>{v.dims[0], v.dims[1], 1}) +
-                                         " " + voxel_type_name(v.type) + "; every slice must agree");
+                                         " " + voxel_type_name(v.type()) + "; every slice must agree");
         }
         check_dims({width, height, int64_t(v.dims[2]) + 1}, source);
         uint16_t bits = 8;
         TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bits);
         decoded += uint64_t(width) * height * (bits / 8);
         check_decoded_size(decoded, file_bytes, source);
-        const std::size_t before = v.values.size();
-        v.values.resize(before + std::size_t(width) * height);
-        read_page(tif, m, source, width, height, file_bytes, v.values.data() + before);
+        uint8_t* page = std::visit(
+            [&](auto& samples) {
+                const std::size_t before = samples.size();
+                samples.resize(before + std::size_t(width) * height);
+                return reinterpret_cast<uint8_t*>(samples.data() + before);
+            },
+            v.samples);
+        read_page(tif, m, source, width, height, file_bytes, page);
         ++v.dims[2];
 
         m.error.clear();
@@ -240,7 +224,7 @@ void append_pages(TIFF* tif, Messages& m, const std::string& source, uint64_t fi
 }
 
 Volume finish(Volume v, const std::string& source) {
-    if (v.values.empty()) throw file_error(source, "no TIFF pages");
+    if (v.empty()) throw file_error(source, "no TIFF pages");
     v.source = source;
     check_finite_values(v);
     return v;
@@ -351,7 +335,8 @@ Volume read_tiff_stack(const std::string& path, const std::array<double, 3>& spa
             read_file_into(f, v, fs::path(files.front()).filename().string());
             if (f == files.front() && same_size) {
                 check_dims({v.dims[0], v.dims[1], int64_t(files.size()) * v.dims[2]}, path);
-                v.values.reserve(std::size_t(v.dims[0]) * v.dims[1] * v.dims[2] * files.size());
+                std::visit([&](auto& samples) { samples.reserve(std::size_t(v.dims[0]) * v.dims[1] * v.dims[2] * files.size()); },
+                           v.samples);
             }
         }
     } else {

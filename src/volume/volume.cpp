@@ -2,8 +2,10 @@
 // and the finite-value rule every reader enforces after decoding.
 #include "volume/volume.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "util/error.h"
 
@@ -12,6 +14,7 @@ namespace voltex {
 const char* voxel_type_name(VoxelType t) {
     switch (t) {
         case VoxelType::U8: return "u8";
+        case VoxelType::I8: return "i8";
         case VoxelType::I16: return "i16";
         case VoxelType::U16: return "u16";
         case VoxelType::F32: return "f32";
@@ -22,6 +25,7 @@ const char* voxel_type_name(VoxelType t) {
 std::size_t voxel_type_size(VoxelType t) {
     switch (t) {
         case VoxelType::U8: return 1;
+        case VoxelType::I8: return 1;
         case VoxelType::I16: return 2;
         case VoxelType::U16: return 2;
         case VoxelType::F32: return 4;
@@ -59,26 +63,94 @@ void check_dims(const std::array<int64_t, 3>& dims, const std::string& source) {
     }
 }
 
-ValueRange value_range(const Volume& v) {
-    float lo = std::numeric_limits<float>::infinity();
-    float hi = -std::numeric_limits<float>::infinity();
-    for (float x : v.values) {
-        if (!std::isfinite(x)) continue;
-        if (x < lo) lo = x;
-        if (x > hi) hi = x;
+std::vector<float>& Volume::f32() {
+    if (auto* f = std::get_if<std::vector<float>>(&samples)) return *f;
+    throw Error(std::string("internal: f32 samples asked of a ") + voxel_type_name(type()) + " volume");
+}
+
+void allocate_samples(Volume& v, VoxelType type) {
+    const std::size_t n = v.voxel_count();
+    switch (type) {
+        case VoxelType::U8: v.samples = std::vector<uint8_t>(n); break;
+        case VoxelType::I8: v.samples = std::vector<int8_t>(n); break;
+        case VoxelType::U16: v.samples = std::vector<uint16_t>(n); break;
+        case VoxelType::I16: v.samples = std::vector<int16_t>(n); break;
+        case VoxelType::F32: v.samples = std::vector<float>(n); break;
     }
-    if (lo > hi) return {};  // no finite values at all
-    return {lo, hi};
+}
+
+float representable(float x, VoxelType type) {
+    switch (type) {
+        case VoxelType::U8: return std::round(std::clamp(x, 0.0f, 255.0f));
+        case VoxelType::I8: return std::round(std::clamp(x, -128.0f, 127.0f));
+        case VoxelType::I16: return std::round(std::clamp(x, -32768.0f, 32767.0f));
+        case VoxelType::U16: return std::round(std::clamp(x, 0.0f, 65535.0f));
+        case VoxelType::F32: return x;
+    }
+    return x;
+}
+
+Volume volume_of(std::array<uint32_t, 3> dims, VoxelType type, std::span<const float> values) {
+    Volume v;
+    v.dims = dims;
+    if (values.size() != v.voxel_count())
+        throw Error("internal: volume_of got " + std::to_string(values.size()) + " values for dims " + dims_text(dims));
+    allocate_samples(v, type);
+    std::visit(
+        [&](auto& s) {
+            using T = typename std::decay_t<decltype(s)>::value_type;
+            for (std::size_t i = 0; i < s.size(); ++i) s[i] = T(representable(values[i], type));
+        },
+        v.samples);
+    return v;
+}
+
+std::vector<float> values_of(const Volume& v) {
+    std::vector<float> out(v.sample_count());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = v.value(i);
+    return out;
+}
+
+ValueRange value_range(const Volume& v) {
+    // The extremes of the stored samples, then the rescale (which may flip them).
+    return std::visit(
+        [&](const auto& s) -> ValueRange {
+            using T = typename std::decay_t<decltype(s)>::value_type;
+            bool any = false;
+            T lo{}, hi{};
+            for (T x : s) {
+                if constexpr (std::is_floating_point_v<T>)
+                    if (!std::isfinite(x)) continue;
+                if (!any) lo = hi = x, any = true;
+                else if (x < lo) lo = x;
+                else if (x > hi) hi = x;
+            }
+            if (!any) return {};  // no finite values at all
+            float a = v.rescaled(double(lo)), b = v.rescaled(double(hi));
+            return {std::min(a, b), std::max(a, b)};
+        },
+        v.samples);
 }
 
 void check_finite_values(const Volume& v) {
-    std::size_t bad = 0;
-    for (float x : v.values) {
-        if (!std::isfinite(x)) ++bad;
+    if (!std::isfinite(v.rescale.slope) || !std::isfinite(v.rescale.intercept) || v.rescale.slope == 0)
+        throw file_error(v.source, "rescale slope " + std::to_string(v.rescale.slope) + " and intercept " +
+                                       std::to_string(v.rescale.intercept) + " must be finite, the slope not 0");
+    // Integer samples are finite: only a rescale can take them past float's range, and then
+    // their extremes show it.
+    if (v.type() != VoxelType::F32) {
+        if (v.rescale.identity()) return;
+        const ValueRange r = value_range(v);
+        if (std::isfinite(r.min) && std::isfinite(r.max)) return;
     }
+    std::size_t bad = 0;
+    for_each_value(v, [&](float x) { bad += !std::isfinite(x); });
     if (bad > 0) {
-        throw file_error(v.source, std::to_string(bad) +
-                                       " voxels are NaN or Inf; voltex needs finite values");
+        throw file_error(v.source, std::to_string(bad) + " voxels are NaN or Inf" +
+                                       (v.rescale.identity() ? std::string()
+                                                             : " after the rescale (slope " +
+                                                                   std::to_string(v.rescale.slope) + ")") +
+                                       "; voltex needs finite values");
     }
 }
 

@@ -1,8 +1,11 @@
 // Volume: a scalar 3D grid as read from a file, before any transfer function.
 //
-// Values are held as float whatever the file's type: every u8/i16/u16 value is exact in float,
-// and one representation keeps classification and the readers simple. `type` remembers what
-// the file stored (for `voltex info` and for memory baselines of scalar textures).
+// Samples stay in the file's own type (u8, i8, u16, i16 or f32), so a u8 MRI costs one byte a
+// voxel on the host and a 16-bit CT two, not the four of a float copy. A file's rescale
+// (NIfTI scl_slope/scl_inter, DICOM RescaleSlope/Intercept, a scene's "rescale") is kept as a
+// transform beside the samples: value = slope * stored + intercept. Code that needs values
+// reads them through `value`/`at` (any type) or visits the typed samples (hot loops, with
+// exact lookup tables for the integer types).
 #pragma once
 #include <optional>
 
@@ -10,18 +13,31 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace voltex {
 
-enum class VoxelType { U8, I16, U16, F32 };
+// In the order of VoxelSamples' alternatives.
+enum class VoxelType { U8, I8, U16, I16, F32 };
 
 const char* voxel_type_name(VoxelType t);
 std::size_t voxel_type_size(VoxelType t);
 
+// One vector per stored type; the alternative's index is the VoxelType.
+using VoxelSamples = std::variant<std::vector<uint8_t>, std::vector<int8_t>, std::vector<uint16_t>,
+                                  std::vector<int16_t>, std::vector<float>>;
+
+struct Rescale {
+    double slope = 1, intercept = 0;
+    bool identity() const { return slope == 1 && intercept == 0; }
+    double apply(double stored) const { return slope * stored + intercept; }
+};
+
 struct Volume {
-    std::array<uint32_t, 3> dims{0, 0, 0};     // x, y, z; x varies fastest in `values`
+    std::array<uint32_t, 3> dims{0, 0, 0};     // x, y, z; x varies fastest in `samples`
     std::array<double, 3> spacing{1, 1, 1};    // voxel size (mm, or relative units)
     std::array<double, 3> origin{0, 0, 0};     // world position of voxel (0,0,0)'s corner
     // Where the file's header puts the grid: voxel index (i, j, k), the centre of voxel
@@ -29,20 +45,64 @@ struct Volume {
     // z superior, as DICOM). NIfTI's RAS is converted. Empty when the file carries no world
     // frame (raw, TIFF, NIfTI with sform and qform codes 0, NRRD without space directions).
     std::optional<glm::dmat4> index_to_patient;
-    VoxelType type = VoxelType::F32;           // type stored in the source file
-    std::vector<float> values;                 // dims[0]*dims[1]*dims[2] values
-    std::string source;                        // file it came from (for messages)
+    VoxelSamples samples = std::vector<float>{};  // dims[0]*dims[1]*dims[2] stored samples
+    Rescale rescale;                              // value = slope * stored + intercept
+    std::string source;                           // file it came from (for messages)
 
+    VoxelType type() const { return VoxelType(samples.index()); }
     std::size_t voxel_count() const {
         return std::size_t(dims[0]) * dims[1] * dims[2];
     }
-    float at(uint32_t x, uint32_t y, uint32_t z) const {
-        return values[(std::size_t(z) * dims[1] + y) * dims[0] + x];
+    std::size_t sample_count() const {
+        return std::visit([](const auto& s) { return s.size(); }, samples);
     }
+    bool empty() const { return sample_count() == 0; }
+    std::size_t sample_bytes() const { return sample_count() * voxel_type_size(type()); }
+    // Voxel i's value, rescale applied.
+    float value(std::size_t i) const {
+        return std::visit([&](const auto& s) { return rescaled(double(s[i])); }, samples);
+    }
+    float at(uint32_t x, uint32_t y, uint32_t z) const {
+        return value((std::size_t(z) * dims[1] + y) * dims[0] + x);
+    }
+    float rescaled(double stored) const {
+        return rescale.identity() ? float(stored) : float(rescale.apply(stored));
+    }
+    // The samples of an f32 volume, writable (phantoms, tests); throws voltex::Error for
+    // another type.
+    std::vector<float>& f32();
 };
 
+// Zeroed samples of `type` for every voxel of v.dims (readers decode into them).
+void allocate_samples(Volume& v, VoxelType type);
+
+// A volume of `type` holding `values` (rounded half away from zero and clamped for the integer
+// types), with no rescale.
+Volume volume_of(std::array<uint32_t, 3> dims, VoxelType type, std::span<const float> values);
+
+// Every voxel's value, rescale applied: a float per voxel, for tools and tests, never for the
+// prepare path.
+std::vector<float> values_of(const Volume& v);
+
+// Calls f(value) for every voxel in order, rescale applied, with one type dispatch for the
+// whole run.
+template <typename F>
+void for_each_value(const Volume& v, F&& f) {
+    std::visit(
+        [&](const auto& s) {
+            if (v.rescale.identity())
+                for (auto x : s) f(float(x));
+            else
+                for (auto x : s) f(float(v.rescale.apply(double(x))));
+        },
+        v.samples);
+}
+
+// Rounds and clamps `x` to what `type` stores (f32: unchanged).
+float representable(float x, VoxelType type);
+
 // Largest volume any reader accepts (voxels). Guards allocations against headers that lie:
-// 2^31 voxels is 8 GiB of float, far past what one GPU heap holds as RGBA8 anyway.
+// 2^31 voxels is 4 GiB of 16-bit samples, far past what one GPU heap holds as RGBA8 anyway.
 constexpr std::size_t kMaxVoxels = std::size_t(1) << 31;
 
 // Throws voltex::Error naming `source` if dims are zero, or their product overflows or
@@ -52,7 +112,7 @@ void check_dims(const std::array<int64_t, 3>& dims, const std::string& source);
 struct ValueRange {
     float min = 0, max = 0;
 };
-// Finite min/max over all voxels (NaN and Inf skipped).
+// Finite min/max of the values (rescale applied) over all voxels (NaN and Inf skipped).
 ValueRange value_range(const Volume& v);
 
 // "256x256x113", for messages.

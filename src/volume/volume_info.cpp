@@ -44,15 +44,15 @@ std::vector<uint64_t> histogram(const Volume& v, int bins, ValueRange range) {
     }
     std::vector<uint64_t> counts(bins, 0);
     const double width = double(range.max) - double(range.min);
-    for (float x : v.values) {
-        if (!std::isfinite(x) || x < range.min || x > range.max) continue;
+    for_each_value(v, [&](float x) {
+        if (!std::isfinite(x) || x < range.min || x > range.max) return;
         int b = 0;
         if (width > 0) {
             b = static_cast<int>((double(x) - range.min) / width * bins);
             b = std::min(b, bins - 1);
         }
         ++counts[b];
-    }
+    });
     return counts;
 }
 
@@ -60,11 +60,11 @@ std::string describe_volume(const Volume& v, int histogram_bins) {
     const ValueRange range = value_range(v);
     double sum = 0;
     uint64_t at_min = 0;
-    for (float x : v.values) {
+    for_each_value(v, [&](float x) {
         sum += x;
         if (x == range.min) ++at_min;
-    }
-    const std::size_t n = v.values.size();
+    });
+    const std::size_t n = v.sample_count();
     const double mean = n ? sum / double(n) : 0.0;
     std::array<double, 3> extent{};
     for (int a = 0; a < 3; ++a) extent[a] = v.dims[a] * v.spacing[a];
@@ -73,7 +73,9 @@ std::string describe_volume(const Volume& v, int histogram_bins) {
     s += "file:          " + v.source + "\n";
     s += "dims:          " + std::to_string(v.dims[0]) + " x " + std::to_string(v.dims[1]) +
          " x " + std::to_string(v.dims[2]) + " (" + grouped(v.voxel_count()) + " voxels)\n";
-    s += std::string("type:          ") + voxel_type_name(v.type) + "\n";
+    s += std::string("type:          ") + voxel_type_name(v.type()) + " (" + grouped(v.sample_bytes()) + " bytes held)\n";
+    if (!v.rescale.identity())
+        s += "rescale:       value = " + num(v.rescale.slope) + " x stored + " + num(v.rescale.intercept) + "\n";
     s += "spacing:       " + triple(v.spacing, " x ") + "\n";
     s += "origin:        " + triple(v.origin, ", ") + " (corner of voxel 0,0,0)\n";
     s += "physical size: " + triple(extent, " x ") + "\n";
