@@ -13,6 +13,7 @@
 #include "classify/scalar_fields.h"
 #include "codec/ktx2.h"
 #include "codec/texture_cache.h"
+#include "scene/slab_encoding.h"
 #include "volume/read_volume.h"
 #include "volume/resample.h"
 
@@ -72,14 +73,14 @@ std::optional<EncodedTexture> encode_brick(const PreparedVolume& v, const Volume
         return whole ? encode_texture(texels, t.encoding, t.quality, pool, cancel, progress)
                      : encode_texture(extract_brick(texels, p), t.encoding, t.quality, pool, cancel, progress);
     }
-    case Encoding::Bc3Gradient:
-        return encode_texture(gradient_texels(v.scalars, image_region(p), t.window, v.range, t.gradient_scale, pool),
-                              t.encoding, t.quality, pool, cancel, progress);
+    case Encoding::Bc3Gradient:  // slab by slab: no whole-brick texel copy on the host
+        return encode_gradient_region(v.scalars, image_region(p), t.window, v.range, t.gradient_scale, t.quality,
+                                      pool, cancel, progress);
     case Encoding::R8:
     case Encoding::R16:
     case Encoding::Bc4:
-        return encode_scalar_texture(quantise_region(v.scalars, image_region(p), t.window, pool), t.encoding,
-                                     t.quality, pool, cancel, progress);
+        return encode_scalar_region(v.scalars, image_region(p), t.window, t.encoding, t.quality, pool, cancel,
+                                    progress);
     }
     return std::nullopt;
 }

@@ -1,0 +1,86 @@
+// The streamed front end: scalar textures made slab by slab equal those made of the whole
+// region at once, for every scalar encoding, slab size and thread count; and a whole prepare
+// of a real volume gives the same textures at 1 and 2 threads.
+#include <gtest/gtest.h>
+
+#include "classify/scalar_fields.h"
+#include "codec/texture_encoding.h"
+#include "scene/prepared_scene.h"
+#include "scene/slab_encoding.h"
+#include "test_support.h"
+#include "volume/resample.h"
+
+namespace voltex {
+namespace {
+
+// A crop of the CT head with sides that are not multiples of 4 (partial blocks at every
+// edge) and a region that does not start at the origin.
+const Volume& ct_crop() {
+    static const Volume v = crop(test::shared_cthead(), {37, 41, 30}, {101, 98, 23});
+    return v;
+}
+
+TEST(StreamedPrepare, SlabsGiveTheWholeRegionsBytes) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    const Volume& v = ct_crop();
+    const Region r{{3, 5, 2}, {95, 90, 19}};
+    const ValueRange range = value_range(v);
+    const ScalarWindow w{100, 2500};
+    const double scale = gradient_scale(v, range);
+    WorkerPool one(1), two(2);
+    for (Encoding e : {Encoding::R8, Encoding::R16, Encoding::Bc4, Encoding::Bc3Gradient}) {
+        SCOPED_TRACE(encoding_name(e));
+        const EncodedTexture whole =
+            e == Encoding::Bc3Gradient
+                ? *encode_texture(gradient_texels(v, r, w, range, scale, one), e, Bc3Quality::Balanced, one)
+                : *encode_scalar_texture(quantise_region(v, r, w, one), e, Bc3Quality::Balanced, one);
+        // Slabs of one slice, of seven (the last one short), and one slab for everything.
+        for (std::size_t slab : {std::size_t(1), std::size_t(95 * 90 * 7), kSlabVoxels})
+            for (WorkerPool* pool : {&one, &two}) {
+                const std::optional<EncodedTexture> t =
+                    e == Encoding::Bc3Gradient
+                        ? encode_gradient_region(v, r, w, range, scale, Bc3Quality::Balanced, *pool, nullptr, {}, slab)
+                        : encode_scalar_region(v, r, w, e, Bc3Quality::Balanced, *pool, nullptr, {}, slab);
+                ASSERT_TRUE(t);
+                EXPECT_EQ(t->dims, r.dims);
+                EXPECT_TRUE(t->bytes == whole.bytes) << "slab " << slab << ", " << pool->thread_count() << " threads";
+            }
+    }
+}
+
+TEST(StreamedPrepare, CancelledSlabEncodeReturnsNothing) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    const Volume& v = ct_crop();
+    CancelToken cancel;
+    cancel.cancel();
+    WorkerPool pool(2);
+    EXPECT_FALSE(encode_scalar_region(v, {{0, 0, 0}, v.dims}, {0, 3000}, Encoding::Bc4, Bc3Quality::Best, pool, &cancel));
+}
+
+// The MRI brain (u8) prepared with the default encoding and with shading (bc3-gradient), at
+// 1 and 2 threads: every brick's bytes the same.
+TEST(StreamedPrepare, WholePrepareIsByteIdenticalAcrossThreadCounts) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::mri_brain()), test::mri_brain() << " (package mricron-data)");
+    const Volume brain = read_volume(test::mri_brain(), ReadOptions{});
+    EXPECT_EQ(brain.type(), VoxelType::U8);
+    EXPECT_EQ(brain.sample_bytes(), brain.voxel_count());  // one byte a voxel on the host
+    const Volume part = crop(brain, {40, 50, 100}, {220, 260, 64});
+    for (bool shading : {false, true}) {
+        VolumeSpec spec;
+        spec.tf = "mri-brain";
+        spec.bricking.image_size = {128, 128, 128};  // several bricks, with borders
+        RenderSpec r;
+        r.shading.enabled = shading;
+        WorkerPool one(1), two(2);
+        const PreparedVolume a = prepare_volume(spec, part, r, one);
+        const PreparedVolume b = prepare_volume(spec, part, r, two);
+        EXPECT_EQ(a.textures.encoding, shading ? Encoding::Bc3Gradient : Encoding::Bc4);
+        ASSERT_EQ(a.textures.bricks.size(), b.textures.bricks.size());
+        ASSERT_GT(a.textures.bricks.size(), 1u);
+        for (std::size_t i = 0; i < a.textures.bricks.size(); ++i)
+            EXPECT_TRUE(a.textures.bricks[i].texture.bytes == b.textures.bricks[i].texture.bytes) << "brick " << i;
+    }
+}
+
+}  // namespace
+}  // namespace voltex
