@@ -82,5 +82,31 @@ TEST(StreamedPrepare, WholePrepareIsByteIdenticalAcrossThreadCounts) {
     }
 }
 
+// A texture budget refuses a volume before it is classified or encoded, at exactly the bytes
+// its non-empty bricks need, pre-classified or scalar.
+TEST(StreamedPrepare, TextureBudgetRefusesBeforeTheWork) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    WorkerPool pool(2);
+    for (Encoding e : {Encoding::Rgba8, Encoding::Bc4}) {
+        SCOPED_TRACE(encoding_name(e));
+        VolumeSpec spec;
+        spec.path = "ct-crop";
+        spec.tf = "ct-bone";
+        spec.encoding = e;
+        spec.bricking.image_size = {64, 64, 64};
+        const PreparedVolume free = prepare_volume(spec, ct_crop(), RenderSpec{}, pool);
+        uint64_t need = 0;
+        for (const PreparedBrick& b : free.textures.bricks) need += b.texture.bytes.size();
+        ASSERT_GT(need, 0u);
+        PrepareOptions o;
+        o.texture_budget = need;
+        EXPECT_EQ(prepare_volume(spec, ct_crop(), RenderSpec{}, pool, o).textures.bricks.size(),
+                  free.textures.bricks.size());
+        o.texture_budget = need - 1;
+        test::expect_error([&] { prepare_volume(spec, ct_crop(), RenderSpec{}, pool, o); },
+                     {"ct-crop", std::to_string(need) + " bytes", "refused before classifying"});
+    }
+}
+
 }  // namespace
 }  // namespace voltex

@@ -67,6 +67,8 @@ int render(const CommandArgs& argv) {
     PrepareOptions po;
     po.max_image_dim = ctx.max_image_dim_3d();
     po.cache_dir = scene.render.cache_dir;
+    po.keep_scalars = reference_step.has_value();  // only the CPU reference reads them after prepare
+    po.texture_budget = ctx.device_heap_bytes();     // an oversized scene is refused before its work
     PreparedScene prepared = prepare_scene(scene, pool, po);
     HeadlessResult result = render_headless(ctx, prepared, pool);
     if (out) write_png_rgba8(*out, result.picture);

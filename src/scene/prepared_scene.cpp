@@ -48,6 +48,21 @@ void mark_empty_scalar_bricks(std::vector<BrickPlan>& plan, const PreparedVolume
     }
 }
 
+// Throws when the bricks left non-empty need more than options.texture_budget bytes as `e`.
+void check_texture_budget(const PreparedVolume& v, const std::vector<BrickPlan>& plan, Encoding e,
+                          const PrepareOptions& options) {
+    if (!options.texture_budget) return;
+    uint64_t need = 0;
+    for (const BrickPlan& p : plan)
+        if (!p.empty || !options.skip_empty) need += encoded_size(e, p.image_dims);
+    if (need > options.texture_budget)
+        throw file_error(v.spec.path, std::string(encoding_name(e)) + " textures of dims " + dims_text(v.dims) +
+                                          " need " + std::to_string(need) + " bytes of device memory, more than the " +
+                                          std::to_string(options.texture_budget) +
+                                          " the device heap has left for them; refused before classifying or "
+                                          "encoding (bc4 takes 1/8 of rgba8's bytes, or resample smaller)");
+}
+
 // What decides a brick's texels: the volume, the encoding and quality, the TF (baked into
 // pre-classified texels) or the window (scalar texels), and where the brick is.
 std::string cache_key(const PreparedVolume& v, const TextureRequest& req, const ScalarWindow& w, const BrickPlan& p) {
@@ -169,8 +184,19 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
         t.window = scalar_window(req.tf, v.range, options.whole_range_window ? 16 : texel_bits(req.encoding));
         if (has_gradient(req.encoding)) t.gradient_scale = gradient_scale(v.scalars, v.range);
         mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits, pool);
+        if (options.encode) check_texture_budget(v, t.plan, req.encoding, options);
         t.occupancy = summarise_values(v.scalars, pool);
     } else {
+        if (options.texture_budget && options.encode) {
+            // Which bricks the TF shows is known from their value ranges before classifying (an
+            // upper bound: a brick whose opacity rounds to 0 everywhere counts as shown).
+            std::vector<BrickPlan> shown = t.plan;
+            for (BrickPlan& b : shown) {
+                const ValueRange r = region_range(v.scalars, image_region(b), &pool);
+                b.empty = !any_visible(req.tf, v.range, r.min, r.max);
+            }
+            check_texture_budget(v, shown, req.encoding, options);
+        }
         if (progress) progress("classifying", 0);
         t.rgba = classify(v.scalars, req.tf, pool);
         if (cancelled()) return std::nullopt;
@@ -285,6 +311,10 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     PrepareOptions o = options;
     if (render.blend != BlendMode::Composite) o.skip_empty = false;
     pv.textures = *make_textures(pv, {resolve_encoding(spec, render), spec.quality, tf}, o, pool);
+    if (!options.keep_scalars) {
+        pv.scalars.samples = std::vector<float>{};  // frees them (clear() would keep the capacity)
+        pv.textures.rgba = RgbaVolume{};
+    }
     pv.times.read_ms = shape_ms;
     pv.times.classify_ms = pv.textures.classify_ms;
     pv.times.encode_ms = pv.textures.encode_ms;
@@ -432,7 +462,14 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareO
             out.volumes.push_back(std::move(pv));
             continue;
         }
-        PreparedVolume pv = prepare_volume(r.spec, std::move(*r.volume), scene.render, pool, options);
+        PrepareOptions o = options;
+        if (o.texture_budget) {  // what the volumes before this one left
+            uint64_t taken = 0;
+            for (const PreparedVolume& done : out.volumes)
+                for (const PreparedBrick& b : done.textures.bricks) taken += b.texture.bytes.size();
+            o.texture_budget = taken < options.texture_budget ? options.texture_budget - taken : 1;
+        }
+        PreparedVolume pv = prepare_volume(r.spec, std::move(*r.volume), scene.render, pool, o);
         pv.times.read_ms += r.read_ms;
         out.volumes.push_back(std::move(pv));
     }

@@ -100,6 +100,14 @@ struct PrepareOptions {
     // Scalar encodings: span the whole value range whatever the TF (comparisons with the
     // window rule).
     bool whole_range_window = false;
+    // false: release a volume's samples (and a pre-classified volume's classified texels) as
+    // soon as its textures are made, before the next volume is read. A headless render with
+    // no CPU reference draws from the textures alone; the volume is then not editable.
+    bool keep_scalars = true;
+    // > 0: the device bytes the scene's textures may take (the heap, less what earlier volumes
+    // took). A volume whose non-empty bricks need more is refused before it is classified or
+    // encoded (an RGBA8 1024^3 volume would otherwise classify 4 GiB on the host first).
+    uint64_t texture_budget = 0;
 };
 
 // (stage, fraction of that stage done): "classifying", "encoding". Called from the thread
