@@ -193,7 +193,7 @@ Volume read_nifti(const std::string& path) {
     const std::string what = "vox_offset " + std::to_string(offset) + " + dims " +
                              dims_text(dims) + " of " + datatype_name(datatype);
 
-    const BytesPrefix content =
+    BytesPrefix content =
         read_exact_content(path, total, Gunzip::Auto, 0, what, "file", "the header lies about the size");
 
     Volume v;
@@ -203,14 +203,13 @@ Volume read_nifti(const std::string& path) {
         v.spacing[i] = spacing_from(h.f32(kPixdim + 4 * std::size_t(i + 1)));
     }
 
-    allocate_samples(v, stored.reported);
-    const std::span<const uint8_t> data(content.bytes.data() + offset, needed);
     if (datatype == 8) {
-        const HeaderView samples{data.data(), h.big_endian};
+        allocate_samples(v, stored.reported);
+        const HeaderView samples{content.bytes.data() + offset, h.big_endian};
         std::vector<float>& f = v.f32();
         for (std::size_t i = 0; i < count; ++i) f[i] = float(static_cast<int32_t>(samples.u32(4 * i)));
     } else {
-        decode_samples(data, h.big_endian, v.samples);
+        take_samples(std::move(content.bytes), offset, stored.reported, h.big_endian, v);
     }
 
     // scl_slope 0 (or not finite) means no scaling, by the standard.

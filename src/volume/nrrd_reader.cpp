@@ -400,8 +400,7 @@ Volume read_nrrd(const std::string& path) {
         }
         if (std::abs(glm::determinant(glm::dmat3(m))) > 1e-12) v.index_to_patient = m;
     }
-    allocate_samples(v, *h.type);
-    decode_samples(bytes, h.big_endian.value_or(false), v.samples);
+    take_samples(std::move(bytes), 0, *h.type, h.big_endian.value_or(false), v);
     check_finite_values(v);
     return v;
 }

@@ -64,6 +64,21 @@ void decode_samples(std::span<const uint8_t> bytes, bool big_endian, VoxelSample
         out);
 }
 
+void take_samples(std::vector<uint8_t>&& bytes, std::size_t offset, VoxelType type, bool big_endian, Volume& v) {
+    const std::size_t needed = v.voxel_count() * voxel_type_size(type);
+    if (offset > bytes.size() || bytes.size() - offset < needed)
+        throw Error("internal: take_samples got " + std::to_string(bytes.size()) + " bytes for offset " +
+                    std::to_string(offset) + " + " + std::to_string(needed));
+    if (type == VoxelType::U8) {
+        bytes.erase(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(offset));
+        bytes.resize(needed);
+        v.samples = std::move(bytes);
+        return;
+    }
+    allocate_samples(v, type);
+    decode_samples(std::span(bytes).subspan(offset, needed), big_endian, v.samples);
+}
+
 Volume read_raw(const std::string& path, const RawOptions& options) {
     check_dims(options.dims, path);
     for (double s : options.spacing) {
@@ -83,15 +98,14 @@ Volume read_raw(const std::string& path, const RawOptions& options) {
 
     // Only a .gz name means gzip: raw u8 data may well start with the bytes 1f 8b.
     const Gunzip mode = has_gz_suffix(path) ? Gunzip::Required : Gunzip::Never;
-    const BytesPrefix content =
+    BytesPrefix content =
         read_exact_content(path, total, mode, 0, what, "file", "the dims, type or offset do not match the file");
 
     Volume v;
     v.dims = {uint32_t(options.dims[0]), uint32_t(options.dims[1]), uint32_t(options.dims[2])};
     v.spacing = options.spacing;
     v.source = path;
-    allocate_samples(v, options.type);
-    decode_samples(std::span(content.bytes).subspan(options.offset, needed), options.big_endian, v.samples);
+    take_samples(std::move(content.bytes), options.offset, options.type, options.big_endian, v);
     check_finite_values(v);
     return v;
 }

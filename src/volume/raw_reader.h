@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "volume/volume.h"
 
@@ -32,5 +33,10 @@ Volume read_raw(const std::string& path, const RawOptions& options);
 // count * the type's size), in the host's byte order. Byte order is the file's; the host is
 // little endian or big endian, it does not matter, since bytes are assembled explicitly.
 void decode_samples(std::span<const uint8_t> bytes, bool big_endian, VoxelSamples& out);
+
+// Sets v's samples (v.dims already set) from the `type` samples in bytes[offset, offset +
+// voxel count * size): u8 content becomes the samples as it is (the header bytes before it
+// moved out), with no second buffer, no zero fill and no copy; other types are decoded.
+void take_samples(std::vector<uint8_t>&& bytes, std::size_t offset, VoxelType type, bool big_endian, Volume& v);
 
 }  // namespace voltex
