@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "test_support.h"
 
@@ -96,6 +97,19 @@ TEST(Cli, RenderWritesPngAndStats) {
     EXPECT_NE(text.find("\"framebuffer\": \"rgba"), std::string::npos) << text;
     EXPECT_NE(text.find("\"framebuffer_choice\": \"auto: "), std::string::npos) << text;
     EXPECT_NE(text.find("\"validation_messages\": 0"), std::string::npos);
+    // Host memory measured at the end of each stage: peaks never fall from stage to stage (but
+    // for the kernel's per-thread counter slack, 64 pages a thread), and the read's peak holds
+    // at least the samples it read.
+    const nlohmann::json j = nlohmann::json::parse(text);
+    const nlohmann::json& m = j.at("host_memory");
+    const nlohmann::json& v = m.at("volumes").at(0);
+    const uint64_t voxels = m.at("voxel_bytes");
+    EXPECT_EQ(voxels, 128u * 128 * 113 * 2);  // the default scene's CT head, i16: two bytes a voxel
+    std::vector<uint64_t> peaks = {v.at("peak_after_read"), v.at("peak_after_classify"), v.at("peak_after_encode"),
+                                   v.at("peak_after_prepare"), m.at("peak_after_upload"), m.at("peak_after_frame"),
+                                   m.at("peak")};
+    EXPECT_GT(peaks[0], voxels);
+    for (std::size_t i = 1; i < peaks.size(); ++i) EXPECT_GE(peaks[i] + (4u << 20), peaks[i - 1]) << "stage " << i;
 }
 
 TEST(Cli, MemoryReportsBc3AsAQuarter) {

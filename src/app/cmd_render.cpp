@@ -12,6 +12,7 @@
 #include "app/scene_options.h"
 #include "scene/gpu_scene.h"
 #include "scene/scene_reference.h"
+#include "util/process_memory.h"
 #include "util/atomic_file.h"
 #include "util/colour_error.h"
 #include "util/image_compare.h"
@@ -69,7 +70,11 @@ int render(const CommandArgs& argv) {
     po.cache_dir = scene.render.cache_dir;
     po.keep_scalars = reference_step.has_value();  // only the CPU reference reads them after prepare
     po.texture_budget = ctx.device_heap_bytes();     // an oversized scene is refused before its work
+    // The scene's samples as read (before prepare may release them), for --stats.
     PreparedScene prepared = prepare_scene(scene, pool, po);
+    uint64_t voxel_bytes = 0;
+    for (const PreparedVolume& v : prepared.volumes)
+        voxel_bytes += uint64_t(v.dims[0]) * v.dims[1] * v.dims[2] * voxel_type_size(v.type);
     HeadlessResult result = render_headless(ctx, prepared, pool);
     if (out) write_png_rgba8(*out, result.picture);
     // --reference STEP: how far this image is from the CPU reference at that step (voxels).
@@ -133,6 +138,22 @@ int render(const CommandArgs& argv) {
         j["memory"] = {{"device_bytes_while_rendering", result.device_bytes},
                        {"texture_bytes", result.texture_bytes},
                        {"peak_bytes", ctx.ledger().peak()}};
+        // Measured, not estimated: the process's peak resident bytes at the end of each stage
+        // (each includes the stages before it), per volume for the preparation.
+        nlohmann::json stages = nlohmann::json::array();
+        for (const PreparedVolume& v : prepared.volumes)
+            stages.push_back({{"path", v.spec.path},
+                              {"peak_after_read", v.peaks.read},
+                              {"peak_after_classify", v.peaks.classify},
+                              {"peak_after_encode", v.peaks.encode},
+                              {"peak_after_prepare", v.peaks.prepared}});
+        const ResidentMemory end = resident_memory();
+        j["host_memory"] = {{"voxel_bytes", voxel_bytes},
+                            {"volumes", stages},
+                            {"peak_after_upload", result.peak_after_upload},
+                            {"peak_after_frame", result.peak_after_frame},
+                            {"peak", std::max(end.peak, result.peak_after_frame)},  // the kernel sums its counters lazily
+                            {"resident_at_end", end.current}};
         j["validation_messages"] = ctx.validation_message_count();
         if (error)
             j["error_vs_reference"] = {{"reference_step_voxels", *reference_step},

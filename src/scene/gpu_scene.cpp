@@ -1,5 +1,7 @@
 #include "scene/gpu_scene.h"
 
+#include "util/process_memory.h"
+
 #include <chrono>
 
 #include "gpu/texture_upload.h"
@@ -172,6 +174,7 @@ HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, W
     auto t0 = std::chrono::steady_clock::now();
     GpuScene gpu = upload_scene(ctx, scene);  // refuses a scene over budget before allocating anything
     out.upload_ms = ms_since(t0);
+    out.peak_after_upload = resident_memory().peak;
     out.framebuffer = target_format(ctx, scene);
     const double step = r.spacing * scene.delta0;
     if (r.preintegrated) out.preintegration_ms = write_preintegration(ctx, gpu, scene, step, pool);
@@ -182,6 +185,7 @@ HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, W
     out.device_bytes = ctx.ledger().total();
     out.texture_bytes = ctx.ledger().total(MemoryKind::VolumeTexture);
     out.picture = renderer.read_back();
+    out.peak_after_frame = resident_memory().peak;
     return out;
 }
 

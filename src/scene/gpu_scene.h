@@ -72,6 +72,7 @@ struct HeadlessResult {
     double preintegration_ms = 0;   // building the pre-integration tables
     uint64_t device_bytes = 0;      // ledger total while rendering
     uint64_t texture_bytes = 0;     // ledger total of volume textures
+    uint64_t peak_after_upload = 0, peak_after_frame = 0;  // process resident bytes (util/process_memory.h)
 };
 
 // The camera the scene's settings give for its bounds.

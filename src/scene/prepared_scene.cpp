@@ -14,6 +14,7 @@
 #include "codec/ktx2.h"
 #include "codec/texture_cache.h"
 #include "scene/slab_encoding.h"
+#include "util/process_memory.h"
 #include "volume/read_volume.h"
 #include "volume/resample.h"
 
@@ -212,10 +213,12 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
     if (!options.skip_empty)
         for (BrickPlan& p : t.plan) p.empty = false;
     t.classify_ms = ms_since(t0);
+    t.peak_after_classify = resident_memory().peak;
     if (!options.encode) return t;
     t0 = std::chrono::steady_clock::now();
     if (!encode_bricks(v, t, req, &straight, pool, cancel, progress)) return std::nullopt;
     t.encode_ms = ms_since(t0);
+    t.peak_after_encode = resident_memory().peak;
     return t;
 }
 
@@ -315,6 +318,9 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
         pv.scalars.samples = std::vector<float>{};  // frees them (clear() would keep the capacity)
         pv.textures.rgba = RgbaVolume{};
     }
+    pv.peaks.classify = pv.textures.peak_after_classify;
+    pv.peaks.encode = pv.textures.peak_after_encode;
+    pv.peaks.prepared = resident_memory().peak;
     pv.times.read_ms = shape_ms;
     pv.times.classify_ms = pv.textures.classify_ms;
     pv.times.encode_ms = pv.textures.encode_ms;
@@ -435,14 +441,16 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareO
         VolumeSpec spec;
         std::optional<Volume> volume;  // empty: a KTX2 texture
         double read_ms = 0;
+        uint64_t peak_after_read = 0;
     };
     std::vector<Read> reads;
     for (const VolumeSpec& spec : scene.volumes) {
         if (!spec.visible) continue;  // nothing is read or encoded that the scene cannot show
         auto t0 = std::chrono::steady_clock::now();
-        Read r{spec, std::nullopt, 0};
+        Read r{spec, std::nullopt, 0, 0};
         if (!ends_with(spec.path, ".ktx2")) r.volume = read_volume(spec.path, ReadOptions{spec.raw, spec.series, {}});
         r.read_ms = ms_since(t0);
+        r.peak_after_read = resident_memory().peak;
         reads.push_back(std::move(r));
     }
     Placement placement = scene.placement;
@@ -471,6 +479,7 @@ PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareO
         }
         PreparedVolume pv = prepare_volume(r.spec, std::move(*r.volume), scene.render, pool, o);
         pv.times.read_ms += r.read_ms;
+        pv.peaks.read = r.peak_after_read;
         out.volumes.push_back(std::move(pv));
     }
     update_bounds(out);

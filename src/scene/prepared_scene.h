@@ -25,6 +25,12 @@ struct StageTimes {
     double read_ms = 0, classify_ms = 0, encode_ms = 0;
 };
 
+// The process's peak resident bytes measured at the end of each stage of a volume's
+// preparation (process-wide, so each includes what came before; util/process_memory.h).
+struct StagePeaks {
+    uint64_t read = 0, classify = 0, encode = 0, prepared = 0;  // prepared: after releasing what a render no longer needs
+};
+
 struct PreparedBrick {
     BrickPlan plan;
     EncodedTexture texture;   // what is uploaded
@@ -43,6 +49,7 @@ struct VolumeTextures {
     std::vector<PreparedBrick> bricks;  // the non-empty bricks: encoded, uploaded, drawn
     OccupancySummary occupancy;         // for fine empty-space skipping; empty: none (a scalar KTX2)
     double classify_ms = 0, encode_ms = 0;
+    uint64_t peak_after_classify = 0, peak_after_encode = 0;  // resident bytes, process-wide
     std::size_t cache_hits = 0;         // bricks loaded from the cache
 };
 
@@ -58,6 +65,7 @@ struct PreparedVolume {
     SliceBox box;                       // the whole volume: unit cube -> world
     VolumeTextures textures;
     StageTimes times;
+    StagePeaks peaks;
     std::string identity;               // what decides the texels besides TF and encoding
     std::string cache_dir;              // encoded-texture cache; empty: none
 
