@@ -1,6 +1,9 @@
 // voltex render [SCENE.json] [-o out.png] [options]: headless render to PNG, and with
 // --golden G.png the render-and-compare step of a regression test.
 #include <algorithm>
+#include <exception>
+#include <optional>
+#include <thread>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -64,14 +67,33 @@ int render(const CommandArgs& argv) {
     ContextOptions co;
     co.validation = validation;
     co.device = scene.render.device;
-    VulkanContext ctx(co);
+    // The device starts (about 0.1 s on lavapipe, loading the driver) while the files are read.
+    std::optional<VulkanContext> device;
+    std::exception_ptr device_failed;
+    std::thread starter([&] {
+        try {
+            device.emplace(co);
+        } catch (...) {
+            device_failed = std::current_exception();
+        }
+    });
+    std::vector<ReadVolume> reads;
+    try {
+        reads = read_scene_volumes(scene, pool);
+    } catch (...) {
+        starter.join();  // a file's error first: it is what the user can fix
+        throw;
+    }
+    starter.join();
+    if (device_failed) std::rethrow_exception(device_failed);
+    VulkanContext& ctx = *device;
     PrepareOptions po;
     po.max_image_dim = ctx.max_image_dim_3d();
     po.cache_dir = scene.render.cache_dir;
     po.keep_scalars = reference_step.has_value();  // only the CPU reference reads them after prepare
     po.texture_budget = ctx.device_heap_bytes();     // an oversized scene is refused before its work
     // The scene's samples as read (before prepare may release them), for --stats.
-    PreparedScene prepared = prepare_scene(scene, pool, po);
+    PreparedScene prepared = prepare_scene(scene, std::move(reads), pool, po);
     uint64_t voxel_bytes = 0;
     for (const PreparedVolume& v : prepared.volumes)
         voxel_bytes += uint64_t(v.dims[0]) * v.dims[1] * v.dims[2] * voxel_type_size(v.type);

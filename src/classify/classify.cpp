@@ -5,6 +5,8 @@
 #include <type_traits>
 #include <variant>
 
+#include "util/huge_pages.h"
+
 namespace voltex {
 namespace {
 
@@ -47,7 +49,7 @@ RgbaVolume classify_with(const Volume& v, const TransferFunction& tf, WorkerPool
     check_finite_values(v);
     RgbaVolume out;
     out.dims = v.dims;
-    out.rgba.resize(4 * v.voxel_count());
+    resize_huge(out.rgba, 4 * v.voxel_count());
     const ValueRange range = normalization_range(v);
     auto at = [&](float value) { return entry(evaluate(tf, tf_coordinate(tf, value, range))); };
     std::visit(

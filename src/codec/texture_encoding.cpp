@@ -11,6 +11,7 @@
 
 #include "codec/bc3_block.h"
 #include "codec/bc4_block.h"
+#include "util/huge_pages.h"
 
 namespace voltex {
 
@@ -105,7 +106,7 @@ std::optional<EncodedTexture> encode_texture(const RgbaVolume& src, Encoding e, 
     EncodedTexture t;
     t.encoding = e;
     t.dims = src.dims;
-    t.bytes.resize(encoded_size(e, src.dims));
+    resize_huge(t.bytes, encoded_size(e, src.dims));
 
     if (e == Encoding::Rgba8) {
         const std::size_t row = std::size_t(4) * src.dims[0];
@@ -139,7 +140,7 @@ std::optional<EncodedTexture> encode_scalar_texture(const ScalarTexels& src, Enc
     EncodedTexture t;
     t.encoding = e;
     t.dims = src.dims;
-    t.bytes.resize(encoded_size(e, src.dims));
+    resize_huge(t.bytes, encoded_size(e, src.dims));
     const std::size_t w = src.dims[0];
     bool ok = true;
     if (e == Encoding::R8) {

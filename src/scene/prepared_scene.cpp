@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -432,34 +433,48 @@ PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, con
 
 }  // namespace
 
+std::vector<ReadVolume> read_scene_volumes(const Scene& scene, WorkerPool& pool) {
+    std::vector<ReadVolume> reads;
+    for (const VolumeSpec& spec : scene.volumes)
+        if (spec.visible) reads.push_back({spec, std::nullopt, 0, 0});  // nothing is read that the scene cannot show
+    // Reading is one thread's work per file (gunzip, decode), so files are read side by side,
+    // one per worker. A failure is reported for the first failing volume in scene order,
+    // whatever the threads' timing.
+    std::vector<std::exception_ptr> failed(reads.size());
+    pool.parallel_for(reads.size(), 1, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            ReadVolume& r = reads[i];
+            try {
+                auto t0 = std::chrono::steady_clock::now();
+                if (!ends_with(r.spec.path, ".ktx2"))
+                    r.volume = read_volume(r.spec.path, ReadOptions{r.spec.raw, r.spec.series, {}});
+                r.read_ms = ms_since(t0);
+                r.peak_after_read = resident_memory().peak;
+            } catch (...) {
+                failed[i] = std::current_exception();
+            }
+        }
+    });
+    for (const std::exception_ptr& e : failed)
+        if (e) std::rethrow_exception(e);
+    return reads;
+}
+
 PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareOptions& options) {
+    return prepare_scene(scene, read_scene_volumes(scene, pool), pool, options);
+}
+
+PreparedScene prepare_scene(const Scene& scene, std::vector<ReadVolume> reads, WorkerPool& pool,
+                            const PrepareOptions& options) {
     PreparedScene out;
     out.scene = scene;
-    // Every volume is read before any is prepared: placement auto needs to know whether all
-    // of them carry a world frame.
-    struct Read {
-        VolumeSpec spec;
-        std::optional<Volume> volume;  // empty: a KTX2 texture
-        double read_ms = 0;
-        uint64_t peak_after_read = 0;
-    };
-    std::vector<Read> reads;
-    for (const VolumeSpec& spec : scene.volumes) {
-        if (!spec.visible) continue;  // nothing is read or encoded that the scene cannot show
-        auto t0 = std::chrono::steady_clock::now();
-        Read r{spec, std::nullopt, 0, 0};
-        if (!ends_with(spec.path, ".ktx2")) r.volume = read_volume(spec.path, ReadOptions{spec.raw, spec.series, {}});
-        r.read_ms = ms_since(t0);
-        r.peak_after_read = resident_memory().peak;
-        reads.push_back(std::move(r));
-    }
     Placement placement = scene.placement;
     if (placement == Placement::Auto) {
         const bool all_framed = std::all_of(reads.begin(), reads.end(),
-                                            [](const Read& r) { return r.volume && r.volume->index_to_patient; });
+                                            [](const ReadVolume& r) { return r.volume && r.volume->index_to_patient; });
         placement = reads.size() >= 2 && all_framed ? Placement::File : Placement::Centre;
     }
-    for (Read& r : reads) {
+    for (ReadVolume& r : reads) {
         r.spec.placement = placement;
         if (!r.volume) {
             if (placement == Placement::File)

@@ -141,6 +141,22 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
 
 PreparedScene prepare_scene(const Scene& scene, WorkerPool& pool, const PrepareOptions& options = {});
 
+// A visible volume of a scene as read from its file (empty for a KTX2 texture, which is read
+// as a texture when prepared).
+struct ReadVolume {
+    VolumeSpec spec;
+    std::optional<Volume> volume;
+    double read_ms = 0;
+    uint64_t peak_after_read = 0;  // process resident bytes
+};
+
+// Reads every visible volume, side by side on the pool's threads (the first stage of
+// prepare_scene, apart so that a caller can start the device meanwhile). Every volume is read
+// before any is prepared: placement auto needs to know whether all carry a world frame.
+std::vector<ReadVolume> read_scene_volumes(const Scene& scene, WorkerPool& pool);
+PreparedScene prepare_scene(const Scene& scene, std::vector<ReadVolume> reads, WorkerPool& pool,
+                            const PrepareOptions& options = {});
+
 // One volume already in memory: rescale, place, make its textures for the scene's settings.
 PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSpec& render, WorkerPool& pool,
                               const PrepareOptions& options = {});

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "util/huge_pages.h"
+
 namespace voltex {
 namespace {
 
@@ -14,7 +16,7 @@ std::optional<EncodedTexture> by_slabs(const Region& r, Encoding e, std::size_t 
     EncodedTexture t;
     t.encoding = e;
     t.dims = r.dims;
-    t.bytes.resize(encoded_size(e, r.dims));
+    resize_huge(t.bytes, encoded_size(e, r.dims));
     const std::size_t slice_voxels = std::size_t(r.dims[0]) * r.dims[1];
     const std::size_t slice_bytes = encoded_size(e, {r.dims[0], r.dims[1], 1});
     const uint32_t slices = uint32_t(std::clamp<std::size_t>(slab_voxels / std::max<std::size_t>(1, slice_voxels), 1,

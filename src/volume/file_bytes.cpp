@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "util/error.h"
+#include "util/huge_pages.h"
 
 namespace voltex {
 namespace {
@@ -84,7 +85,7 @@ BytesPrefix inflate_gzip(const ChunkSource& next_input, std::size_t max_bytes,
             }
             // Grow geometrically, never past the cap: memory follows real output, not claims.
             const std::size_t grown = std::max<std::size_t>(produced * 2, kFileChunk);
-            out.bytes.resize(std::min(cap, grown));
+            resize_huge(out.bytes, std::min(cap, grown));
         }
         const std::size_t space = std::min(out.bytes.size() - produced, kZlibStep);
         zs.next_out = out.bytes.data() + produced;
@@ -134,7 +135,7 @@ std::optional<BytesPrefix> inflate_whole(std::span<const uint8_t> gz, std::size_
     std::unique_ptr<libdeflate_decompressor, Freer> d(libdeflate_alloc_decompressor());
     if (!d) return std::nullopt;
     BytesPrefix out;
-    out.bytes.resize(isize);
+    resize_huge(out.bytes, isize);
     std::size_t in_pos = 0, out_pos = 0;
     while (in_pos < gz.size()) {
         std::size_t used_in = 0, made = 0;

@@ -157,22 +157,25 @@ Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims, Wor
     const VoxelType type = v.type();
     with_samples(v, out, [&](const auto& in, auto& dst) {
         using T = typename std::decay_t<decltype(dst)>::value_type;
-        auto at = [&](uint32_t x, uint32_t y, uint32_t z) {
-            return double(in[(std::size_t(z) * v.dims[1] + y) * v.dims[0] + x]);
-        };
+        auto row_of = [&](uint32_t y, uint32_t z) { return &in[(std::size_t(z) * v.dims[1] + y) * v.dims[0]]; };
         // One output row (y, z) at a time; rows are independent, so any split gives the same bytes.
+        // The four input rows it lies between are blended in y and z once, into `mix`, then
+        // each output voxel is one lerp in x: for an upsampling (the 1024^3 benchmark) about a
+        // third of the work of eight taps per voxel.
         auto rows = [&](std::size_t begin, std::size_t end) {
+            std::vector<double> mix(v.dims[0]);
             for (std::size_t row = begin; row < end; ++row) {
                 const Tap& z = tz[row / new_dims[1]];
                 const Tap& y = ty[row % new_dims[1]];
-                std::size_t i = row * new_dims[0];
-                for (const Tap& x : tx) {
-                    const double c00 = lerp(at(x.i0, y.i0, z.i0), at(x.i1, y.i0, z.i0), x.t);
-                    const double c10 = lerp(at(x.i0, y.i1, z.i0), at(x.i1, y.i1, z.i0), x.t);
-                    const double c01 = lerp(at(x.i0, y.i0, z.i1), at(x.i1, y.i0, z.i1), x.t);
-                    const double c11 = lerp(at(x.i0, y.i1, z.i1), at(x.i1, y.i1, z.i1), x.t);
-                    const double c = lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
-                    dst[i++] = T(representable(static_cast<float>(c), type));
+                const auto *p00 = row_of(y.i0, z.i0), *p10 = row_of(y.i1, z.i0);
+                const auto *p01 = row_of(y.i0, z.i1), *p11 = row_of(y.i1, z.i1);
+                for (uint32_t x = 0; x < v.dims[0]; ++x)
+                    mix[x] = lerp(lerp(double(p00[x]), double(p10[x]), y.t), lerp(double(p01[x]), double(p11[x]), y.t),
+                                  z.t);
+                T* out_row = &dst[row * new_dims[0]];
+                for (uint32_t i = 0; i < new_dims[0]; ++i) {
+                    const Tap& x = tx[i];
+                    out_row[i] = T(representable(static_cast<float>(lerp(mix[x.i0], mix[x.i1], x.t)), type));
                 }
             }
         };

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "util/error.h"
+#include "util/huge_pages.h"
 
 namespace voltex {
 
@@ -69,14 +70,14 @@ std::vector<float>& Volume::f32() {
 }
 
 void allocate_samples(Volume& v, VoxelType type) {
-    const std::size_t n = v.voxel_count();
     switch (type) {
-        case VoxelType::U8: v.samples = std::vector<uint8_t>(n); break;
-        case VoxelType::I8: v.samples = std::vector<int8_t>(n); break;
-        case VoxelType::U16: v.samples = std::vector<uint16_t>(n); break;
-        case VoxelType::I16: v.samples = std::vector<int16_t>(n); break;
-        case VoxelType::F32: v.samples = std::vector<float>(n); break;
+        case VoxelType::U8: v.samples = std::vector<uint8_t>(); break;
+        case VoxelType::I8: v.samples = std::vector<int8_t>(); break;
+        case VoxelType::U16: v.samples = std::vector<uint16_t>(); break;
+        case VoxelType::I16: v.samples = std::vector<int16_t>(); break;
+        case VoxelType::F32: v.samples = std::vector<float>(); break;
     }
+    std::visit([&](auto& s) { resize_huge(s, v.voxel_count()); }, v.samples);
 }
 
 float representable(float x, VoxelType type) {
