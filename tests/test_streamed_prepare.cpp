@@ -3,8 +3,11 @@
 // of a real volume gives the same textures at 1 and 2 threads.
 #include <gtest/gtest.h>
 
+#include "classify/classify.h"
 #include "classify/scalar_fields.h"
+#include "classify/transfer_function.h"
 #include "codec/texture_encoding.h"
+#include "scene/bricking.h"
 #include "scene/prepared_scene.h"
 #include "scene/slab_encoding.h"
 #include "test_support.h"
@@ -48,6 +51,33 @@ TEST(StreamedPrepare, SlabsGiveTheWholeRegionsBytes) {
     }
 }
 
+// rgba8 and bc3 slab by slab: the bytes of the region cut from the whole volume classified
+// at once, for slabs of one slice, of seven and one for all (bc3's straight colour reaches a
+// voxel into the next slab and its tiles off the region).
+TEST(StreamedPrepare, ClassifiedSlabsGiveTheWholeVolumesBytes) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    const Volume& v = ct_crop();
+    const Region r{{3, 5, 2}, {95, 90, 19}};
+    const TransferFunction tf = load_transfer_function("ct-bone");
+    WorkerPool one(1), two(2);
+    for (Encoding e : {Encoding::Rgba8, Encoding::Bc3}) {
+        SCOPED_TRACE(encoding_name(e));
+        BrickPlan cut;
+        cut.image_origin = r.origin, cut.image_dims = r.dims;
+        const RgbaVolume whole = e == Encoding::Bc3 ? classify_straight(v, tf, one) : classify(v, tf, one);
+        const EncodedTexture want = *encode_texture(extract_brick(whole, cut), e, Bc3Quality::Balanced, one);
+        for (std::size_t slab : {std::size_t(1), std::size_t(95 * 90 * 7), kSlabVoxels})
+            for (WorkerPool* pool : {&one, &two}) {
+                bool shown = false;
+                const std::optional<EncodedTexture> t = encode_classified_region(
+                    v, r, tf, value_range(v), e, Bc3Quality::Balanced, *pool, &shown, nullptr, {}, slab);
+                ASSERT_TRUE(t);
+                EXPECT_TRUE(shown);
+                EXPECT_TRUE(t->bytes == want.bytes) << "slab " << slab << ", " << pool->thread_count() << " threads";
+            }
+    }
+}
+
 TEST(StreamedPrepare, CancelledSlabEncodeReturnsNothing) {
     VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
     const Volume& v = ct_crop();
@@ -80,6 +110,41 @@ TEST(StreamedPrepare, WholePrepareIsByteIdenticalAcrossThreadCounts) {
         for (std::size_t i = 0; i < a.textures.bricks.size(); ++i)
             EXPECT_TRUE(a.textures.bricks[i].texture.bytes == b.textures.bricks[i].texture.bytes) << "brick " << i;
     }
+}
+
+// rgba8 and bc3 classified brick by brick (what a headless render does, keeping no scalars)
+// give the bytes of classifying the whole volume and cutting bricks out of it: the same bricks
+// left empty, the same occupancy summary. Bricks of 64 with borders start off the 4x4 tile
+// grid (at 62, 124, ...), which bc3's unseen-colour fill lies on.
+TEST(StreamedPrepare, PerBrickClassificationGivesTheWholeVolumesBytes) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    WorkerPool pool(2);
+    const Volume head = crop(test::shared_cthead(), {0, 0, 20}, {256, 256, 70});
+    for (Encoding e : {Encoding::Rgba8, Encoding::Bc3})
+        for (uint32_t brick : {0u, 64u}) {
+            SCOPED_TRACE(std::string(encoding_name(e)) + " bricks " + std::to_string(brick));
+            VolumeSpec spec;
+            spec.tf = "ct-bone";
+            spec.rescale_intercept = -1024;
+            spec.encoding = e;
+            if (brick) spec.bricking.image_size = {brick, brick, brick};
+            PrepareOptions lean;
+            lean.keep_scalars = false;
+            const PreparedVolume a = prepare_volume(spec, head, RenderSpec{}, pool);
+            const PreparedVolume b = prepare_volume(spec, head, RenderSpec{}, pool, lean);
+            EXPECT_FALSE(a.textures.rgba.rgba.empty());
+            EXPECT_TRUE(b.textures.rgba.rgba.empty());  // never made
+            ASSERT_EQ(a.textures.plan.size(), b.textures.plan.size());
+            for (std::size_t i = 0; i < a.textures.plan.size(); ++i)
+                EXPECT_EQ(a.textures.plan[i].empty, b.textures.plan[i].empty) << "brick " << i;
+            ASSERT_EQ(a.textures.bricks.size(), b.textures.bricks.size());
+            if (brick) {
+                EXPECT_LT(a.textures.bricks.size(), a.textures.plan.size());  // some bricks are air
+            }
+            for (std::size_t i = 0; i < a.textures.bricks.size(); ++i)
+                EXPECT_TRUE(a.textures.bricks[i].texture.bytes == b.textures.bricks[i].texture.bytes) << "brick " << i;
+            EXPECT_EQ(a.textures.occupancy.alpha_max, b.textures.occupancy.alpha_max);
+        }
 }
 
 // A texture budget refuses a volume before it is classified or encoded, at exactly the bytes

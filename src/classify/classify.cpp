@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <type_traits>
 #include <variant>
 
@@ -41,44 +42,55 @@ std::array<uint8_t, 4> classify_value(const TransferFunction& tf, float value, V
 
 namespace {
 
-// The value of each voxel through an exact LUT over the stored values for integer samples
-// (one TF evaluation per distinct stored value, at most 65,536), the TF for f32; `entry` turns
-// a TF sample (straight colour) into the stored bytes.
+// The value of each voxel of region `r` through an exact LUT over the region's stored values
+// for integer samples (one TF evaluation per distinct stored value, at most 65,536; built where
+// the region has at least four voxels an entry), the TF for the rest; `range` is what a
+// normalized TF spans (the whole volume's), `entry` turns a TF sample (straight colour) into
+// the stored bytes. The same bytes for a voxel whatever region it is classified in.
 template <typename Entry>
-RgbaVolume classify_with(const Volume& v, const TransferFunction& tf, WorkerPool& pool, Entry entry) {
-    check_finite_values(v);
+RgbaVolume classify_with(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                         WorkerPool& pool, Entry entry) {
     RgbaVolume out;
-    out.dims = v.dims;
-    resize_huge(out.rgba, 4 * v.voxel_count());
-    const ValueRange range = normalization_range(v);
+    out.dims = r.dims;
+    resize_huge(out.rgba, 4 * out.voxel_count());
     auto at = [&](float value) { return entry(evaluate(tf, tf_coordinate(tf, value, range))); };
+    const std::size_t rows = std::size_t(r.dims[1]) * r.dims[2];
     std::visit(
         [&](const auto& samples) {
             using T = typename std::decay_t<decltype(samples)>::value_type;
+            auto row_of = [&](std::size_t row) {
+                return &samples[(std::size_t(r.origin[2] + row / r.dims[1]) * v.dims[1] + r.origin[1] +
+                                 row % r.dims[1]) * v.dims[0] + r.origin[0]];
+            };
             std::vector<std::array<uint8_t, 4>> lut;
-            T lo{};
+            int lo = 0;
             if constexpr (std::is_integral_v<T>) {
-                T hi{};
-                if (!samples.empty()) lo = hi = samples[0];
-                for (T x : samples) lo = std::min(lo, x), hi = std::max(hi, x);
-                lut.resize(std::size_t(int(hi) - int(lo)) + 1);
-                for (std::size_t i = 0; i < lut.size(); ++i) lut[i] = at(v.rescaled(double(int(lo) + int(i))));
-            }
-            pool.parallel_for(samples.size(), 1 << 16, [&](std::size_t begin, std::size_t end) {
-                uint8_t* dst = out.rgba.data() + 4 * begin;
-                for (std::size_t i = begin; i < end; ++i, dst += 4) {
-                    std::array<uint8_t, 4> c;
-                    if constexpr (std::is_integral_v<T>)
-                        c = lut[std::size_t(int(samples[i]) - int(lo))];
-                    else
-                        c = at(v.rescaled(double(samples[i])));
-                    std::copy(c.begin(), c.end(), dst);
+                int hi = lo = rows && r.dims[0] ? int(row_of(0)[0]) : 0;
+                for (std::size_t row = 0; row < rows; ++row)
+                    for (uint32_t x = 0; x < r.dims[0]; ++x) lo = std::min(lo, int(row_of(row)[x])), hi = std::max(hi, int(row_of(row)[x]));
+                if (std::size_t(hi - lo + 1) * 4 <= out.voxel_count()) {
+                    lut.resize(std::size_t(hi - lo) + 1);
+                    for (std::size_t i = 0; i < lut.size(); ++i) lut[i] = at(v.rescaled(double(lo + int(i))));
                 }
-            });
+            }
+            pool.parallel_for(rows, std::max<std::size_t>(1, (std::size_t(1) << 16) / std::max(1u, r.dims[0])),
+                              [&](std::size_t begin, std::size_t end) {
+                                  for (std::size_t row = begin; row < end; ++row) {
+                                      const T* src = row_of(row);
+                                      uint8_t* dst = out.rgba.data() + 4 * row * r.dims[0];
+                                      for (uint32_t x = 0; x < r.dims[0]; ++x, dst += 4) {
+                                          const std::array<uint8_t, 4> c =
+                                              lut.empty() ? at(v.rescaled(double(src[x]))) : lut[std::size_t(int(src[x]) - lo)];
+                                          std::copy(c.begin(), c.end(), dst);
+                                      }
+                                  }
+                              });
         },
         v.samples);
     return out;
 }
+
+Region whole_of(const Volume& v) { return {{0, 0, 0}, v.dims}; }
 
 }  // namespace
 
@@ -124,8 +136,23 @@ void fill_unseen_colour(RgbaVolume& out, const std::vector<uint8_t>& unseen, Wor
 
 }  // namespace
 
-RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
-    const RgbaVolume exact = classify_with(v, tf, pool, [](Rgba c) {
+RgbaVolume classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                                    WorkerPool& pool) {
+    // The texels of `r` depend on a wider box: the 3x3x3 neighbourhood (one voxel around, within
+    // the volume) and the 4x4 tiles of the unseen-colour fill, which lie on the volume's grid.
+    // So the work is done over `tiles` (r widened to whole tiles in x and y) from classified
+    // texels of `apron` (tiles and one voxel more), and r is cut out of it.
+    Region tiles = r, apron;
+    for (int a = 0; a < 2; ++a) {
+        const uint32_t lo = r.origin[a] / 4 * 4, hi = std::min((r.origin[a] + r.dims[a] + 3) / 4 * 4, v.dims[a]);
+        tiles.origin[a] = lo, tiles.dims[a] = hi - lo;
+    }
+    for (int a = 0; a < 3; ++a) {
+        const uint32_t lo = tiles.origin[a] > 0 ? tiles.origin[a] - 1 : 0;
+        const uint32_t hi = std::min(tiles.origin[a] + tiles.dims[a] + 1, v.dims[a]);
+        apron.origin[a] = lo, apron.dims[a] = hi - lo;
+    }
+    const RgbaVolume exact = classify_with(v, apron, tf, range, pool, [](Rgba c) {
         return std::array<uint8_t, 4>{to_byte(c.r), to_byte(c.g), to_byte(c.b), to_byte(c.a)};
     });
     // The GPU filters colour and opacity apart and multiplies them, where the truth filters
@@ -138,34 +165,61 @@ RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, Worker
     // in double precision, CPU reference): ct-bone 36.5 -> 48.7 dB, grayscale 45.8 -> 51.0,
     // ct-soft-tissue 34.1 -> 43.8; the weight peaks between 48 and 64 on all three.
     constexpr uint32_t kSelfWeight = 48;
-    RgbaVolume out = exact;
-    std::vector<uint8_t> unseen(v.voxel_count());  // transparent with nothing visible near
-    const uint32_t w = v.dims[0], h = v.dims[1], d = v.dims[2];
-    const int W = int(w), H = int(h), D = int(d);
-    pool.parallel_for(std::size_t(h) * d, 16, [&](std::size_t begin, std::size_t end) {
+    RgbaVolume out;
+    out.dims = tiles.dims;
+    resize_huge(out.rgba, 4 * out.voxel_count());
+    std::vector<uint8_t> unseen(out.voxel_count());  // transparent with nothing visible near
+    const uint32_t w = tiles.dims[0], h = tiles.dims[1];
+    const int W = int(v.dims[0]), H = int(v.dims[1]), D = int(v.dims[2]);
+    pool.parallel_for(std::size_t(h) * tiles.dims[2], 16, [&](std::size_t begin, std::size_t end) {
         for (std::size_t row = begin; row < end; ++row) {
-            const int y = int(row % h), z = int(row / h);
-            for (int x = 0; x < W; ++x) {
+            const uint32_t ty = uint32_t(row % h), tz = uint32_t(row / h);
+            const int y = int(tiles.origin[1] + ty), z = int(tiles.origin[2] + tz);  // in the volume
+            for (uint32_t tx = 0; tx < w; ++tx) {
+                const int x = int(tiles.origin[0] + tx);
                 uint64_t sum[3] = {0, 0, 0}, weight = 0;
                 for (int dz = -1; dz <= 1; ++dz)
                     for (int dy = -1; dy <= 1; ++dy)
                         for (int dx = -1; dx <= 1; ++dx) {
                             const int nx = x + dx, ny = y + dy, nz = z + dz;
                             if (nx < 0 || ny < 0 || nz < 0 || nx >= W || ny >= H || nz >= D) continue;
-                            const uint8_t* n = exact.texel(uint32_t(nx), uint32_t(ny), uint32_t(nz));
+                            const uint8_t* n = exact.texel(uint32_t(nx) - apron.origin[0], uint32_t(ny) - apron.origin[1],
+                                                           uint32_t(nz) - apron.origin[2]);
                             const uint32_t wgt = n[3] * ((dx | dy | dz) ? 1u : kSelfWeight);
                             for (int c = 0; c < 3; ++c) sum[c] += uint64_t(n[c]) * wgt;
                             weight += wgt;
                         }
-                const std::size_t i = (std::size_t(z) * h + std::size_t(y)) * w + std::size_t(x);
+                const std::size_t i = (std::size_t(tz) * h + ty) * w + tx;
                 uint8_t* t = &out.rgba[4 * i];
+                const uint8_t* self = exact.texel(uint32_t(x) - apron.origin[0], uint32_t(y) - apron.origin[1],
+                                                  uint32_t(z) - apron.origin[2]);
                 for (int c = 0; c < 3; ++c) t[c] = weight ? uint8_t((sum[c] + weight / 2) / weight) : 0;
+                t[3] = self[3];
                 unseen[i] = weight == 0;
             }
         }
     });
     fill_unseen_colour(out, unseen, pool);
-    return out;
+    if (tiles.origin == r.origin && tiles.dims == r.dims) return out;
+    RgbaVolume cut;
+    cut.dims = r.dims;
+    cut.rgba.resize(4 * cut.voxel_count());
+    for (uint32_t z = 0; z < r.dims[2]; ++z)
+        for (uint32_t y = 0; y < r.dims[1]; ++y)
+            std::memcpy(&cut.rgba[4 * ((std::size_t(z) * r.dims[1] + y) * r.dims[0])],
+                        out.texel(r.origin[0] - tiles.origin[0], r.origin[1] - tiles.origin[1] + y, z),
+                        4 * std::size_t(r.dims[0]));
+    return cut;
+}
+
+RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
+    check_finite_values(v);
+    return classify_straight_region(v, whole_of(v), tf, normalization_range(v), pool);
+}
+
+RgbaVolume classify_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                           WorkerPool& pool) {
+    return classify_with(v, r, tf, range, pool, premultiplied_bytes);
 }
 
 RgbaVolume premultiply(const RgbaVolume& straight) {
@@ -187,7 +241,8 @@ RgbaVolume unpremultiply(const RgbaVolume& premultiplied) {
 }
 
 RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
-    return classify_with(v, tf, pool, premultiplied_bytes);
+    check_finite_values(v);
+    return classify_with(v, whole_of(v), tf, normalization_range(v), pool, premultiplied_bytes);
 }
 
 }  // namespace voltex

@@ -9,6 +9,7 @@
 // colour times the filter of opacity is not the filter of their product, so the stored colour
 // is an opacity-weighted local mean (classify_straight) that makes it close.
 #pragma once
+#include "classify/scalar_fields.h"
 #include "classify/transfer_function.h"
 #include "util/worker_pool.h"
 #include "volume/rgba_volume.h"
@@ -24,9 +25,19 @@ std::array<uint8_t, 4> classify_value(const TransferFunction& tf, float value, V
 
 RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& pool);
 
+// The texels classify(v, ...) holds in region `r`, made from r alone; `range` is the whole
+// volume's normalization_range (a normalized TF spans it, not the region's).
+RgbaVolume classify_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                           WorkerPool& pool);
+
 // Straight colour, opacity-weighted over each voxel's neighbourhood, and opacity (the byte
 // classify() stores).
 RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool);
+
+// The texels classify_straight(v, ...) holds in region `r`, byte for byte, made from r and the
+// little around it they depend on (one voxel, and the 4x4 tiles of the unseen-colour fill).
+RgbaVolume classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                                    WorkerPool& pool);
 
 // Premultiplied texels from straight ones (rgb * a, rounded): what a straight-colour texture
 // shows, for references of decoded textures.

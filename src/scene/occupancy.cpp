@@ -5,6 +5,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "classify/classify.h"
 #include "util/error.h"
 
 namespace voltex {
@@ -49,6 +50,30 @@ OccupancySummary summarise_alpha(const RgbaVolume& rgba, WorkerPool& pool) {
             }
         s.alpha_max[i] = m;
     });
+    return s;
+}
+
+OccupancySummary summarise_classified(const Volume& v, const TransferFunction& tf, ValueRange range,
+                                      WorkerPool& pool) {
+    OccupancySummary s;
+    s.dims = v.dims;
+    s.blocks = block_count(v.dims);
+    s.alpha_max.assign(std::size_t(s.blocks[0]) * s.blocks[1] * s.blocks[2], 0);
+    // Slabs of whole block rows, about 4 Mi voxels each, classified and summarised in turn.
+    const std::size_t slice = std::size_t(v.dims[0]) * v.dims[1];
+    const uint32_t rows = uint32_t(std::clamp<std::size_t>((std::size_t(1) << 22) / std::max<std::size_t>(1, slice) /
+                                                               kOccupancyBlock, 1, s.blocks[2]));
+    for (uint32_t bz0 = 0; bz0 < s.blocks[2]; bz0 += rows) {
+        const uint32_t z0 = bz0 * kOccupancyBlock, z1 = std::min((bz0 + rows) * kOccupancyBlock, v.dims[2]);
+        const RgbaVolume slab = classify_region(v, {{0, 0, z0}, {v.dims[0], v.dims[1], z1 - z0}}, tf, range, pool);
+        for (uint32_t z = z0; z < z1; ++z)
+            for (uint32_t y = 0; y < v.dims[1]; ++y) {
+                const uint8_t* row = slab.texel(0, y, z - z0);
+                uint8_t* m = &s.alpha_max[(std::size_t(z / kOccupancyBlock) * s.blocks[1] + y / kOccupancyBlock) * s.blocks[0]];
+                for (uint32_t x = 0; x < v.dims[0]; ++x)
+                    m[x / kOccupancyBlock] = std::max(m[x / kOccupancyBlock], row[4 * x + 3]);
+            }
+    }
     return s;
 }
 

@@ -38,6 +38,9 @@ struct OccupancySummary {
 };
 
 OccupancySummary summarise_alpha(const RgbaVolume& rgba, WorkerPool& pool);
+// summarise_alpha(classify(v, tf)) without the classified volume: slab by slab.
+OccupancySummary summarise_classified(const Volume& v, const TransferFunction& tf, ValueRange range,
+                                      WorkerPool& pool);
 OccupancySummary summarise_values(const Volume& scalars, WorkerPool& pool);
 
 // Occupied cells of `cell` voxels (a multiple of 4): for a scalar summary, cells with a value

@@ -104,13 +104,21 @@ std::optional<EncodedTexture> encode_brick(const PreparedVolume& v, const Volume
 
 int texel_bits(Encoding e) { return e == Encoding::R16 ? 16 : 8; }
 
+// How rgba8 and bc3 bricks get their texels: cut from the volume classified whole
+// (t.rgba and `straight`), or classified brick by brick and slab by slab (no whole-volume
+// copy), which leaves out, as the brick's texels show, the bricks with no opacity when
+// `skip_empty`.
+enum class Texels { Whole, PerBrick };
+
 // Encodes the non-empty bricks of `t.plan` (or loads them from the cache).
 bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequest& req, const RgbaVolume* straight,
-                   WorkerPool& pool, const CancelToken* cancel, const StageProgress& progress) {
+                   WorkerPool& pool, const CancelToken* cancel, const StageProgress& progress,
+                   Texels texels = Texels::Whole, bool skip_empty = true) {
     const bool whole = t.plan.size() == 1;
+    const bool per_brick = texels == Texels::PerBrick && !is_scalar(t.encoding);
     std::size_t total = 0, done = 0;
     for (const BrickPlan& p : t.plan) total += p.empty ? 0 : 1;
-    for (const BrickPlan& plan : t.plan) {
+    for (BrickPlan& plan : t.plan) {
         if (plan.empty) continue;  // not encoded, not uploaded, not drawn
         PreparedBrick b;
         b.plan = plan;
@@ -133,7 +141,19 @@ bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequ
             on_chunk = [&](std::size_t d, std::size_t n) {
                 progress("encoding", (double(done) + (n ? double(d) / double(n) : 1.0)) / double(total));
             };
-        std::optional<EncodedTexture> tex = encode_brick(v, t, straight, plan, whole, pool, cancel, on_chunk);
+        std::optional<EncodedTexture> tex;
+        if (per_brick) {
+            bool shown = false;
+            tex = encode_classified_region(v.scalars, image_region(plan), t.tf, v.range, t.encoding, t.quality, pool,
+                                           &shown, cancel, on_chunk);
+            if (tex && skip_empty && !shown) {
+                plan.empty = true;  // what mark_empty_bricks finds in the whole classified volume
+                ++done;
+                continue;
+            }
+        } else {
+            tex = encode_brick(v, t, straight, plan, whole, pool, cancel, on_chunk);
+        }
         if (!tex || (cancel && cancel->is_cancelled())) return false;
         b.texture = std::move(*tex);
         if (!key.empty()) cache_store(v.cache_dir, key, b.texture);
@@ -181,6 +201,9 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
     t.quality = req.quality;
     t.tf = req.tf;
     t.plan = plan_bricks(v.dims, v.spec.bricking, options.max_image_dim);
+    // Whoever keeps no scalars keeps no classified volume either (a headless render): then
+    // rgba8 and bc3 are classified brick by brick, the same texels without the whole copy.
+    const bool per_brick = !is_scalar(req.encoding) && options.encode && !options.keep_scalars;
     if (is_scalar(req.encoding)) {
         // Nothing to classify: the shader applies the TF. Only the window depends on it.
         t.window = scalar_window(req.tf, v.range, options.whole_range_window ? 16 : texel_bits(req.encoding));
@@ -200,14 +223,20 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
             check_texture_budget(v, shown, req.encoding, options);
         }
         if (progress) progress("classifying", 0);
-        t.rgba = classify(v.scalars, req.tf, pool);
-        if (cancelled()) return std::nullopt;
-        mark_empty_bricks(t.plan, t.rgba);
-        t.occupancy = summarise_alpha(t.rgba, pool);
+        if (per_brick) {
+            // No classified copy of the whole volume: each brick is classified as it is encoded
+            // (encode_bricks), and the occupancy summary slab by slab.
+            t.occupancy = summarise_classified(v.scalars, req.tf, v.range, pool);
+        } else {
+            t.rgba = classify(v.scalars, req.tf, pool);
+            if (cancelled()) return std::nullopt;
+            mark_empty_bricks(t.plan, t.rgba);
+            t.occupancy = summarise_alpha(t.rgba, pool);
+        }
     }
     // bc3 encodes straight colour, classified from the scalars here and dropped once encoded.
     RgbaVolume straight;
-    if (req.encoding == Encoding::Bc3 && options.encode) {
+    if (req.encoding == Encoding::Bc3 && options.encode && !per_brick) {
         straight = classify_straight(v.scalars, req.tf, pool);
         if (cancelled()) return std::nullopt;
     }
@@ -217,7 +246,9 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
     t.peak_after_classify = resident_memory().peak;
     if (!options.encode) return t;
     t0 = std::chrono::steady_clock::now();
-    if (!encode_bricks(v, t, req, &straight, pool, cancel, progress)) return std::nullopt;
+    if (!encode_bricks(v, t, req, &straight, pool, cancel, progress, per_brick ? Texels::PerBrick : Texels::Whole,
+                       options.skip_empty))
+        return std::nullopt;
     t.encode_ms = ms_since(t0);
     t.peak_after_encode = resident_memory().peak;
     return t;

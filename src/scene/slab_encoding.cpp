@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
+#include "classify/classify.h"
 #include "util/huge_pages.h"
 
 namespace voltex {
@@ -59,6 +62,25 @@ std::optional<EncodedTexture> encode_gradient_region(const Volume& v, const Regi
                         return encode_texture(gradient_texels(v, slab, w, range, gradient_scale, pool),
                                               Encoding::Bc3Gradient, q, pool, cancel, on_chunk);
                     });
+}
+
+std::optional<EncodedTexture> encode_classified_region(const Volume& v, const Region& r, const TransferFunction& tf,
+                                                       ValueRange range, Encoding e, Bc3Quality q, WorkerPool& pool,
+                                                       bool* shown, const CancelToken* cancel, const ProgressFn& progress,
+                                                       std::size_t slab_voxels) {
+    if (e != Encoding::Rgba8 && e != Encoding::Bc3)
+        throw std::invalid_argument(std::string("encode_classified_region: ") + encoding_name(e) +
+                                    " is not pre-classified");
+    bool any = false;
+    std::optional<EncodedTexture> t =
+        by_slabs(r, e, slab_voxels, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk) {
+            const RgbaVolume texels = e == Encoding::Bc3 ? classify_straight_region(v, slab, tf, range, pool)
+                                                         : classify_region(v, slab, tf, range, pool);
+            for (std::size_t i = 3; i < texels.rgba.size() && !any; i += 4) any = texels.rgba[i] != 0;
+            return encode_texture(texels, e, q, pool, cancel, on_chunk);
+        });
+    if (shown) *shown = any;
+    return t;
 }
 
 }  // namespace voltex
