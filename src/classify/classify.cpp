@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <type_traits>
 #include <variant>
 
@@ -66,25 +65,28 @@ RgbaVolume classify_with(const Volume& v, const Region& r, const TransferFunctio
             int lo = 0;
             if constexpr (std::is_integral_v<T>) {
                 int hi = lo = rows && r.dims[0] ? int(row_of(0)[0]) : 0;
-                for (std::size_t row = 0; row < rows; ++row)
-                    for (uint32_t x = 0; x < r.dims[0]; ++x) lo = std::min(lo, int(row_of(row)[x])), hi = std::max(hi, int(row_of(row)[x]));
+                for (std::size_t row = 0; row < rows; ++row) {
+                    const T* src = row_of(row);
+                    for (uint32_t x = 0; x < r.dims[0]; ++x) lo = std::min(lo, int(src[x])), hi = std::max(hi, int(src[x]));
+                }
                 if (std::size_t(hi - lo + 1) * 4 <= out.voxel_count()) {
                     lut.resize(std::size_t(hi - lo) + 1);
                     for (std::size_t i = 0; i < lut.size(); ++i) lut[i] = at(v.rescaled(double(lo + int(i))));
                 }
             }
-            pool.parallel_for(rows, std::max<std::size_t>(1, (std::size_t(1) << 16) / std::max(1u, r.dims[0])),
-                              [&](std::size_t begin, std::size_t end) {
-                                  for (std::size_t row = begin; row < end; ++row) {
-                                      const T* src = row_of(row);
-                                      uint8_t* dst = out.rgba.data() + 4 * row * r.dims[0];
-                                      for (uint32_t x = 0; x < r.dims[0]; ++x, dst += 4) {
-                                          const std::array<uint8_t, 4> c =
-                                              lut.empty() ? at(v.rescaled(double(src[x]))) : lut[std::size_t(int(src[x]) - lo)];
-                                          std::copy(c.begin(), c.end(), dst);
-                                      }
-                                  }
-                              });
+            auto classify_rows = [&](std::size_t begin, std::size_t end) {
+                for (std::size_t row = begin; row < end; ++row) {
+                    const T* src = row_of(row);
+                    uint8_t* dst = out.rgba.data() + 4 * row * r.dims[0];
+                    for (uint32_t x = 0; x < r.dims[0]; ++x, dst += 4) {
+                        const std::array<uint8_t, 4> c =
+                            lut.empty() ? at(v.rescaled(double(src[x]))) : lut[std::size_t(int(src[x]) - lo)];
+                        std::copy(c.begin(), c.end(), dst);
+                    }
+                }
+            };
+            const std::size_t rows_per_chunk = std::max<std::size_t>(1, (std::size_t(1) << 16) / std::max(1u, r.dims[0]));
+            pool.parallel_for(rows, rows_per_chunk, classify_rows);
         },
         v.samples);
     return out;
@@ -201,15 +203,7 @@ RgbaVolume classify_straight_region(const Volume& v, const Region& r, const Tran
     });
     fill_unseen_colour(out, unseen, pool);
     if (tiles.origin == r.origin && tiles.dims == r.dims) return out;
-    RgbaVolume cut;
-    cut.dims = r.dims;
-    cut.rgba.resize(4 * cut.voxel_count());
-    for (uint32_t z = 0; z < r.dims[2]; ++z)
-        for (uint32_t y = 0; y < r.dims[1]; ++y)
-            std::memcpy(&cut.rgba[4 * ((std::size_t(z) * r.dims[1] + y) * r.dims[0])],
-                        out.texel(r.origin[0] - tiles.origin[0], r.origin[1] - tiles.origin[1] + y, z),
-                        4 * std::size_t(r.dims[0]));
-    return cut;
+    return cut_box(out, {r.origin[0] - tiles.origin[0], r.origin[1] - tiles.origin[1], 0}, r.dims);
 }
 
 RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {

@@ -1,7 +1,6 @@
 #include "scene/bricking.h"
 
 #include <algorithm>
-#include <cstring>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -89,15 +88,7 @@ void mark_empty_bricks(std::vector<BrickPlan>& bricks, const RgbaVolume& rgba) {
 }
 
 RgbaVolume extract_brick(const RgbaVolume& rgba, const BrickPlan& b) {
-    RgbaVolume out;
-    out.dims = b.image_dims;
-    out.rgba.resize(4 * out.voxel_count());
-    for (uint32_t z = 0; z < b.image_dims[2]; ++z)
-        for (uint32_t y = 0; y < b.image_dims[1]; ++y)
-            std::memcpy(&out.rgba[4 * ((std::size_t(z) * b.image_dims[1] + y) * b.image_dims[0])],
-                        rgba.texel(b.image_origin[0], b.image_origin[1] + y, b.image_origin[2] + z),
-                        4 * std::size_t(b.image_dims[0]));
-    return out;
+    return cut_box(rgba, b.image_origin, b.image_dims);
 }
 
 SliceBox voxel_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,

@@ -460,10 +460,10 @@ Scene default_scene() {
 
 std::string default_tf_for(const Volume& v) {
     const VoxelType t = v.type();
-    const double lowest = t == VoxelType::I16 ? -32768.0 : 0.0;
-    const bool hounsfield = (t == VoxelType::I16 || t == VoxelType::U16) &&
-                            std::min(v.rescale.apply(lowest), v.rescale.apply(65535.0 + lowest)) < 0;
-    return hounsfield ? "ct-bone" : "grayscale";
+    if (t != VoxelType::I16 && t != VoxelType::U16) return "grayscale";
+    const double lowest = t == VoxelType::I16 ? -32768.0 : 0.0, highest = t == VoxelType::I16 ? 32767.0 : 65535.0;
+    const bool reaches_below_zero = std::min(v.rescale.apply(lowest), v.rescale.apply(highest)) < 0;
+    return reaches_below_zero ? "ct-bone" : "grayscale";
 }
 
 Encoding resolve_encoding(const VolumeSpec& v, const RenderSpec& r) {
