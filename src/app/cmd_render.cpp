@@ -1,12 +1,12 @@
 // voltex render [SCENE.json] [-o out.png] [options]: headless render to PNG, and with
 // --golden G.png the render-and-compare step of a regression test.
 #include <algorithm>
-#include <exception>
-#include <optional>
-#include <thread>
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <thread>
 
 #include "app/cli_args.h"
 #include "app/commands.h"
@@ -15,11 +15,11 @@
 #include "app/scene_options.h"
 #include "scene/gpu_scene.h"
 #include "scene/scene_reference.h"
-#include "util/process_memory.h"
 #include "util/atomic_file.h"
 #include "util/colour_error.h"
 #include "util/image_compare.h"
 #include "util/png_io.h"
+#include "util/process_memory.h"
 
 namespace voltex {
 
@@ -92,8 +92,8 @@ int render(const CommandArgs& argv) {
     po.cache_dir = scene.render.cache_dir;
     po.keep_scalars = reference_step.has_value();  // only the CPU reference reads them after prepare
     po.texture_budget = ctx.device_heap_bytes();     // an oversized scene is refused before its work
-    // The scene's samples as read (before prepare may release them), for --stats.
     PreparedScene prepared = prepare_scene(scene, std::move(reads), pool, po);
+    // The bytes of the samples as read, for --stats (prepare may have released the samples).
     uint64_t voxel_bytes = 0;
     for (const PreparedVolume& v : prepared.volumes)
         voxel_bytes += uint64_t(v.dims[0]) * v.dims[1] * v.dims[2] * voxel_type_size(v.type);

@@ -1,11 +1,10 @@
 #include "scene/gpu_scene.h"
 
-#include "util/process_memory.h"
-
 #include <chrono>
 
 #include "gpu/texture_upload.h"
 #include "render/early_termination.h"
+#include "util/process_memory.h"
 
 namespace voltex {
 namespace {

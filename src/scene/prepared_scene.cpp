@@ -213,13 +213,11 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
         t.occupancy = summarise_values(v.scalars, pool);
     } else {
         if (options.texture_budget && options.encode) {
-            // Which bricks the TF shows is known from their value ranges before classifying (an
-            // upper bound: a brick whose opacity rounds to 0 everywhere counts as shown).
+            // Which bricks the TF shows is known from their value ranges before classifying, by
+            // the scalar encodings' rule (an upper bound here: a brick whose opacity rounds to 0
+            // everywhere counts as shown).
             std::vector<BrickPlan> shown = t.plan;
-            for (BrickPlan& b : shown) {
-                const ValueRange r = region_range(v.scalars, image_region(b), &pool);
-                b.empty = !any_visible(req.tf, v.range, r.min, r.max);
-            }
+            mark_empty_scalar_bricks(shown, v, req.tf, t.window, false, pool);
             check_texture_budget(v, shown, req.encoding, options);
         }
         if (progress) progress("classifying", 0);
