@@ -14,6 +14,7 @@
 
 #include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "classify/transfer_function.h"
 #include "test_support.h"
@@ -315,7 +316,7 @@ TEST(ViewerXvfb, ScreenshotsMatchVoltexRender) {
     CommandRun r = view("match", kSmall,
                  "camera 40 25 1.2\nui off\nscreenshot " + out_path("match_a.png") +
                      "\n"
-                     "drag left 128 128 170 100 4\nprint-state\nwait 0.5\nprint-state\nprint-camera\nscreenshot " +
+                     "drag left 128 128 170 100 4\nprint-state\nwait-full\nprint-state\nprint-camera\nscreenshot " +
                      out_path("match_b.png") +
                      "\n"
                      "key plus\nkey f\nscreenshot " + out_path("match_c.png") +
@@ -335,9 +336,10 @@ TEST(ViewerXvfb, ScreenshotsMatchVoltexRender) {
     ASSERT_EQ(states.size(), 2u) << r.out;
     const std::string after_f = states[0].first, after_e = states[1].second;
     EXPECT_NE(states[0].second, after_e) << "E changed no encoding";
-    // While the camera moved it was drawn at 4x the spacing; once still, at the chosen one.
-    EXPECT_NE(r.out.find("state: interactive yes, spacing drawn 2,"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("state: interactive no, spacing drawn 0.5,"), std::string::npos) << r.out;
+    // While the camera moved it was drawn as drafts at 4x the spacing; once still, refined to
+    // the chosen one.
+    EXPECT_NE(r.out.find("state: interactive yes, spacing drawn 2, draft "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("state: interactive no, spacing drawn 0.5, full 256x256,"), std::string::npos) << r.out;
     Rgba8Image a = read_png_rgba8(out_path("match_a.png")), b = read_png_rgba8(out_path("match_b.png"));
     expect_same_pixels("scripted camera", a, render("match_a", kSmall + " " + kCamera));
     expect_same_pixels("after a drag", b, render("match_b", kSmall + " " + dragged));
@@ -405,6 +407,54 @@ TEST(ViewerXvfb, CutPlaneMatchesRenderWithTheSameClipPlane) {
     const Rgba8Image whole = read_png_rgba8(out_path("cut_a.png")), cut = read_png_rgba8(out_path("cut_b.png"));
     expect_different("the cut", whole, cut);
     expect_same_pixels("cut plane", cut, render("cut_b", kSmall + " " + kCamera + " --clip-plane " + plane));
+}
+
+// Issue 14, item 1: the viewer never waits for a long frame. A full frame at a fine spacing
+// (thousands of slices) is being rendered when a mouse drag starts; the drag's events are
+// served by drafts (reduced resolution, coarse spacing) that start no later than the draft
+// in progress ends, the long frame gives way between its parts, and once the drag stops
+// the refinement ends at the full picture `voltex render` gives for the final camera.
+TEST(ViewerXvfb, InputDuringALongFrameTakesOverWithinADraft) {
+    VOLTEX_REQUIRE_DISPLAY();
+    const std::string stats = out_path("long_frame.json");
+    CommandRun r = view("long", kSmall + " " + kCamera + " --stats " + stats,
+                        "ui off\nspacing 0.05\nwait-rendering full\norbit 60 0.6\nwait-full\nprint-camera\n"
+                        "print-state\nscreenshot " + out_path("long_final.png") + "\nquit\n");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.out, m, std::regex("camera: (--azimuth \\S+ --elevation \\S+ --zoom \\S+)")))
+        << r.out;
+    const std::string camera = m[1];
+    EXPECT_NE(r.out.find("spacing drawn 0.05, full 256x256"), std::string::npos) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(std::ifstream(stats));
+    const nlohmann::json& sum = j["summary"];
+    std::cout << "viewer stats: " << sum.dump() << "\n";
+
+    // The full frame that was running when the drag began stopped with parts left.
+    bool full_gave_way = false;
+    for (const auto& c : j["cancelled"])
+        if (c["quality"] == "full" && c["parts_left"].get<int>() > 0) full_gave_way = true;
+    EXPECT_TRUE(full_gave_way) << j["cancelled"].dump();
+    // Every event of the drag began its render within one draft frame (FrameLog's rule,
+    // kWaitSlackMs beyond it), and the drag was shown as drafts, coarser than the full frame.
+    ASSERT_GT(sum["events"].get<int>(), 10);
+    EXPECT_EQ(sum["events_waiting_over_one_draft"].get<int>(), 0) << j["events"].dump();
+    EXPECT_GE(sum["drafts"].get<int>(), 2);
+    for (const auto& e : j["events"]) EXPECT_TRUE(e.contains("delay_ms")) << "never shown: " << e.dump();
+    double longest_draft = 0;
+    for (const auto& rd : j["renders"])
+        if (rd["quality"] == "draft") {
+            EXPECT_GE(rd["spacing"].get<double>(), 1.0);
+            EXPECT_LE(rd["width"].get<int>(), 256);
+            longest_draft = std::max(longest_draft, rd["ms"].get<double>());
+        }
+    // A draft costs a fraction of the full frame (here ~20x fewer slices).
+    EXPECT_LT(longest_draft, sum["full_median_ms"].get<double>() / 2);
+    // Refinement ended at the full quality of the final view, and it is `voltex render`'s picture.
+    const nlohmann::json& last = j["renders"].back();
+    EXPECT_EQ(last["quality"], "full");
+    EXPECT_EQ(last["serial"], j["events"].back()["serial"]);
+    expect_same_pixels("final full frame", read_png_rgba8(out_path("long_final.png")),
+                       render("long_final", kSmall + " " + camera + " --spacing 0.05"));
 }
 
 // With the UI drawn (ImGui's Vulkan backend, the help overlay), keys that re-encode, and

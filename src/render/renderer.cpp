@@ -50,6 +50,10 @@ struct Renderer::Impl {
     bool counting = false;
     UniqueQueryPool queries;                   // occlusion, one per slice pass, when counting
     uint32_t query_capacity = 0, queries_used = 0;
+    // The frame begin_frame() set up, recorded part by part.
+    SliceGeometry frame;
+    SlicePushConstants push{};
+    uint32_t parts = 0, next_part = 0;
 
     void ensure_queries(uint32_t n) {
         if (queries && query_capacity >= n) return;
@@ -263,7 +267,7 @@ void Renderer::set_counting(bool on) {
 
 void Renderer::set_clip_planes(std::vector<ClipPlane> planes) { impl_->modes.clip_planes = std::move(planes); }
 
-FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 scene_centre, double step, double delta0) {
+FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, double step, double delta0) {
     Impl& m = *impl_;
     FrameInfo info;
     auto t0 = std::chrono::steady_clock::now();
@@ -279,10 +283,11 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     grouping.groups = m.box_set;
     grouping.hulls = m.set_hulls;
     if (f2b && m.modes.compositing.eps > 0) grouping.segment_planes = std::max<uint32_t>(m.modes.compositing.every, 1);
-    SliceGeometry geo = m.modes.section ? build_section_geometry(slice_boxes, *m.modes.section, m.modes.clip_planes)
-                                        : build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes,
-                                                               f2b ? SliceOrder::FrontToBack : SliceOrder::BackToFront,
-                                                               grouping);
+    m.frame = m.modes.section ? build_section_geometry(slice_boxes, *m.modes.section, m.modes.clip_planes)
+                              : build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes,
+                                                     f2b ? SliceOrder::FrontToBack : SliceOrder::BackToFront,
+                                                     grouping);
+    const SliceGeometry& geo = m.frame;
     info.planes = geo.planes;
     info.polygons = geo.polygons;
     if (!geo.vertices.empty()) {
@@ -292,7 +297,8 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     }
     info.geometry_ms = ms_since(t0);
 
-    SlicePushConstants pc{};
+    SlicePushConstants& pc = m.push;
+    pc = {};
     glm::mat4 vp(cam.view_proj);
     std::memcpy(pc.view_proj, glm::value_ptr(vp), sizeof(pc.view_proj));
     pc.eye_exponent[0] = float(cam.eye.x), pc.eye_exponent[1] = float(cam.eye.y), pc.eye_exponent[2] = float(cam.eye.z);
@@ -300,37 +306,52 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     pc.forward_ortho[0] = float(cam.forward.x), pc.forward_ortho[1] = float(cam.forward.y);
     pc.forward_ortho[2] = float(cam.forward.z), pc.forward_ortho[3] = cam.orthographic ? 1.0f : 0.0f;
 
+    m.queries_used = 0;
+    m.next_part = 0;
+    // Front to back, a part is one segment: its pass opens and closes inside it. Back to
+    // front and the projections are one pass, so one part.
+    m.parts = f2b ? std::max<uint32_t>(uint32_t(geo.segment_starts.size()), 2) - 1 : 1;
+    return info;
+}
+
+uint32_t Renderer::parts_left() const { return impl_->parts - impl_->next_part; }
+
+bool Renderer::record_parts(VkCommandBuffer cb, uint32_t count, FrameInfo& info) {
+    Impl& m = *impl_;
+    const SliceGeometry& geo = m.frame;
+    const SlicePushConstants& pc = m.push;
     const glm::vec3 bg = target_.background;
     const uint32_t all = uint32_t(geo.vertices.size());
-    m.queries_used = 0;
-    if (m.counting) {
-        const uint32_t passes = std::max<uint32_t>(uint32_t(geo.segment_starts.size()), 1);
-        m.ensure_queries(passes);
-        vkCmdResetQueryPool(cb, m.queries, 0, passes);
+    if (m.next_part == 0 && m.counting) {
+        m.ensure_queries(m.parts);
+        vkCmdResetQueryPool(cb, m.queries, 0, m.parts);
     }
-    if (f2b) {
+    const uint32_t end = std::min(m.parts, m.next_part + std::max<uint32_t>(count, 1));
+    if (m.front_to_back()) {
         // Slices under the picture, nearest first; every `every` planes the mask stops the
         // rays that are opaque (eps 0: none stop).
-        m.early->begin(cb, true);
-        for (std::size_t seg = 0; seg + 1 < geo.segment_starts.size(); ++seg) {
-            if (seg > 0) {
+        for (uint32_t seg = m.next_part; seg < end; ++seg) {
+            m.early->begin(cb, seg == 0);
+            if (seg + 1 < geo.segment_starts.size())
+                m.counted(cb, [&] {
+                    m.draw_slices(cb, m.early->slice_pass(), geo, pc, info, geo.segment_starts[seg],
+                                  geo.segment_starts[seg + 1], true);
+                });
+            if (seg + 1 < m.parts) {
                 m.early->refresh_mask(cb, float(1.0 - m.modes.compositing.eps));
-                m.early->begin(cb, false);
                 ++info.mask_refreshes;
             }
-            m.counted(cb, [&] {
-                m.draw_slices(cb, m.early->slice_pass(), geo, pc, info, geo.segment_starts[seg],
-                              geo.segment_starts[seg + 1], true);
-            });
         }
-        m.early->finish(cb, bg);
-        return info;
+        m.next_part = end;
+        if (m.next_part == m.parts) m.early->finish(cb, bg);
+        return m.next_part == m.parts;
     }
+    m.next_part = m.parts;
     if (m.modes.blend == BlendMode::Composite || m.volumes.empty()) {
         m.begin_pass(cb, m.target, {{bg.r, bg.g, bg.b, 1.0f}});
         m.counted(cb, [&] { m.draw_slices(cb, m.target.pass, geo, pc, info, 0, all, false); });
         vkCmdEndRenderPass(cb);
-        return info;
+        return true;
     }
     m.begin_pass(cb, *m.accumulation, {{0, 0, 0, 0}});
     m.counted(cb, [&] { m.draw_slices(cb, m.accumulation->pass, geo, pc, info, 0, all, false); });
@@ -339,6 +360,12 @@ FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 sce
     m.resolve->record(cb, m.target.width, m.target.height, m.modes.blend, bg, m.modes.window_level,
                       m.volumes.front().window);
     vkCmdEndRenderPass(cb);
+    return true;
+}
+
+FrameInfo Renderer::record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 scene_centre, double step, double delta0) {
+    FrameInfo info = begin_frame(cam, scene_centre, step, delta0);
+    record_parts(cb, parts_left(), info);
     return info;
 }
 

@@ -90,6 +90,17 @@ public:
     // next record().
     FrameInfo record(VkCommandBuffer cb, const Camera& cam, glm::dvec3 scene_centre, double step, double delta0);
 
+    // The same frame recorded in parts, for a viewer that must not hold the queue for a
+    // whole frame: begin_frame() builds the slices and writes the vertex buffer (no part of
+    // an earlier frame may still be pending), then record_parts() records the next `count`
+    // parts into a command buffer, returning true with the last. A part front to back is
+    // one segment between mask refreshes, so its passes open and close inside it; back to
+    // front and the projections are one part. The parts, submitted in order, draw exactly
+    // what record() draws.
+    FrameInfo begin_frame(const Camera& cam, glm::dvec3 scene_centre, double step, double delta0);
+    bool record_parts(VkCommandBuffer cb, uint32_t count, FrameInfo& info);
+    uint32_t parts_left() const;
+
     // Counts the slice fragments that pass the stencil test (all of them back to front) into
     // FrameInfo::fragments_passed: an occlusion query, render() only. Throws voltex::Error
     // where the device cannot count exactly (no occlusionQueryPrecise).

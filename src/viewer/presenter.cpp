@@ -60,21 +60,25 @@ Presenter::Presenter(VulkanContext& ctx, VkSurfaceKHR surface, VkExtent2D extent
     swapchain_ = create_swapchain(ctx, surface, format, extent);
     overlay_pass_ = make_overlay_pass(dev, format.format);
     create_per_image_objects();
-    acquired_ = make_semaphore(dev);
-    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VkFence fence = VK_NULL_HANDLE;
-    vk_check(vkCreateFence(dev, &fi, nullptr, &fence), "vkCreateFence");
-    done_ = UniqueFence(dev, fence);
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = ctx.command_pool();
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    vk_check(vkAllocateCommandBuffers(dev, &ai, &cb_), "vkAllocateCommandBuffers");
+    for (InFlight& f : frames_) {
+        f.acquired = make_semaphore(dev);
+        VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+        fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;  // the first wait passes
+        VkFence fence = VK_NULL_HANDLE;
+        vk_check(vkCreateFence(dev, &fi, nullptr, &fence), "vkCreateFence");
+        f.done = UniqueFence(dev, fence);
+        VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+        ai.commandPool = ctx.command_pool();
+        ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        ai.commandBufferCount = 1;
+        vk_check(vkAllocateCommandBuffers(dev, &ai, &f.cb), "vkAllocateCommandBuffers");
+    }
 }
 
 Presenter::~Presenter() {
     vkDeviceWaitIdle(ctx_.device());
-    if (cb_) vkFreeCommandBuffers(ctx_.device(), ctx_.command_pool(), 1, &cb_);
+    for (InFlight& f : frames_)
+        if (f.cb) vkFreeCommandBuffers(ctx_.device(), ctx_.command_pool(), 1, &f.cb);
 }
 
 void Presenter::check_blit_source(VkFormat format) const {
@@ -107,8 +111,14 @@ void Presenter::recreate(VkExtent2D extent) {
 
 std::optional<FrameResult> Presenter::draw(const FrameRecipe& recipe) {
     const VkDevice dev = ctx_.device();
+    const auto t0 = std::chrono::steady_clock::now();
+    InFlight& f = frames_[frame_];
+    VkFence fence = f.done;
+    // The frame that used these objects two frames ago: long done, unless a render queued
+    // before it is still running.
+    vk_check(vkWaitForFences(dev, 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
     uint32_t index = 0;
-    VkResult r = vkAcquireNextImageKHR(dev, swapchain_.handle, UINT64_MAX, acquired_, VK_NULL_HANDLE, &index);
+    VkResult r = vkAcquireNextImageKHR(dev, swapchain_.handle, UINT64_MAX, f.acquired, VK_NULL_HANDLE, &index);
     if (r == VK_ERROR_OUT_OF_DATE_KHR) {
         stale_ = true;
         return std::nullopt;
@@ -119,18 +129,19 @@ std::optional<FrameResult> Presenter::draw(const FrameRecipe& recipe) {
         vk_check(r, "vkAcquireNextImageKHR");
     if (recipe.read_back && !swapchain_.can_read_back)
         throw Error("view: screenshot: this window's images cannot be read back on '" + ctx_.device_name() + "'");
+    vk_check(vkResetFences(dev, 1, &fence), "vkResetFences");
+    frame_ = (frame_ + 1) % kFramesInFlight;
 
-    const auto t0 = std::chrono::steady_clock::now();
     const VkExtent2D e = swapchain_.extent;
     const VkImage image = swapchain_.images[index];
-    vk_check(vkResetCommandBuffer(cb_, 0), "vkResetCommandBuffer");
+    VkCommandBuffer cb = f.cb;
+    vk_check(vkResetCommandBuffer(cb, 0), "vkResetCommandBuffer");
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vk_check(vkBeginCommandBuffer(cb_, &bi), "vkBeginCommandBuffer");
-    if (recipe.render) recipe.render(cb_);
+    vk_check(vkBeginCommandBuffer(cb, &bi), "vkBeginCommandBuffer");
 
-    // The source is in TRANSFER_SRC_OPTIMAL after the renderer's pass (or a previous frame).
-    transition_image(cb_, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+    // The source is in TRANSFER_SRC_OPTIMAL, written by a transfer submitted earlier.
+    transition_image(cb, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                      VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
                      VK_ACCESS_TRANSFER_WRITE_BIT);
     VkImageBlit blit{};
@@ -138,55 +149,56 @@ std::optional<FrameResult> Presenter::draw(const FrameRecipe& recipe) {
     blit.dstSubresource = blit.srcSubresource;
     blit.srcOffsets[1] = {int32_t(e.width), int32_t(e.height), 1};
     blit.dstOffsets[1] = blit.srcOffsets[1];
-    vkCmdBlitImage(cb_, recipe.source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
+    vkCmdBlitImage(cb, recipe.source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
                    VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
 
     VkRenderPassBeginInfo rb{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rb.renderPass = overlay_pass_;
     rb.framebuffer = framebuffers_[index];
     rb.renderArea = {{0, 0}, e};
-    vkCmdBeginRenderPass(cb_, &rb, VK_SUBPASS_CONTENTS_INLINE);
-    if (recipe.overlay) recipe.overlay(cb_);
-    vkCmdEndRenderPass(cb_);
+    vkCmdBeginRenderPass(cb, &rb, VK_SUBPASS_CONTENTS_INLINE);
+    if (recipe.overlay) recipe.overlay(cb);
+    vkCmdEndRenderPass(cb);
 
     GpuBuffer readback;
     if (recipe.read_back) {
         readback = create_buffer(ctx_, VkDeviceSize(e.width) * e.height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                  true, "screenshot readback", MemoryKind::Readback);
-        transition_image(cb_, image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+        transition_image(cb, image, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                          VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
         VkBufferImageCopy region{};
         region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         region.imageExtent = {e.width, e.height, 1};
-        vkCmdCopyImageToBuffer(cb_, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.buffer, 1, &region);
-        transition_image(cb_, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+        vkCmdCopyImageToBuffer(cb, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.buffer, 1, &region);
+        transition_image(cb, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
                          VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
-        transfer_to_host_barrier(cb_, readback.buffer);
+        transfer_to_host_barrier(cb, readback.buffer);
     }
-    vk_check(vkEndCommandBuffer(cb_), "vkEndCommandBuffer");
+    vk_check(vkEndCommandBuffer(cb), "vkEndCommandBuffer");
 
     // Only the blit touches the swapchain image before the overlay pass: wait there.
     VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
-    VkSemaphore acquired = acquired_, rendered = rendered_[index];
+    VkSemaphore acquired = f.acquired, rendered = rendered_[index];
     VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     si.waitSemaphoreCount = 1;
     si.pWaitSemaphores = &acquired;
     si.pWaitDstStageMask = &wait_stage;
     si.commandBufferCount = 1;
-    si.pCommandBuffers = &cb_;
+    si.pCommandBuffers = &cb;
     si.signalSemaphoreCount = 1;
     si.pSignalSemaphores = &rendered;
-    VkFence fence = done_;
     vk_check(vkQueueSubmit(ctx_.queue(), 1, &si, fence), "vkQueueSubmit");
-    vk_check(vkWaitForFences(dev, 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-    vk_check(vkResetFences(dev, 1, &fence), "vkResetFences");
 
     FrameResult out;
-    out.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (recipe.read_back)
+    if (recipe.read_back) {
+        vk_check(vkWaitForFences(dev, 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
         out.picture = to_rgba(static_cast<const uint8_t*>(readback.mapped()), e, swapchain_.format.format);
+    }
 
+    // With lavapipe the window system copies the picture on the CPU here, a few ms at
+    // 1024x768; the next render is submitted after it, since a present queued behind a
+    // render's parts would make this call wait for them.
     VkSwapchainKHR sc = swapchain_.handle;
     VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
     pi.waitSemaphoreCount = 1;
@@ -199,6 +211,7 @@ std::optional<FrameResult> Presenter::draw(const FrameRecipe& recipe) {
         stale_ = true;
     else
         vk_check(r, "vkQueuePresentKHR");
+    out.frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return out;
 }
 

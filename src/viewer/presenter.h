@@ -1,11 +1,12 @@
 // Presenter: the swapchain and what one frame on screen needs: a command buffer, a fence,
 // semaphores, and the overlay render pass that draws the UI over the swapchain image.
 //
-// A frame: (optionally) re-render the offscreen target, blit it to the swapchain image at
-// equal size with nearest filtering (so the pixels are the renderer's, converted to 8 bits
-// once), draw the overlay, (optionally) read the image back, present. One frame in flight:
-// the renderer rewrites its vertex buffer every frame, and a viewer that redraws only when
-// something changed gains little from overlapping frames.
+// A frame: blit the picture on show (the viewer's display image, see progressive_renderer.h)
+// to the swapchain image at equal size with nearest filtering (so the pixels are the
+// renderer's, converted to 8 bits once), draw the overlay, (optionally) read the image back,
+// present. Two frames in flight: draw() waits only for the frame before the previous one,
+// so a volume render queued ahead of it never stalls the UI thread; a screenshot waits for
+// its own frame.
 #pragma once
 #include <functional>
 #include <optional>
@@ -16,14 +17,13 @@
 namespace voltex {
 
 struct FrameRecipe {
-    std::function<void(VkCommandBuffer)> render;   // optional: re-renders the offscreen target
-    VkImage source = VK_NULL_HANDLE;               // that target, TRANSFER_SRC_OPTIMAL, swapchain size
+    VkImage source = VK_NULL_HANDLE;               // the picture: TRANSFER_SRC_OPTIMAL, swapchain size
     std::function<void(VkCommandBuffer)> overlay;  // optional: draws inside the overlay pass
     bool read_back = false;                        // copy the finished swapchain image to the host
 };
 
 struct FrameResult {
-    double frame_ms = 0;               // recording + GPU work, up to the fence; no vsync wait
+    double frame_ms = 0;               // CPU time of draw(): waiting for a free frame, recording, submitting
     std::optional<Rgba8Image> picture;  // when read_back: exactly the presented bytes (RGBA order)
 };
 
@@ -58,9 +58,14 @@ private:
     UniqueRenderPass overlay_pass_;
     std::vector<UniqueFramebuffer> framebuffers_;  // per swapchain image
     std::vector<UniqueSemaphore> rendered_;        // per swapchain image: present waits on it
-    UniqueSemaphore acquired_;
-    UniqueFence done_;
-    VkCommandBuffer cb_ = VK_NULL_HANDLE;
+    struct InFlight {
+        UniqueSemaphore acquired;
+        UniqueFence done;  // created signalled
+        VkCommandBuffer cb = VK_NULL_HANDLE;
+    };
+    static constexpr uint32_t kFramesInFlight = 2;
+    InFlight frames_[kFramesInFlight];
+    uint32_t frame_ = 0;
     bool stale_ = false;
 };
 

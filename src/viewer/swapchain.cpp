@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <vector>
 
 namespace voltex {
 
@@ -74,7 +75,18 @@ Swapchain create_swapchain(VulkanContext& ctx, VkSurfaceKHR surface, VkSurfaceFo
     ci.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
     ci.preTransform = caps.currentTransform;
     ci.compositeAlpha = alpha;
-    ci.presentMode = VK_PRESENT_MODE_FIFO_KHR;  // vsync; the one mode every driver must offer
+    // Mailbox where offered: no tearing, and a present never waits for the display, so the
+    // loop goes straight on to the next render. FIFO (vsync) is the one mode every driver
+    // must offer, and what is left.
+    ci.presentMode = VK_PRESENT_MODE_FIFO_KHR;
+    uint32_t modes = 0;
+    vk_check(vkGetPhysicalDeviceSurfacePresentModesKHR(ctx.physical_device(), surface, &modes, nullptr),
+             "vkGetPhysicalDeviceSurfacePresentModesKHR");
+    std::vector<VkPresentModeKHR> offered(modes);
+    vk_check(vkGetPhysicalDeviceSurfacePresentModesKHR(ctx.physical_device(), surface, &modes, offered.data()),
+             "vkGetPhysicalDeviceSurfacePresentModesKHR");
+    if (std::find(offered.begin(), offered.end(), VK_PRESENT_MODE_MAILBOX_KHR) != offered.end())
+        ci.presentMode = VK_PRESENT_MODE_MAILBOX_KHR;
     ci.clipped = VK_TRUE;
     ci.oldSwapchain = old;
     VkSwapchainKHR handle = VK_NULL_HANDLE;

@@ -17,6 +17,7 @@ namespace voltex {
 namespace {
 
 constexpr double kMinSpacing = 1.0 / 64, kMaxSpacing = 16;
+constexpr double kRefineAboveMs = 1800;
 
 ViewerApp& app_of(GLFWwindow* w) { return *static_cast<ViewerApp*>(glfwGetWindowUserPointer(w)); }
 
@@ -164,7 +165,7 @@ void ViewerApp::typed(unsigned codepoint) {
 
 void ViewerApp::set_cut(bool on) {
     cut_ = on;
-    scene_dirty_ = true;
+    invalidate("cut");
 }
 
 void ViewerApp::key(int glfw_key) {
@@ -184,17 +185,22 @@ void ViewerApp::mouse_move(double x, double y) {
     if (camera_.mode == DragMode::None || !presenter_) return;
     VkExtent2D e = presenter_->extent();
     Camera cam = make_orbit_camera(camera_.params, scene_.prepared.centre, scene_.prepared.radius, e.width, e.height);
-    if (drag_to(camera_, x, y, cam, scene_.prepared.radius)) moved();
+    if (drag_to(camera_, x, y, cam, scene_.prepared.radius)) moved("drag");
 }
 
 void ViewerApp::scroll(double clicks) {
-    if (scroll_zoom(camera_, clicks)) moved();
+    if (scroll_zoom(camera_, clicks)) moved("scroll");
 }
 
-void ViewerApp::moved() {
+void ViewerApp::moved(const char* cause) {
     interactive_ = true;
     last_motion_ = glfwGetTime();
+    invalidate(cause);
+}
+
+void ViewerApp::invalidate(const char* cause) {
     scene_dirty_ = true;
+    log_.event(glfwGetTime(), cause, ++view_serial_);
 }
 
 // --- camera, volumes, settings --------------------------------------------------------------
@@ -202,13 +208,13 @@ void ViewerApp::moved() {
 void ViewerApp::set_camera(const CameraParams& p) {
     make_orbit_camera(p, scene_.prepared.centre, scene_.prepared.radius, 1, 1);  // throws for values that make no image
     camera_.params = p;
-    scene_dirty_ = true;
+    invalidate("camera");
 }
 
 void ViewerApp::reset_camera() {
     reset_view(camera_);
     interactive_ = false;
-    scene_dirty_ = true;
+    invalidate("reset");
 }
 
 void ViewerApp::select_volume(std::size_t i) {
@@ -229,10 +235,11 @@ void ViewerApp::set_tf(std::size_t i, const TransferFunction& tf) {
     ViewerVolumeState& st = scene_.state.at(i);
     st.tf = tf;
     if (tf_edit_cost(scene_, i, tf, st.wanted) == TfEditCost::TablesOnly) {
+        if (renderer_) renderer_->wait_idle();  // parts in flight read the tables
         apply_tf_tables(*ctx_, scene_, i, tf);
         if (renderer_) update_renderer_scene();  // bricks the TF shows may have changed
         note_.clear();
-        scene_dirty_ = true;
+        moved("tf");  // drafts while the TF is being edited
     } else {
         if (is_scalar(st.wanted) && st.wanted == v.textures.encoding)
             note_ = "re-encoding volume " + std::to_string(i) + ": the TF shows values outside its scalar window";
@@ -255,18 +262,18 @@ void ViewerApp::next_preset(std::size_t i) {
 void ViewerApp::set_visible(std::size_t i, bool visible) {
     scene_.state.at(i).visible = visible;
     if (renderer_) update_renderer_scene();
-    scene_dirty_ = true;
+    invalidate("visible");
 }
 
 void ViewerApp::set_spacing(double voxels) {
     spacing_ = std::clamp(voxels, kMinSpacing, kMaxSpacing);
-    scene_dirty_ = true;
+    invalidate("spacing");
 }
 
 void ViewerApp::set_framebuffer(FramebufferFormat f) {
     framebuffer_ = f;  // ensure_renderer() makes the new target before the next frame
     framebuffer_reason_ = std::string(framebuffer_name(f)) + " (asked for)";
-    scene_dirty_ = true;
+    invalidate("framebuffer");
 }
 
 Encoding ViewerApp::encoding() const {
@@ -337,7 +344,7 @@ void ViewerApp::request_screenshot(const std::string& path) {
     // the second; two frames first, so the picture shows the UI as it settles.
     screenshot_warmup_ = 2;
     if (interactive_) {
-        interactive_ = false;  // a screenshot shows the chosen spacing, not the coarse one
+        interactive_ = false;  // a screenshot shows the full setting, not a draft
         scene_dirty_ = true;
     }
     redraw_ui(1);
@@ -346,6 +353,11 @@ void ViewerApp::request_screenshot(const std::string& path) {
 void ViewerApp::request_frames(uint32_t n) {
     frames_left_ = n;
     frame_times_.clear();
+    scene_dirty_ = true;
+}
+
+bool ViewerApp::full_shown() const {
+    return view_shown() && stats_.quality == Quality::Full && !(renderer_ && renderer_->busy());
 }
 
 bool ViewerApp::encodes_idle() const { return !encoder_->status().busy; }
@@ -371,10 +383,17 @@ int ViewerApp::run() {
         if (script_) script_->step(*this, glfwGetTime());
         update_motion();
         if (quit_ || !ensure_swapchain()) continue;
+        ensure_renderer();
+        schedule(glfwGetTime());
+        collect_renders(glfwGetTime());
         const bool progress_due = ui_visible_ && !encodes_idle() && glfwGetTime() - last_progress_frame_ > 0.1;
-        if (scene_dirty_ || ui_frames_ > 0 || frames_left_ > 0 || screenshot_ || progress_due) draw_frame();
+        if (fresh_picture_ || ui_frames_ > 0 || progress_due) present();
     }
     shutdown_gpu();
+    if (!options_.stats_path.empty()) {
+        log_.write(options_.stats_path, ctx_->device_name(), kDraftTargetMs);
+        std::cout << "view: stats " << options_.stats_path << std::endl;
+    }
     if (ctx_->validation_enabled() && ctx_->validation_message_count() > 0) {
         std::cerr << "voltex: " << ctx_->validation_message_count() << " Vulkan validation message(s)\n";
         return 3;
@@ -385,10 +404,13 @@ int ViewerApp::run() {
 void ViewerApp::wait_for_events() {
     // Minimised, nothing is drawn: sleep until an event (a finished encode posts one).
     const bool drawable = !minimised();
-    const bool now = drawable && (scene_dirty_ || ui_frames_ > 0 || frames_left_ > 0 || screenshot_);
+    const bool rendering = renderer_ && renderer_->busy();
+    const bool now = drawable && (fresh_picture_ || ui_frames_ > 0 || (scene_dirty_ && !rendering));
     const bool soon = (script_ && !script_->finished()) || (drawable && (interactive_ || !encodes_idle()));
     if (now)
         glfwPollEvents();
+    else if (drawable && rendering)
+        glfwWaitEventsTimeout(0.002);  // parts finish without an event: look again soon
     else if (soon)
         glfwWaitEventsTimeout(0.02);
     else
@@ -398,6 +420,7 @@ void ViewerApp::wait_for_events() {
 void ViewerApp::collect_encodes() {
     std::vector<EncodeResult> done = encoder_->take_finished();
     if (done.empty()) return;
+    if (renderer_) renderer_->wait_idle();  // the old textures may be in use
     for (EncodeResult& r : done) upload_volume(*ctx_, scene_, r.volume, std::move(r.textures));
     if (encodes_idle()) note_.clear();
     if (renderer_) update_renderer_scene();
@@ -408,7 +431,7 @@ void ViewerApp::collect_encodes() {
 void ViewerApp::update_motion() {
     if (interactive_ && glfwGetTime() - last_motion_ > kMotionSettleSeconds) {
         interactive_ = false;
-        scene_dirty_ = true;  // draw the chosen spacing again
+        scene_dirty_ = true;  // refine to the chosen setting
         redraw_ui();
     }
 }
@@ -426,72 +449,104 @@ bool ViewerApp::ensure_swapchain() {
     return true;
 }
 
-void ViewerApp::ensure_renderer() {
-    const VkExtent2D e = presenter_->extent();
-    if (renderer_) {
-        const TargetDesc& t = renderer_->target();
-        if (t.width == e.width && t.height == e.height && t.format == framebuffer_) return;
-    }
-    presenter_->check_blit_source(vk_format(framebuffer_));
-    renderer_.reset();  // its target goes before the new one is allocated
-    renderer_ = std::make_unique<Renderer>(*ctx_, TargetDesc{e.width, e.height, framebuffer_,
-                                                             scene_.prepared.scene.render.background});
-    renderer_->set_modes(render_modes(scene_.prepared.scene.render));
-    update_renderer_scene();
-    scene_dirty_ = true;
+void ViewerApp::write_tables(double step) {
+    const PreparedScene& ps = scene_.prepared;
+    if (ps.scene.render.preintegrated) write_preintegration(*ctx_, scene_.gpu, ps, step, *ui_pool_);
 }
 
-void ViewerApp::draw_frame() {
-    // The UI first: its widgets may change settings that this frame should already show.
+void ViewerApp::ensure_renderer() {
+    const VkExtent2D e = presenter_->extent();
+    if (renderer_ && same(renderer_->extent(), e) && renderer_->format() == framebuffer_) return;
+    presenter_->check_blit_source(vk_format(framebuffer_));
+    renderer_.reset();  // its targets go before the new ones are allocated
+    const RenderSpec& r = scene_.prepared.scene.render;
+    renderer_ = std::make_unique<ProgressiveRenderer>(*ctx_, e, framebuffer_, r.background, render_modes(r),
+                                                      [this](double step) { write_tables(step); });
+    update_renderer_scene();
+    scene_dirty_ = true;
+    shown_serial_ = 0;  // the display image holds nothing yet
+}
+
+void ViewerApp::schedule(double now) {
+    if (!scene_dirty_) return;
+    // A draft in progress finishes first: while the view moves a newer one would be
+    // replaced again before it showed anything, and once it stops, the draft of the latest
+    // view is the first step of the refinement anyway. Refinement gives way at once.
+    const std::optional<Quality> running = renderer_->running();
+    if (running == Quality::Draft && (interactive_ || renderer_->running_serial() == view_serial_)) return;
+    const double coarse = std::max(spacing_ * kInteractiveSpacingFactor, kMinCoarseSpacing);
+    std::vector<StepSpec> steps;
+    if (frames_left_ > 0) {
+        steps = {{Quality::Full, spacing_}};  // --frames / `frames N`: full frames, timed
+    } else if (interactive_) {
+        steps = {{Quality::Draft, coarse}};
+    } else {
+        // Refinement, cheapest first, only where the full picture takes long enough that
+        // showing something earlier matters.
+        const bool slow = last_full_ms_ < 0 || last_full_ms_ > 3 * kDraftTargetMs;
+        if (slow && shown_serial_ != view_serial_) steps.push_back({Quality::Draft, coarse});
+        // The refined step delays the full one by about a quarter of its time: only where
+        // the full picture is slow enough that a sharp one earlier is worth that.
+        if (slow && last_full_ms_ > kRefineAboveMs) steps.push_back({Quality::Refined, coarse});
+        steps.push_back({Quality::Full, spacing_});
+    }
+    const PreparedScene& ps = scene_.prepared;
+    FrameView view{camera_.params, ps.centre, ps.radius, ps.delta0, ps.scene.render.clip_planes, cut_};
+    renderer_->start(std::move(steps), view, view_serial_);
+    log_.job_started(now, view_serial_);
+    scene_dirty_ = false;
+}
+
+void ViewerApp::collect_renders(double now) {
+    for (const JobCancelled& c : renderer_->take_cancelled()) log_.cancelled(c);
+    for (const StepDone& d : renderer_->poll(now)) {
+        log_.step(d);
+        fresh_picture_ = true;
+        shown_serial_ = d.serial;
+        stats_.render_ms = d.ms;
+        stats_.render = d.info;
+        stats_.spacing_drawn = d.spacing;
+        stats_.quality = d.quality;
+        stats_.drawn_width = d.width;
+        stats_.drawn_height = d.height;
+        if (d.quality == Quality::Full) last_full_ms_ = d.ms;
+        if (frames_left_ > 0 && d.quality == Quality::Full) {
+            frame_times_.push_back(d.ms);
+            if (--frames_left_ == 0)
+                report_frames();
+            else
+                scene_dirty_ = true;  // the next timed frame
+        }
+    }
+    if (screenshot_ && full_shown()) redraw_ui(1);  // present until the screenshot is taken
+}
+
+void ViewerApp::present() {
     if (ui_visible_) {
         imgui_->begin_frame();
         draw_viewer_ui(*this, editor_);
         imgui_->end_frame();
     }
-    ensure_renderer();
-    const VkExtent2D e = presenter_->extent();
-    const bool render = scene_dirty_ || frames_left_ > 0;
-    const double spacing = spacing_ * (interactive_ ? kInteractiveSpacingFactor : 1);
-    const PreparedScene& ps = scene_.prepared;
-    const Camera cam = make_orbit_camera(camera_.params, ps.centre, ps.radius, e.width, e.height);
-    if (render) {
-        // The scene's planes, and with the cut on one more facing the camera through the centre:
-        // what lies beyond it stays (the same plane `voltex render --clip-plane` takes).
-        std::vector<ClipPlane> planes = ps.scene.render.clip_planes;
-        if (cut_ && planes.size() < kMaxClipPlanes)
-            planes.push_back(ClipPlane(cam.forward, -glm::dot(cam.forward, ps.centre)));
-        renderer_->set_clip_planes(std::move(planes));
-    }
-    if (render && ps.scene.render.preintegrated) write_preintegration(*ctx_, scene_.gpu, ps, spacing * ps.delta0, *ui_pool_);
-
+    const bool full = full_shown();
     FrameRecipe recipe;
-    FrameInfo info;
-    if (render)
-        recipe.render = [&](VkCommandBuffer cb) {
-            info = renderer_->record(cb, cam, ps.centre, spacing * ps.delta0, ps.delta0);
-        };
-    recipe.source = renderer_->target_image();
+    recipe.source = renderer_->display_image();
     if (ui_visible_) recipe.overlay = [&](VkCommandBuffer cb) { imgui_->draw(cb); };
-    recipe.read_back = screenshot_.has_value() && (!ui_visible_ || screenshot_warmup_ == 0);
+    // A screenshot shows the full setting of the latest view, and the UI once it settled.
+    recipe.read_back = screenshot_.has_value() && full && (!ui_visible_ || screenshot_warmup_ == 0);
     std::optional<FrameResult> result = presenter_->draw(recipe);
     if (!result) return;  // out of date: recreated on the next turn, drawn then
 
-    last_progress_frame_ = glfwGetTime();
+    const double now = glfwGetTime();
+    last_progress_frame_ = now;
     stats_.frame_ms = result->frame_ms;
-    if (render) {
-        scene_dirty_ = false;
-        stats_.render_ms = result->frame_ms;
-        stats_.render = info;
-        stats_.spacing_drawn = spacing;
-    }
+    if (fresh_picture_) log_.shown(now, shown_serial_);
+    log_.frame({now, result->frame_ms, stats_.quality, fresh_picture_, shown_serial_});
+    if (ui_visible_ && fresh_picture_) redraw_ui(1);  // the panel shows this picture's time next frame
+    fresh_picture_ = false;
     if (ui_frames_ > 0) --ui_frames_;
-    if (screenshot_warmup_ > 0) --screenshot_warmup_;
-    if (ui_visible_ && render) redraw_ui(1);  // the panel shows this frame's time next frame
-    if (frames_left_ > 0) {
-        frame_times_.push_back(result->frame_ms);
-        if (--frames_left_ == 0) report_frames();
-    }
+    if (screenshot_warmup_ > 0 && full) --screenshot_warmup_;
     if (screenshot_ && result->picture) {
+        const VkExtent2D e = presenter_->extent();
         write_png_rgba8(*screenshot_, *result->picture);
         std::cout << "view: screenshot " << *screenshot_ << " (" << e.width << "x" << e.height << ")" << std::endl;
         screenshot_.reset();
@@ -507,7 +562,7 @@ void ViewerApp::report_frames() {
     char text[512];
     std::snprintf(text, sizeof text,
                   "view: %zu frames at %ux%u, %s, %s, spacing %g, %u slices: median %.2f ms, min %.2f, max %.2f "
-                  "(recording + GPU per frame, vsync waits excluded, UI %s) on %s",
+                  "(full-quality renders, first part to last, UI %s) on %s",
                   frame_times_.size(), e.width, e.height, framebuffer_name(framebuffer_),
                   encoding_name(volume(0).textures.encoding), spacing_, stats_.render.planes, median(frame_times_),
                   *std::min_element(frame_times_.begin(), frame_times_.end()),

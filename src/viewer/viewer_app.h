@@ -1,10 +1,12 @@
 // ViewerApp: the `voltex view` window. It owns the Vulkan context, the scene, the renderer,
 // the swapchain, the UI and the background encoder, and runs the main loop.
 //
-// The loop redraws only when something changed: the camera, a TF, a setting, the window
-// size, a finished encode, or the UI (which needs a few frames after each input event).
-// Without changes it sleeps in glfwWaitEvents. A frame that only changes the UI blits the
-// last volume picture again instead of rendering it.
+// The loop never waits for a volume render: the ProgressiveRenderer renders in parts on the
+// GPU while the loop handles input, runs the script and presents the UI over the last
+// picture that finished. While the camera moves (or a TF is edited) it renders drafts;
+// when input stops for kMotionSettleSeconds it refines to the full setting, each step shown
+// as it completes, and new input takes over between parts. Without changes it sleeps in
+// glfwWaitEvents.
 //
 // Its public methods are the viewer's actions: the GLFW callbacks, the ImGui panels and the
 // --script runner all call these, so scripted tests exercise the same paths as the mouse.
@@ -20,6 +22,8 @@
 #include "scene/scene.h"
 #include "viewer/background_encoder.h"
 #include "viewer/camera_controller.h"
+#include "viewer/frame_log.h"
+#include "viewer/progressive_renderer.h"
 #include "viewer/tf_editor.h"
 #include "viewer/viewer_scene.h"
 #include "viewer/window.h"
@@ -33,6 +37,7 @@ class ScriptRunner;
 struct ViewerOptions {
     Scene scene;              // render.width/height: the window's initial size
     std::string script_path;  // --script FILE (viewer_script.h)
+    std::string stats_path;   // --stats FILE: every render, frame and input (frame_log.h), at exit
     uint32_t frames = 0;      // --frames N: render N frames, print the median time, quit
     bool validation = false;  // also on with VOLTEX_VALIDATION=1
     bool show_ui = true;      // --no-ui starts with the overlay hidden
@@ -40,16 +45,19 @@ struct ViewerOptions {
 
 // Shown in the UI; the frame times also go to stdout for --frames.
 struct ViewerStats {
-    double render_ms = 0;    // last frame that rendered the volume: recording + GPU, no vsync
-    double frame_ms = 0;     // last frame of any kind
+    double render_ms = 0;    // the picture on screen: its render, first part to last
+    double frame_ms = 0;     // last present's CPU time
     FrameInfo render;        // slices etc. of that render
     double spacing_drawn = 0;  // voxels, after the interactive factor
+    Quality quality = Quality::Full;  // of the picture on screen
+    uint32_t drawn_width = 0, drawn_height = 0;  // its resolution
 };
 
-// While the camera moves the slice spacing is multiplied by this; when the motion stops for
-// kMotionSettleSeconds the chosen spacing is drawn again.
-constexpr double kInteractiveSpacingFactor = 4;
-constexpr double kMotionSettleSeconds = 0.2;
+// Drafts and refined pictures use the slice spacing times this, and at least
+// kMinCoarseSpacing voxels; when the motion stops for kMotionSettleSeconds the chosen
+// spacing is drawn again.
+constexpr double kInteractiveSpacingFactor = 4, kMinCoarseSpacing = 1;
+constexpr double kMotionSettleSeconds = 0.15;
 
 class ViewerApp {
 public:
@@ -75,6 +83,11 @@ public:
     void set_camera(const CameraParams& p);
     void reset_camera();
     bool interactive() const { return interactive_; }
+    // The picture on screen shows the latest view (every input so far), at any quality.
+    bool view_shown() const { return shown_serial_ == view_serial_ && !scene_dirty_; }
+    // ... at full quality, with nothing more to render.
+    bool full_shown() const;
+    std::optional<Quality> rendering() const { return renderer_ ? renderer_->running() : std::nullopt; }
 
     // --- volumes and transfer functions
     std::size_t volume_count() const { return scene_.prepared.volumes.size(); }
@@ -139,9 +152,13 @@ private:
     void update_motion();
     bool ensure_swapchain();  // false while there is nothing to draw on (minimised)
     void ensure_renderer();
-    void draw_frame();
     void report_frames();
-    void moved();  // the camera moved by mouse: draw coarsely until it settles
+    void moved(const char* cause);  // the view moves: drafts until it settles
+    void invalidate(const char* cause);  // the picture must be rendered again
+    void schedule(double now);           // starts the render the view needs, if any
+    void collect_renders(double now);
+    void present();
+    void write_tables(double step);      // pre-integration tables for a slice step
     void redraw_ui(int frames = 3) { ui_frames_ = std::max(ui_frames_, frames); }
     // ImGui needs a few frames after each input event (hover, clicks); without the UI, input
     // redraws only through what it changes.
@@ -161,7 +178,7 @@ private:
     std::unique_ptr<Window> window_;
     std::unique_ptr<Surface> surface_;
     std::unique_ptr<Presenter> presenter_;
-    std::unique_ptr<Renderer> renderer_;
+    std::unique_ptr<ProgressiveRenderer> renderer_;
     std::unique_ptr<ImGuiLayer> imgui_;
     std::unique_ptr<BackgroundEncoder> encoder_;
     std::unique_ptr<ScriptRunner> script_;
@@ -185,6 +202,10 @@ private:
     int screenshot_warmup_ = 0;  // UI frames still to draw before the screenshot
     int screenshot_count_ = 0;
     ViewerStats stats_;
+    FrameLog log_;
+    uint64_t view_serial_ = 1, shown_serial_ = 0;
+    bool fresh_picture_ = false;  // a render finished since the last present
+    double last_full_ms_ = -1;    // the last full-quality render's time; -1 before the first
     std::string note_;
     std::string framebuffer_reason_;
 };

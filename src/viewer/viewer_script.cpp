@@ -30,7 +30,8 @@ constexpr CommandSpec kCommands[] = {
     {"spacing", "n"},     {"framebuffer", "w"},  {"encoding", "w"},    {"ui", "w"},
     {"help", "w"},        {"resize", "ii"},      {"minimise", ""},     {"restore", ""},
     {"wait", "n"},        {"wait-encode", ""},   {"frames", "i"},      {"screenshot", "w"},
-    {"print-camera", ""}, {"print-state", ""},   {"quit", ""},
+    {"print-camera", ""}, {"print-state", ""},   {"quit", ""},         {"orbit", "nn|n"},
+    {"wait-full", ""},    {"wait-rendering", "w"},
 };
 
 constexpr double kWindowTimeout = 10, kFrameTimeout = 120, kEncodeTimeout = 1800;
@@ -71,6 +72,8 @@ std::string check_words(const ScriptCommand& c) {
     const std::string& a = c.args.empty() ? std::string() : c.args[0];
     DragButton b;
     if (c.name == "drag" && !drag_button(a, b)) return "button must be left, right, middle or shift-left";
+    if (c.name == "wait-rendering" && a != "draft" && a != "refined" && a != "full")
+        return "the quality must be draft, refined or full";
     if (c.name == "key" && !is_script_key(a)) return "unknown key '" + a + "'";
     if ((c.name == "ui" || c.name == "help") && a != "on" && a != "off") return "must be on or off";
     if (c.name == "visible" && c.args[1] != "on" && c.args[1] != "off") return "must be on or off";
@@ -199,13 +202,43 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
         const int steps = a.size() > 5 ? std::max(1, int(number(a[5]))) : 10;
         app.mouse_button(b.button, true, b.mods, x0, y0);
         auto k = std::make_shared<int>(0);
+        // One step a picture: the next step once the last one is on screen (a draft).
         wait_for(kFrameTimeout, [=](ViewerApp& v, double) {
+            if (!v.view_shown()) return false;
             const double t = double(++*k) / steps;
             v.mouse_move(x0 + t * (x1 - x0), y0 + t * (y1 - y0));
             if (*k < steps) return false;
             v.mouse_button(b.button, false, b.mods, x1, y1);
             return true;
         });
+    } else if (n == "orbit") {
+        // A left drag across the window's middle at a steady speed, the mouse reporting
+        // at `rate` Hz whatever the frames do, as a hand on a mouse would.
+        const double pixels = number(a[0]), seconds = std::max(number(a[1]), 0.0);
+        const double rate = a.size() > 2 ? number(a[2]) : 60;
+        if (!(rate > 0)) fail(c, "the event rate must be positive");
+        const VkExtent2D e = app.window_size();
+        const double x0 = e.width / 2.0 - pixels / 2, y = e.height / 2.0;
+        app.mouse_button(GLFW_MOUSE_BUTTON_LEFT, true, 0, x0, y);
+        auto sent = std::make_shared<long>(0);
+        wait_for(seconds + kFrameTimeout, [=](ViewerApp& v, double t) {
+            const long due = std::min(long((t - now) * rate), long(seconds * rate));
+            for (; *sent < due; ++*sent) {
+                const double f = seconds > 0 ? double(*sent + 1) / (seconds * rate) : 1;
+                v.mouse_move(x0 + std::min(f, 1.0) * pixels, y);
+            }
+            if (t - now < seconds) return false;
+            v.mouse_button(GLFW_MOUSE_BUTTON_LEFT, false, 0, x0 + pixels, y);
+            return true;
+        });
+    } else if (n == "wait-rendering") {
+        const std::string q = a[0];
+        wait_for(kFrameTimeout, [q](ViewerApp& v, double) {
+            const std::optional<Quality> r = v.rendering();
+            return r && q == quality_name(*r);
+        });
+    } else if (n == "wait-full") {
+        wait_for(kFrameTimeout, [](ViewerApp& v, double) { return v.full_shown(); });
     } else if (n == "scroll") {
         app.scroll(number(a[0]));
     } else if (n == "key") {
@@ -285,7 +318,8 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
     } else if (n == "print-state") {
         const ViewerStats& s = app.stats();
         std::cout << "state: interactive " << (app.interactive() ? "yes" : "no") << ", spacing drawn "
-                  << s.spacing_drawn << ", " << s.render.planes << " slices, cut " << (app.cut() ? "on" : "off")
+                  << s.spacing_drawn << ", " << quality_name(s.quality) << " " << s.drawn_width << "x"
+                  << s.drawn_height << ", " << s.render.planes << " slices, cut " << (app.cut() ? "on" : "off")
                   << ", framebuffer " << framebuffer_name(app.framebuffer()) << ", encoding "
                   << encoding_name(app.encoding()) << std::endl;
     } else if (n == "quit") {

@@ -6,8 +6,11 @@
 //
 //   camera AZ EL [ZOOM]        set the orbit camera (degrees; zoom 1 fits the scene)
 //   pan X Y Z                  shift the orbit centre (world units)
-//   drag BUTTON X0 Y0 X1 Y1 [STEPS]   a mouse drag in window pixels, one step a frame;
+//   drag BUTTON X0 Y0 X1 Y1 [STEPS]   a mouse drag in window pixels, one step a picture;
 //                              BUTTON: left (orbit), right (zoom), middle or shift-left (pan)
+//   orbit PIXELS SECONDS [HZ]  a left drag across the window's middle, PIXELS to the right
+//                              in SECONDS, the mouse reporting at HZ (60) whatever the
+//                              frames do (drag, by contrast, moves one step a picture)
 //   scroll CLICKS              mouse wheel; positive zooms in
 //   key NAME                   press a key: a letter, plus, minus, esc, f1 (see the help)
 //   volume N                   the volume that TF commands edit (0 = first)
@@ -27,7 +30,9 @@
 //   wait SECONDS
 //   wait-encode                wait until every background encode has been uploaded
 //   frames N                   render N frames and print their median frame time
-//   screenshot PATH            write what the window shows (PNG, atomically)
+//   wait-full                  wait until the full-quality picture of the latest view is shown
+//   wait-rendering QUALITY     wait until a draft, refined or full picture is being rendered
+//   screenshot PATH            write what the window shows at full quality (PNG, atomically)
 //   print-camera               print the camera as `voltex render` options
 //   print-state                print whether the view moves (coarse spacing) and what was drawn
 //   quit

@@ -22,10 +22,12 @@ void settings_section(ViewerApp& app) {
     ImGui::Text("%ux%u  %s  spacing %.4g voxel", e.width, e.height, framebuffer_name(app.framebuffer()),
                 app.spacing());
     ImGui::TextDisabled("target %s", app.framebuffer_reason().c_str());
+    // Which picture is on screen: a draft while the view moves, then the refinement steps.
+    const ImVec4 shade = s.quality == Quality::Full ? ImVec4(0.6f, 1, 0.6f, 1) : ImVec4(1, 0.8f, 0.3f, 1);
+    ImGui::TextColored(shade, "%s %ux%u, spacing %.4g%s", quality_name(s.quality), s.drawn_width, s.drawn_height,
+                       s.spacing_drawn, app.full_shown() ? "" : "  (refining)");
     ImGui::Text("render %.1f ms  (%u slices, %u draws)", s.render_ms, s.render.planes, s.render.draw_calls);
     ImGui::Text("frame  %.1f ms", s.frame_ms);
-    if (app.interactive())
-        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "interactive: spacing x%g", kInteractiveSpacingFactor);
 
     int fb = int(app.framebuffer());
     const char* fb_names[] = {"rgba8", "rgba16f", "rgba32f"};
@@ -156,11 +158,13 @@ void draw_viewer_ui(ViewerApp& app, TfEditorState& editor) {
     }
     ImGui::End();
     if (app.help_visible()) help_window(app);
-    if (app.interactive()) {
-        // Also on the picture itself, where the eye is while dragging.
+    if (!app.full_shown()) {
+        // Also on the picture itself, where the eye is while dragging: which quality it is.
+        const ViewerStats& s = app.stats();
         ImGuiIO& io = ImGui::GetIO();
-        char text[64];
-        std::snprintf(text, sizeof text, "interactive: spacing x%g", kInteractiveSpacingFactor);
+        char text[96];
+        std::snprintf(text, sizeof text, "%s %ux%u, spacing %.3g", quality_name(s.quality), s.drawn_width,
+                      s.drawn_height, s.spacing_drawn);
         ImVec2 size = ImGui::CalcTextSize(text);
         ImGui::GetForegroundDrawList()->AddText(ImVec2(io.DisplaySize.x - size.x - 12, 10),
                                                 IM_COL32(255, 205, 80, 255), text);
