@@ -20,6 +20,7 @@
 #include "test_support.h"
 #include "util/image_compare.h"
 #include "util/png_io.h"
+#include "scene/gpu_scene.h"
 #include "viewer/background_encoder.h"
 #include "viewer/camera_controller.h"
 #include "viewer/tf_edit.h"
@@ -455,6 +456,46 @@ TEST(ViewerXvfb, InputDuringALongFrameTakesOverWithinADraft) {
     EXPECT_EQ(last["serial"], j["events"].back()["serial"]);
     expect_same_pixels("final full frame", read_png_rgba8(out_path("long_final.png")),
                        render("long_final", kSmall + " " + camera + " --spacing 0.05"));
+}
+
+// Issue 14, item 2 in the viewer: dragging faces of the crop box (the UI's range sliders,
+// scripted a voxel at a time) changes the picture as `--crop` does. The viewer cuts the
+// draw boxes and keeps its textures, where --crop encodes only the box (r16 on both sides,
+// so no encoder error differs). They differ where the cut faces show: there the last half
+// voxel filters with the voxels beyond the face (the bright bone of the skull's cut rim,
+// up to 96/255), and the slices are anchored at the whole scene's centre, not the crop's.
+// Measured 37.3 dB; bound 34 dB, while the crop changes the picture by far more (22.4 dB
+// against the uncropped one; bound 25).
+TEST(ViewerXvfb, CropFaceDragMatchesTheCliCrop) {
+    VOLTEX_REQUIRE_DISPLAY();
+    CommandRun r = view("crop", kSmall + " " + kCamera + " --encoding r16",
+                        "ui off\nscreenshot " + out_path("crop_whole.png") +
+                            "\ncrop-face x hi 80 0.4\ncrop-face z lo 30 0.3\nprint-state\nscreenshot " +
+                            out_path("crop.png") + "\nquit\n");
+    WorkerPool pool(2);
+    auto ctx = make_context();
+    Scene whole_scene = default_scene();
+    const PreparedScene whole = prepare_scene(whole_scene, pool, {4096, true});
+    const auto dims = whole.volumes[0].dims;
+    Scene crop_scene = default_scene();
+    crop_scene.volumes[0].encoding = Encoding::R16;
+    crop_scene.volumes[0].crop = CropBox{{0, 0, 30}, {80, dims[1], dims[2]}};
+    crop_scene.render.width = crop_scene.render.height = 256;
+    PreparedScene cropped = prepare_scene(crop_scene, pool, {4096, true});
+    // The same camera: the viewer orbits the whole volume's centre at its radius.
+    cropped.scene.camera.azimuth_deg = 40, cropped.scene.camera.elevation_deg = 25;
+    cropped.scene.camera.zoom = 1.2 * cropped.radius / whole.radius;
+    cropped.scene.camera.pan = whole.centre - cropped.centre;
+    const HeadlessResult cli = render_headless(*ctx, cropped, pool);
+    write_png_rgba8(out_path("crop_cli.png"), cli.picture);
+    const Rgba8Image shown = read_png_rgba8(out_path("crop.png"));
+    const ImageDiff d = compare_images(shown, cli.picture);
+    const ImageDiff far = compare_images(shown, read_png_rgba8(out_path("crop_whole.png")));
+    std::cout << "viewer crop against --crop: PSNR " << d.psnr << " dB, max |diff| " << d.max_abs
+              << "; against the uncropped picture " << far.psnr << " dB\n";
+    EXPECT_GE(d.psnr, 34.0);
+    EXPECT_LT(far.psnr, 25.0);
+    expect_no_validation_messages(*ctx);
 }
 
 // With the UI drawn (ImGui's Vulkan backend, the help overlay), keys that re-encode, and

@@ -111,7 +111,22 @@ std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene&
     return out;
 }
 
-std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
+namespace {
+
+std::optional<VoxelBox> intersect(const VoxelBox& a, const VoxelBox& b) {
+    VoxelBox out;
+    for (int k = 0; k < 3; ++k) {
+        out.lo[k] = std::max(a.lo[k], b.lo[k]);
+        out.hi[k] = std::min(a.hi[k], b.hi[k]);
+        if (out.lo[k] >= out.hi[k]) return std::nullopt;
+    }
+    return out;
+}
+
+}  // namespace
+
+std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
+                                const std::vector<std::optional<VoxelBox>>& cuts) {
     std::vector<DrawBox> out;
     const RenderSpec& r = scene.scene.render;
     // Fine skipping only where samples with no opacity draw nothing: composite blending (a
@@ -120,6 +135,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
     for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
         const PreparedVolume& v = scene.volumes[i];
         const VolumeTextures& t = v.textures;
+        const VoxelBox* cut = i < cuts.size() && cuts[i] ? &*cuts[i] : nullptr;
         std::optional<OccupancyGrid> grid;
         if (fine && !t.occupancy.empty()) grid = occupancy_grid(t.occupancy, r.occupancy_cell, t.tf, v.range);
         for (std::size_t k = 0; k < t.bricks.size() && k < g.volumes.at(i).images.size(); ++k) {
@@ -128,13 +144,27 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g) {
                 !any_visible(t.tf, v.range, p.value_min, p.value_max))
                 continue;
             const GpuImage* image = &g.volumes[i].images[k];
-            if (!grid) {
+            if (!grid && !cut) {
                 out.push_back({image, t.bricks[k].box, uint32_t(i)});
                 continue;
             }
-            for (const VoxelBox& part : occupied_boxes(*grid, t.bricks[k].plan))
-                out.push_back({image, voxel_box(v.box.unit_to_world, v.dims, t.bricks[k].plan, part), uint32_t(i),
-                               t.bricks[k].box});
+            std::vector<VoxelBox> parts;
+            if (grid) {
+                parts = occupied_boxes(*grid, p);
+            } else {
+                VoxelBox interior;
+                for (int a = 0; a < 3; ++a) {
+                    interior.lo[a] = p.interior_origin[a];
+                    interior.hi[a] = p.interior_origin[a] + p.interior_dims[a];
+                }
+                parts.push_back(interior);
+            }
+            for (const VoxelBox& whole : parts) {
+                const std::optional<VoxelBox> part = cut ? intersect(whole, *cut) : std::optional<VoxelBox>(whole);
+                if (part)
+                    out.push_back({image, voxel_box(v.box.unit_to_world, v.dims, p, *part), uint32_t(i),
+                                   t.bricks[k].box});
+            }
         }
     }
     return out;

@@ -46,9 +46,13 @@ double write_preintegration(VulkanContext& ctx, GpuScene& g, const PreparedScene
 
 // What the renderer draws: every volume, and the boxes of `g`'s bricks that the volume's TF
 // shows anything of (a scalar brick uploaded for TF edits may show nothing now), or all of
-// them for a projection blend mode.
+// them for a projection blend mode. `cuts` (per volume, may be shorter) keeps only the voxels
+// of a box of the volume's grid: the viewer's crop, which moves without a new encode (the
+// textures stay whole, so unlike a scene's "crop" it frees no memory, and its faces
+// interpolate with the voxels beyond them).
 std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene& g);
-std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g);
+std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
+                                const std::vector<std::optional<VoxelBox>>& cuts = {});
 
 // Device bytes of the early-termination mask the scene's render needs (0 where it has none:
 // back to front, a projection or a section).

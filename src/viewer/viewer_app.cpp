@@ -265,6 +265,19 @@ void ViewerApp::set_visible(std::size_t i, bool visible) {
     invalidate("visible");
 }
 
+void ViewerApp::set_crop(std::size_t i, std::optional<VoxelBox> box) {
+    const PreparedVolume& v = volume(i);
+    if (box)
+        for (int a = 0; a < 3; ++a)
+            if (box->lo[a] >= box->hi[a] || box->hi[a] > v.dims[a])
+                throw Error("view: crop of volume " + std::to_string(i) + " on axis " + "xyz"[a] + ": " +
+                            std::to_string(box->lo[a]) + ":" + std::to_string(box->hi[a]) +
+                            " is empty or beyond its " + std::to_string(v.dims[a]) + " voxels");
+    scene_.state.at(i).crop = box;
+    if (renderer_) update_renderer_scene();
+    moved("crop");  // drafts while a face is dragged
+}
+
 void ViewerApp::set_spacing(double voxels) {
     spacing_ = std::clamp(voxels, kMinSpacing, kMaxSpacing);
     invalidate("spacing");

@@ -100,6 +100,9 @@ public:
     void set_tf(std::size_t i, const TransferFunction& tf);
     void next_preset(std::size_t i);
     void set_visible(std::size_t i, bool visible);
+    // Crops volume i to a box of its voxels (std::nullopt: the whole volume), at once: the
+    // draw boxes change, not the textures. Throws voltex::Error for a box outside the volume.
+    void set_crop(std::size_t i, std::optional<VoxelBox> box);
 
     // --- settings
     double spacing() const { return spacing_; }

@@ -94,7 +94,9 @@ void upload_volume(VulkanContext& ctx, ViewerScene& s, std::size_t volume, Volum
 
 std::vector<DrawBox> visible_boxes(const ViewerScene& s) {
     std::vector<DrawBox> out;
-    for (const DrawBox& b : draw_boxes(s.prepared, s.gpu))
+    std::vector<std::optional<VoxelBox>> cuts;
+    for (const ViewerVolumeState& st : s.state) cuts.push_back(st.crop);
+    for (const DrawBox& b : draw_boxes(s.prepared, s.gpu, cuts))
         if (s.state.at(b.volume).visible) out.push_back(b);
     return out;
 }

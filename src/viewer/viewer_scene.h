@@ -20,6 +20,9 @@ struct ViewerVolumeState {
     Encoding wanted = Encoding::Bc4;  // what the next encode produces
     std::vector<uint64_t> histogram;  // over the value range: kHistogramBins, or one per value of integer data
     std::map<Encoding, uint64_t> device_bytes_as;  // what the bricks would take in each encoding
+    // The crop box being viewed, in voxels of the prepared volume's grid: the draw boxes are
+    // cut to it, the textures stay as they are (draw_boxes), so it moves at once.
+    std::optional<VoxelBox> crop;
 };
 
 constexpr int kHistogramBins = 256;
@@ -52,7 +55,8 @@ void apply_tf_tables(VulkanContext& ctx, ViewerScene& s, std::size_t volume, con
 // since the old images may be in use).
 void upload_volume(VulkanContext& ctx, ViewerScene& s, std::size_t volume, VolumeTextures&& textures);
 
-// What the renderer draws: the visible volumes' bricks that their TF shows anything of.
+// What the renderer draws: the visible volumes' bricks that their TF shows anything of,
+// cut to their crop boxes.
 std::vector<DrawBox> visible_boxes(const ViewerScene& s);
 
 // Device bytes of volume textures per encoding, from the images the scene holds.

@@ -31,7 +31,7 @@ constexpr CommandSpec kCommands[] = {
     {"help", "w"},        {"resize", "ii"},      {"minimise", ""},     {"restore", ""},
     {"wait", "n"},        {"wait-encode", ""},   {"frames", "i"},      {"screenshot", "w"},
     {"print-camera", ""}, {"print-state", ""},   {"quit", ""},         {"orbit", "nn|n"},
-    {"wait-full", ""},    {"wait-rendering", "w"},
+    {"wait-full", ""},    {"wait-rendering", "w"}, {"crop", "w"},       {"crop-face", "wwin"},
 };
 
 constexpr double kWindowTimeout = 10, kFrameTimeout = 120, kEncodeTimeout = 1800;
@@ -74,6 +74,8 @@ std::string check_words(const ScriptCommand& c) {
     if (c.name == "drag" && !drag_button(a, b)) return "button must be left, right, middle or shift-left";
     if (c.name == "wait-rendering" && a != "draft" && a != "refined" && a != "full")
         return "the quality must be draft, refined or full";
+    if (c.name == "crop-face" && (a.size() != 1 || a[0] < 'x' || a[0] > 'z') && a != "lo" && a != "hi")
+        return "the axis must be x, y or z and the side lo or hi";
     if (c.name == "key" && !is_script_key(a)) return "unknown key '" + a + "'";
     if ((c.name == "ui" || c.name == "help") && a != "on" && a != "off") return "must be on or off";
     if (c.name == "visible" && c.args[1] != "on" && c.args[1] != "off") return "must be on or off";
@@ -236,6 +238,40 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
         wait_for(kFrameTimeout, [q](ViewerApp& v, double) {
             const std::optional<Quality> r = v.rendering();
             return r && q == quality_name(*r);
+        });
+    } else if (n == "crop") {
+        if (a[0] == "off") {
+            app.set_crop(volume_, std::nullopt);
+        } else {
+            const CropBox box = parse_crop(a[0], script_.source + ":" + std::to_string(c.line));
+            const auto& dims = app.volume(volume_).dims;
+            VoxelBox v;
+            for (int k = 0; k < 3; ++k) {
+                v.lo[k] = box.begin[k];
+                v.hi[k] = box.end[k] > 0 ? box.end[k] : dims[k];  // an open end: the axis's end
+            }
+            app.set_crop(volume_, v);
+        }
+    } else if (n == "crop-face") {
+        // Drags one face of the crop box to TO in SECONDS, a voxel at a time, as the slider
+        // handle moves under the mouse.
+        const int axis = a[0][0] - 'x';
+        const bool hi = a[1] == "hi";
+        const auto& dims = app.volume(volume_).dims;
+        VoxelBox start = app.volume_state(volume_).crop.value_or(VoxelBox{{0, 0, 0}, dims});
+        const double from = hi ? start.hi[axis] : start.lo[axis], to = number(a[2]);
+        const double seconds = std::max(number(a[3]), 1e-3);
+        const std::size_t vol = volume_;
+        wait_for(seconds + kFrameTimeout, [=](ViewerApp& v, double t) {
+            const double f = std::min((t - now) / seconds, 1.0);
+            VoxelBox box = v.volume_state(vol).crop.value_or(start);
+            const uint32_t at = uint32_t(std::lround(from + f * (to - from)));
+            uint32_t& face = hi ? box.hi[axis] : box.lo[axis];
+            if (face != at) {
+                face = at;
+                v.set_crop(vol, box);
+            }
+            return f >= 1;
         });
     } else if (n == "wait-full") {
         wait_for(kFrameTimeout, [](ViewerApp& v, double) { return v.full_shown(); });

@@ -1,5 +1,7 @@
 #include "viewer/viewer_ui.h"
 
+#include <algorithm>
+
 #include <imgui.h>
 
 #include "viewer/viewer_app.h"
@@ -91,6 +93,34 @@ void volumes_section(ViewerApp& app) {
     }
 }
 
+// The selected volume's crop box: one range slider per axis; dragging a handle moves that
+// face at once (only the draw boxes change).
+void crop_section(ViewerApp& app) {
+    const std::size_t i = app.selected_volume();
+    const PreparedVolume& v = app.volume(i);
+    const std::optional<VoxelBox>& crop = app.volume_state(i).crop;
+    bool on = crop.has_value();
+    if (ImGui::Checkbox("crop box", &on)) {
+        VoxelBox whole{{0, 0, 0}, v.dims};
+        app.set_crop(i, on ? std::optional<VoxelBox>(whole) : std::nullopt);
+    }
+    if (!crop) return;
+    VoxelBox box = *crop;
+    bool changed = false;
+    for (int a = 0; a < 3; ++a) {
+        int lo = int(box.lo[a]), hi = int(box.hi[a]);
+        const char* label[] = {"x voxels", "y voxels", "z voxels"};
+        if (ImGui::DragIntRange2(label[a], &lo, &hi, 1.0f, 0, int(v.dims[a]), "%d", "%d", ImGuiSliderFlags_AlwaysClamp)) {
+            lo = std::clamp(lo, 0, int(v.dims[a]) - 1);
+            hi = std::clamp(hi, lo + 1, int(v.dims[a]));
+            box.lo[a] = uint32_t(lo);
+            box.hi[a] = uint32_t(hi);
+            changed = true;
+        }
+    }
+    if (changed) app.set_crop(i, box);
+}
+
 void tf_section(ViewerApp& app, TfEditorState& editor) {
     const std::size_t i = app.selected_volume();
     const PreparedVolume& v = app.volume(i);
@@ -148,7 +178,10 @@ void draw_viewer_ui(ViewerApp& app, TfEditorState& editor) {
     ImGui::SetNextWindowSize(ImVec2(kPanelWidth, 0), ImGuiCond_FirstUseEver);
     if (ImGui::Begin("voltex")) {
         settings_section(app);
-        if (ImGui::CollapsingHeader("volumes", ImGuiTreeNodeFlags_DefaultOpen)) volumes_section(app);
+        if (ImGui::CollapsingHeader("volumes", ImGuiTreeNodeFlags_DefaultOpen)) {
+            volumes_section(app);
+            crop_section(app);
+        }
         if (ImGui::CollapsingHeader("transfer function", ImGuiTreeNodeFlags_DefaultOpen)) tf_section(app, editor);
         if (ImGui::CollapsingHeader("memory and encoding", ImGuiTreeNodeFlags_DefaultOpen)) {
             memory_section(app);
