@@ -14,7 +14,8 @@ layout(constant_id = 0) const int SOURCE = 0;
 layout(constant_id = 1) const bool PREINTEGRATED = false;
 // 0: none; 1: the stored gradient (SOURCE 3); 2: central differences of the scalar.
 layout(constant_id = 2) const int SHADING = 0;
-// 0: composite; 1: maximum (MIP); 2: maximum of 1 - s (MinIP); 3: sum and count (average).
+// 0: composite; 1: maximum (MIP); 2: maximum of 1 - s (MinIP); 3: sum and count (average);
+// 4: a cap, blended as composite: the scalar on a clip plane through the TF's colour, opaque.
 layout(constant_id = 3) const int BLEND = 0;
 
 layout(set = 0, binding = 0) uniform sampler3D volume;
@@ -69,6 +70,13 @@ vec3 computed_gradient(vec3 t) {
 }
 
 void main() {
+    if (BLEND == 4) {
+        // What a section view shows at this point (resolve.frag's TF path), as a surface.
+        vec4 s = texture(volume, in_tex);
+        float v = SOURCE == 3 ? s.a : s.r;
+        out_color = vec4(texture(tf_table, table_coord(v, vol.tables.x)).rgb, 1.0);
+        return;
+    }
     if (BLEND != 0) {
         vec4 s = texture(volume, in_tex);
         float v = SOURCE == 3 ? s.a : s.r;

@@ -105,3 +105,77 @@ TEST(Section, PreClassifiedEncodingsAreRefusedByName) {
     expect_error([&] { section_against_reference(*ctx, axial, Encoding::Rgba8, std::nullopt, "rgba8"); },
                  {"scalar encoding"});
 }
+
+// Caps (issue 14, item 3, the section in the 3D view): with `cap_clip_planes` a clip plane
+// shows, where it cuts the volume, the section there. Seen from the side the plane cuts away
+// the cap is in front of what it keeps: there the picture is exactly what a section view of
+// the plane seen from the same camera shows (the cap sits 1e-4 voxel inside the kept side:
+// bound 2/255), and elsewhere the clipped rendering's. Seen from the kept side the cap is
+// behind the volume. Both match the CPU reference, which caps the same way (measured 43.6 dB
+// in front, where the cap's outline pixels rasterise differently from the rays that meet
+// the plane, and 54.0 dB behind; bound 40).
+TEST(Section, CapShowsTheSectionOfItsClipPlane) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    VolumeSpec spec;
+    spec.tf = write_tf("phantom_cap", R"({"space": "normalized", "color": [[0, 0.2, 0.4, 1], [1, 1, 0.9, 0.8]],
+        "opacity": [[0, 0], [0.05, 0], [0.2, 0.08], [1, 0.4]]})");
+    spec.encoding = Encoding::Bc4;
+    spec.bricking.division = {2, 1, 2};
+    const Volume phantom = make_shepp_logan_3d(48);
+    const ClipPlane plane = glm::dvec4(glm::normalize(glm::dvec3(1, 0.2, 0)), 2.0);
+    for (const double azimuth : {-35.0, 35.0}) {  // the cut-away side (-x), then the kept side
+        const bool front = azimuth < 0;
+        const std::string name = front ? "front" : "behind";
+        CameraParams cam;
+        cam.azimuth_deg = azimuth, cam.elevation_deg = 20;
+        RenderSpec r;
+        r.width = r.height = 96;
+        r.clip_planes = {plane};
+        r.cap_clip_planes = true;
+        const PreparedScene capped = scene_of(spec, phantom, cam, r, pool);
+        RenderSpec open = r, sec = r;
+        open.cap_clip_planes = sec.cap_clip_planes = false;
+        sec.clip_planes.clear();  // the plane itself would cut its own polygons
+        sec.section = SectionSpec{-1, 0.0, plane};
+        const HeadlessResult capped_run = render_headless(*ctx, capped, pool);
+        const Rgba8Image& with_caps = capped_run.picture;
+        const Rgba8Image clipped = render_headless(*ctx, scene_of(spec, phantom, cam, open, pool), pool).picture;
+        const Rgba8Image section = render_headless(*ctx, scene_of(spec, phantom, cam, sec, pool), pool).picture;
+        write_png_rgba8(output_dir() + "/capped_" + name + ".png", with_caps);
+        EXPECT_LT(compare_images(with_caps, clipped).psnr, 35.0) << name << ": the cap is there";
+        const ReferenceImage ref = render_scene_reference(capped, capped_run.camera, 0.1, pool);
+        std::vector<float> rf(ref.rgb.begin(), ref.rgb.end());
+        write_png_rgba8(output_dir() + "/capped_" + name + "_reference.png", rgba8_from_rgb(rf, r.width, r.height));
+        const ImageDiff against_ref = compare_images(rgb_from_rgba8(with_caps), rf, r.width, r.height);
+        std::cout << "caps, " << name << ": PSNR " << against_ref.psnr << " dB against the CPU reference\n";
+        EXPECT_GE(against_ref.psnr, 40.0) << name;
+        if (!front) continue;
+        // Where the section met the volume (not the background), the capped picture is the section.
+        const glm::vec3 bg = r.background;
+        double worst_cap = 0;
+        std::size_t cap_pixels = 0, other_pixels = 0, others_off = 0;
+        for (std::size_t i = 0; i < section.rgba.size(); i += 4) {
+            bool background = true;
+            for (int c = 0; c < 3; ++c) background &= std::abs(section.rgba[i + c] - bg[c] * 255.0f) < 0.5f;
+            double d = 0;
+            for (int c = 0; c < 3; ++c)
+                d = std::max<double>(d, std::abs(int(with_caps.rgba[i + c]) - int((background ? clipped : section).rgba[i + c])));
+            if (background) {
+                ++other_pixels;
+                others_off += d > 2;
+            } else {
+                ++cap_pixels;
+                worst_cap = std::max(worst_cap, d);
+            }
+        }
+        std::cout << "caps, front: " << cap_pixels << " pixels of cap, max |diff| against the section " << worst_cap
+                  << "; " << others_off << " of " << other_pixels << " other pixels off the clipped rendering by > 2/255\n";
+        EXPECT_GT(cap_pixels, 500u);
+        EXPECT_LE(worst_cap, 2.0);
+        // The cap's outline could rasterise a pixel apart from the section's (its polygons lie
+        // 1e-4 voxel inside): measured 0 pixels, bound 40.
+        EXPECT_LE(others_off, 40u);
+    }
+    expect_no_validation_messages(*ctx);
+}

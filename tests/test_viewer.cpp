@@ -394,7 +394,8 @@ TEST(ViewerXvfb, CutPlaneMatchesRenderWithTheSameClipPlane) {
     VOLTEX_REQUIRE_DISPLAY();
     CommandRun r = view("cut", kSmall,
                         "camera 40 25 1.2\nui off\nscreenshot " + out_path("cut_a.png") + "\nkey c\nprint-state\nscreenshot " +
-                            out_path("cut_b.png") + "\nquit\n");
+                            out_path("cut_b.png") + "\nkey k\nprint-state\nscreenshot " + out_path("cut_c.png") +
+                            "\nquit\n");
     EXPECT_NE(r.out.find(", cut on"), std::string::npos) << r.out;
     // The plane the viewer used: the default scene's centre and the scripted camera's direction.
     WorkerPool pool(1);
@@ -408,6 +409,12 @@ TEST(ViewerXvfb, CutPlaneMatchesRenderWithTheSameClipPlane) {
     const Rgba8Image whole = read_png_rgba8(out_path("cut_a.png")), cut = read_png_rgba8(out_path("cut_b.png"));
     expect_different("the cut", whole, cut);
     expect_same_pixels("cut plane", cut, render("cut_b", kSmall + " " + kCamera + " --clip-plane " + plane));
+    // K caps the cut with the section there (issue 14, item 3: the section in the 3D view).
+    EXPECT_NE(r.out.find(", cut on, caps on"), std::string::npos) << r.out;
+    const Rgba8Image capped = read_png_rgba8(out_path("cut_c.png"));
+    expect_different("the cap", cut, capped);
+    expect_same_pixels("capped cut", capped,
+                       render("cut_c", kSmall + " " + kCamera + " --clip-plane " + plane + " --caps on"));
 }
 
 // Issue 14, item 1: the viewer never waits for a long frame. A full frame at a fine spacing
@@ -496,6 +503,45 @@ TEST(ViewerXvfb, CropFaceDragMatchesTheCliCrop) {
     EXPECT_GE(d.psnr, 34.0);
     EXPECT_LT(far.psnr, 25.0);
     expect_no_validation_messages(*ctx);
+}
+
+// Issue 14, item 3 in the viewer: the section pane (P) shows the axial section through the
+// scene's centre in its corner, from the 3D view's textures, and it is the picture
+// `voltex render --section axial` gives at the pane's size (its camera aimed straight at the
+// section, the scene's zoom kept); the 3D view around it is unchanged.
+TEST(ViewerXvfb, SectionPaneMatchesRenderSection) {
+    VOLTEX_REQUIRE_DISPLAY();
+    view("pane", kSmall + " " + kCamera + " --encoding bc4",
+         "ui off\nscreenshot " + out_path("pane_off.png") + "\nkey p\nkey p\nkey p\nscreenshot " +
+             out_path("pane_axial.png") + "\nquit\n");
+    const uint32_t side = 256 / 3, at = 256 - side - 8;  // ViewerApp::pane_rect
+    const Rgba8Image shown = read_png_rgba8(out_path("pane_axial.png")), off = read_png_rgba8(out_path("pane_off.png"));
+    Rgba8Image pane;
+    pane.width = pane.height = side;
+    for (uint32_t y = 0; y < side; ++y)
+        for (uint32_t x = 0; x < side; ++x)
+            for (int c = 0; c < 4; ++c)
+                pane.rgba.push_back(shown.rgba[(std::size_t(at + y) * 256 + at + x) * 4 + c]);
+    expect_same_pixels("axial pane", pane,
+                       render("pane_axial", "--width " + std::to_string(side) + " --height " + std::to_string(side) +
+                                                " --zoom 1.2 --encoding bc4 --section axial"));
+    // Outside the pane, the 3D view as before.
+    Rgba8Image outside = shown, outside_off = off;
+    for (uint32_t y = at; y < at + side; ++y)
+        for (uint32_t x = at; x < at + side; ++x)
+            for (int c = 0; c < 4; ++c)
+                outside.rgba[(std::size_t(y) * 256 + x) * 4 + c] = outside_off.rgba[(std::size_t(y) * 256 + x) * 4 + c] = 0;
+    expect_same_pixels("3D view beside the pane", outside, outside_off);
+    expect_different("the pane shows something", pane,
+                     [&] {
+                         Rgba8Image o = pane;
+                         for (uint32_t y = 0; y < side; ++y)
+                             for (uint32_t x = 0; x < side; ++x)
+                                 for (int c = 0; c < 4; ++c)
+                                     o.rgba[(std::size_t(y) * side + x) * 4 + c] =
+                                         off.rgba[(std::size_t(at + y) * 256 + at + x) * 4 + c];
+                         return o;
+                     }());
 }
 
 // With the UI drawn (ImGui's Vulkan backend, the help overlay), keys that re-encode, and

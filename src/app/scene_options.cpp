@@ -203,6 +203,7 @@ Scene scene_from_args(Args& args) {
         r.clip_planes.clear();  // the command line's planes replace the scene's
         for (const auto& p : planes) r.clip_planes.push_back(parse_clip_plane(p, "--clip-plane"));
     }
+    if (auto c = args.value("--caps")) r.cap_clip_planes = on_off("--caps", *c);
     if (auto b = args.value("--budget")) r.budget = parse_size(*b, "--budget");
     if (auto d = args.value("--device")) r.device = *d;
     if (auto c = args.value("--cache")) r.cache_dir = *c;
@@ -241,6 +242,8 @@ std::string shared_options_help() {
                           an axis); the box stays where it lay in the volume
   --clip-plane NX,NY,NZ,D keep world points with n.p + d >= 0; repeatable, at most 6 (with
                           centred placement the first volume's centre is the origin)
+  --caps on|off           each clip plane shows the section where it cuts a scalar volume,
+                          opaque, in front of what it keeps (default off; viewer: K)
   --section sagittal|coronal|axial|NX,NY,NZ,D   a section view: the scalars on one plane
                           (scalar encodings), opaque, through the TF or --window; named ones
                           go through the scene's centre, seen straight on (orthographic)

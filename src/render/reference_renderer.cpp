@@ -158,6 +158,35 @@ ReferenceImage render_reference(const std::vector<ReferenceVolume>& volumes, con
                     for (int k = 0; k < 3; ++k) out[k] = c[k];
                     continue;
                 }
+                // Caps: the nearest point where the ray meets a clip plane inside a scalar
+                // volume and every other plane; the march stops there and the section's
+                // colour goes under what lies in front.
+                double t_cap = INFINITY;
+                glm::dvec3 cap_rgb(0.0);
+                if (settings.cap_clip_planes && blend == BlendMode::Composite)
+                    for (std::size_t i = 0; i < settings.clip_planes.size(); ++i) {
+                        const ClipPlane& plane = settings.clip_planes[i];
+                        const double along = glm::dot(glm::dvec3(plane), ray.dir);
+                        if (along == 0) continue;
+                        const double t = -(glm::dot(glm::dvec3(plane), ray.origin) + plane.w) / along;
+                        if (!(t > 0 && t >= t_near && t < t_cap)) continue;
+                        const glm::dvec3 p = ray.origin + t * ray.dir;
+                        bool inside = true;
+                        for (std::size_t j = 0; j < settings.clip_planes.size(); ++j)
+                            if (j != i) inside &= inside_clip_planes({settings.clip_planes[j]}, p);
+                        if (!inside) continue;
+                        for (const auto& b : prepared) {
+                            const glm::dvec3 u(b.world_to_unit * glm::dvec4(p, 1.0));
+                            if (u.x < 0 || u.y < 0 || u.z < 0 || u.x > 1 || u.y > 1 || u.z > 1 || !b.v->scalars ||
+                                b.v->rgba)
+                                continue;
+                            const glm::dvec3 tex = b.tex_min + u * (b.tex_max - b.tex_min);
+                            cap_rgb = projected_colour(*b.v, sample_trilinear(*b.v->scalars, tex), std::nullopt);
+                            t_cap = t;
+                            break;
+                        }
+                    }
+                hi = std::min(hi, t_cap);
                 const glm::dvec3 to_eye = cam.orthographic ? -cam.forward : -ray.dir;
                 glm::dvec3 color(0.0);
                 double alpha = 0.0;
@@ -230,6 +259,10 @@ ReferenceImage render_reference(const std::vector<ReferenceVolume>& volumes, con
                                                       settings.window_level);
                     for (int k = 0; k < 3; ++k) out[k] = c[k];
                     continue;
+                }
+                if (t_cap < INFINITY) {
+                    color += (1.0 - alpha) * cap_rgb;
+                    alpha = 1.0;
                 }
                 color += (1.0 - alpha) * settings.background;
                 for (int c = 0; c < 3; ++c) out[c] = color[c];

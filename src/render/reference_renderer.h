@@ -52,6 +52,7 @@ struct ReferenceSettings {
     Shading shading;
     std::optional<WindowLevel> window_level;
     std::vector<ClipPlane> clip_planes;  // samples outside any of them are skipped
+    bool cap_clip_planes = false;        // composite: each plane's section where it cuts, opaque
     std::optional<ClipPlane> section;    // a section view: the scalar where each ray meets it
 };
 

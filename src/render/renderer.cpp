@@ -51,7 +51,9 @@ struct Renderer::Impl {
     UniqueQueryPool queries;                   // occlusion, one per slice pass, when counting
     uint32_t query_capacity = 0, queries_used = 0;
     // The frame begin_frame() set up, recorded part by part.
-    SliceGeometry frame;
+    SliceGeometry frame;             // its vertices end with the caps'
+    // The clip planes' caps, into frame.vertices: in front of what they keep, and behind it.
+    std::vector<DrawRange> caps_front, caps_back;
     SlicePushConstants push{};
     uint32_t parts = 0, next_part = 0;
 
@@ -185,21 +187,28 @@ struct Renderer::Impl {
         set_full_viewport(cb, t.width, t.height);
     }
 
-    // The vertices [first, end) of the geometry, in its order, into the pass that is open.
-    void draw_slices(VkCommandBuffer cb, VkRenderPass pass, const SliceGeometry& geo, const SlicePushConstants& base,
-                     FrameInfo& info, uint32_t first, uint32_t end, bool front_to_back) {
-        if (geo.draws.empty() || first >= end) return;
+    // The vertices [first, end) of the draws, in their order, into the pass that is open;
+    // `as_caps`: as the clip planes' caps (scalar volumes only).
+    void draw_slices(VkCommandBuffer cb, VkRenderPass pass, const std::vector<DrawRange>& draws,
+                     const SlicePushConstants& base, FrameInfo& info, uint32_t first, uint32_t end, bool front_to_back,
+                     bool as_caps = false) {
+        if (draws.empty() || first >= end) return;
         VkDeviceSize offset = 0;
         VkBuffer vb = vertices.buffer;
         vkCmdBindVertexBuffers(cb, 0, 1, &vb, &offset);
         VkPipeline bound = VK_NULL_HANDLE;
         uint32_t bound_set = UINT32_MAX;
-        for (const DrawRange& range : geo.draws) {
+        for (const DrawRange& range : draws) {
             const uint32_t lo = std::max(range.first_vertex, first);
             const uint32_t hi = std::min(range.first_vertex + range.vertex_count, end);
             if (lo >= hi) continue;
             const DrawRange d{range.box, lo, hi - lo};
-            VkPipeline p = pipelines.get(volume_modes.at(boxes[d.box].volume), pass, front_to_back);
+            SliceMode mode = volume_modes.at(boxes[d.box].volume);
+            if (as_caps) {
+                if (mode.source < 2) continue;  // pre-classified: no scalar to show
+                mode = SliceMode{mode.source, false, 0, 4};
+            }
+            VkPipeline p = pipelines.get(mode, pass, front_to_back);
             if (p != bound) {
                 vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
                 vkCmdPushConstants(cb, pipelines.layout(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
@@ -287,6 +296,25 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
                               : build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes,
                                                      f2b ? SliceOrder::FrontToBack : SliceOrder::BackToFront,
                                                      grouping);
+    // The caps: each clip plane's section through the boxes, a hair inside what it keeps so
+    // that it clips nothing of itself, its vertices after the slices'. Seen from the side the
+    // plane cuts away, every ray enters what it keeps at the plane: the cap is in front of
+    // all of it. Seen from the kept side, every ray leaves there: the cap is behind.
+    m.caps_front.clear();
+    m.caps_back.clear();
+    if (m.modes.cap_clip_planes && !m.modes.section && m.modes.blend == BlendMode::Composite) {
+        for (const ClipPlane& plane : m.modes.clip_planes) {
+            const glm::dvec3 n(plane);
+            const bool entering = cam.orthographic ? glm::dot(n, cam.forward) > 0 : glm::dot(n, cam.eye) + plane.w < 0;
+            ClipPlane inside = plane;
+            inside.w -= 1e-4 * delta0;
+            SliceGeometry cap = build_section_geometry(slice_boxes, inside, m.modes.clip_planes);
+            const uint32_t base = uint32_t(m.frame.vertices.size());
+            m.frame.vertices.insert(m.frame.vertices.end(), cap.vertices.begin(), cap.vertices.end());
+            for (const DrawRange& d : cap.draws)
+                (entering ? m.caps_front : m.caps_back).push_back({d.box, d.first_vertex + base, d.vertex_count});
+        }
+    }
     const SliceGeometry& geo = m.frame;
     info.planes = geo.planes;
     info.polygons = geo.polygons;
@@ -332,11 +360,14 @@ bool Renderer::record_parts(VkCommandBuffer cb, uint32_t count, FrameInfo& info)
         // rays that are opaque (eps 0: none stop).
         for (uint32_t seg = m.next_part; seg < end; ++seg) {
             m.early->begin(cb, seg == 0);
+            if (seg == 0) m.draw_slices(cb, m.early->slice_pass(), m.caps_front, pc, info, 0, UINT32_MAX, true, true);
             if (seg + 1 < geo.segment_starts.size())
                 m.counted(cb, [&] {
-                    m.draw_slices(cb, m.early->slice_pass(), geo, pc, info, geo.segment_starts[seg],
+                    m.draw_slices(cb, m.early->slice_pass(), geo.draws, pc, info, geo.segment_starts[seg],
                                   geo.segment_starts[seg + 1], true);
                 });
+            if (seg + 1 == m.parts)
+                m.draw_slices(cb, m.early->slice_pass(), m.caps_back, pc, info, 0, UINT32_MAX, true, true);
             if (seg + 1 < m.parts) {
                 m.early->refresh_mask(cb, float(1.0 - m.modes.compositing.eps));
                 ++info.mask_refreshes;
@@ -349,12 +380,14 @@ bool Renderer::record_parts(VkCommandBuffer cb, uint32_t count, FrameInfo& info)
     m.next_part = m.parts;
     if (m.modes.blend == BlendMode::Composite || m.volumes.empty()) {
         m.begin_pass(cb, m.target, {{bg.r, bg.g, bg.b, 1.0f}});
-        m.counted(cb, [&] { m.draw_slices(cb, m.target.pass, geo, pc, info, 0, all, false); });
+        m.draw_slices(cb, m.target.pass, m.caps_back, pc, info, 0, UINT32_MAX, false, true);  // farthest: first
+        m.counted(cb, [&] { m.draw_slices(cb, m.target.pass, geo.draws, pc, info, 0, all, false); });
+        m.draw_slices(cb, m.target.pass, m.caps_front, pc, info, 0, UINT32_MAX, false, true);
         vkCmdEndRenderPass(cb);
         return true;
     }
     m.begin_pass(cb, *m.accumulation, {{0, 0, 0, 0}});
-    m.counted(cb, [&] { m.draw_slices(cb, m.accumulation->pass, geo, pc, info, 0, all, false); });
+    m.counted(cb, [&] { m.draw_slices(cb, m.accumulation->pass, geo.draws, pc, info, 0, all, false); });
     vkCmdEndRenderPass(cb);
     m.begin_pass(cb, m.target, {{bg.r, bg.g, bg.b, 1.0f}});
     m.resolve->record(cb, m.target.width, m.target.height, m.modes.blend, bg, m.modes.window_level,

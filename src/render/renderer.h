@@ -52,6 +52,9 @@ struct RenderModes {
     bool preintegrated = true;
     std::optional<WindowLevel> window_level;  // projection modes: grayscale instead of the TF
     std::vector<ClipPlane> clip_planes;       // world space, applied to the slice polygons
+    // Composite: each clip plane shows, where it cuts a scalar volume, the section there
+    // (the TF's colour, opaque) in front of what it keeps, as `section` would draw it.
+    bool cap_clip_planes = false;
     std::optional<ClipPlane> section;         // a section view: only this plane, drawn as a projection
     Compositing compositing;                  // composite blending only
 };

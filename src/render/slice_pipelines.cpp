@@ -220,13 +220,14 @@ VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass, bool fr
     d.blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
                              VK_COLOR_COMPONENT_A_BIT;
     const VkPipelineDepthStencilStateCreateInfo mask = unmasked_stencil_test();
-    if (mode.blend == 0 && front_to_back) {
+    const bool composite = mode.blend == 0 || mode.blend == 4;  // a cap blends as a slice does
+    if (composite && front_to_back) {
         // Premultiplied "under", front to back, where the ray has not terminated.
         d.blend.srcColorBlendFactor = d.blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_DST_ALPHA;
         d.blend.dstColorBlendFactor = d.blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
         d.blend.colorBlendOp = d.blend.alphaBlendOp = VK_BLEND_OP_ADD;
         d.depth_stencil = &mask;
-    } else if (mode.blend == 0) {
+    } else if (composite) {
         // Premultiplied "over", back to front (docs/architecture.md, "Compositing").
         d.blend.srcColorBlendFactor = d.blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
         d.blend.dstColorBlendFactor = d.blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;

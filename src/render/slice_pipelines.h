@@ -27,7 +27,7 @@ struct SliceMode {
     int source = 0;             // 0 premultiplied RGBA, 1 straight RGBA, 2 scalar R, 3 gradient + scalar A
     bool preintegrated = false;
     int shading = 0;            // 0 none, 1 stored gradient, 2 central differences
-    int blend = 0;              // 0 composite, 1 max, 2 max of 1 - s, 3 sum
+    int blend = 0;              // 0 composite, 1 max, 2 max of 1 - s, 3 sum, 4 a clip plane's cap
     auto operator<=>(const SliceMode&) const = default;
 };
 

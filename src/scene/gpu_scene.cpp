@@ -126,12 +126,14 @@ std::optional<VoxelBox> intersect(const VoxelBox& a, const VoxelBox& b) {
 }  // namespace
 
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
-                                const std::vector<std::optional<VoxelBox>>& cuts) {
+                                const std::vector<std::optional<VoxelBox>>& cuts, bool section) {
     std::vector<DrawBox> out;
     const RenderSpec& r = scene.scene.render;
+    section = section || r.section.has_value();
     // Fine skipping only where samples with no opacity draw nothing: composite blending (a
-    // projection counts every sample inside the volume).
-    const bool fine = r.occupancy_cell > 0 && r.blend == BlendMode::Composite && !r.section;
+    // projection counts every sample inside the volume, a section shows every value).
+    const bool composite = r.blend == BlendMode::Composite && !section;
+    const bool fine = r.occupancy_cell > 0 && composite;
     for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
         const PreparedVolume& v = scene.volumes[i];
         const VolumeTextures& t = v.textures;
@@ -140,8 +142,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
         if (fine && !t.occupancy.empty()) grid = occupancy_grid(t.occupancy, r.occupancy_cell, t.tf, v.range);
         for (std::size_t k = 0; k < t.bricks.size() && k < g.volumes.at(i).images.size(); ++k) {
             const BrickPlan& p = t.bricks[k].plan;
-            if (is_scalar(t.encoding) && scene.scene.render.blend == BlendMode::Composite &&
-                !any_visible(t.tf, v.range, p.value_min, p.value_max))
+            if (is_scalar(t.encoding) && composite && !any_visible(t.tf, v.range, p.value_min, p.value_max))
                 continue;
             const GpuImage* image = &g.volumes[i].images[k];
             if (!grid && !cut) {
@@ -171,7 +172,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
 }
 
 RenderModes render_modes(const RenderSpec& r) {
-    RenderModes m{r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes, std::nullopt};
+    RenderModes m{r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes, r.cap_clip_planes, std::nullopt};
     m.compositing = r.compositing;
     return m;
 }

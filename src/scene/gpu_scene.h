@@ -51,8 +51,10 @@ double write_preintegration(VulkanContext& ctx, GpuScene& g, const PreparedScene
 // textures stay whole, so unlike a scene's "crop" it frees no memory, and its faces
 // interpolate with the voxels beyond them).
 std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene& g);
+// `section`: the boxes a section view needs (every brick whole), as a scene's
+// render.section does.
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
-                                const std::vector<std::optional<VoxelBox>>& cuts = {});
+                                const std::vector<std::optional<VoxelBox>>& cuts = {}, bool section = false);
 
 // Device bytes of the early-termination mask the scene's render needs (0 where it has none:
 // back to front, a projection or a section).

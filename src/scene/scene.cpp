@@ -365,8 +365,9 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (j.contains("render")) {
         const json& rd = j["render"];
         r.only_keys(rd, "render", {"spacing", "framebuffer", "threads", "budget", "device", "shading",
-                                   "preintegrated", "blend", "window", "clip_planes", "section", "section_offset",
-                                   "order", "termination", "termination_every", "occupancy_cell"});
+                                   "preintegrated", "blend", "window", "clip_planes", "cap_clip_planes", "section",
+                                   "section_offset", "order", "termination", "termination_every",
+                                   "occupancy_cell"});
         if (rd.contains("spacing")) {
             s.render.spacing = r.number(rd["spacing"], "render.spacing");
             if (s.render.spacing <= 0) throw r.fail("render.spacing", "must be positive");
@@ -386,6 +387,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
         if (rd.contains("device")) s.render.device = r.string(rd["device"], "render.device");
         if (rd.contains("shading")) s.render.shading = r.shading(rd["shading"], "render.shading");
         if (rd.contains("preintegrated")) s.render.preintegrated = r.boolean(rd["preintegrated"], "render.preintegrated");
+        if (rd.contains("cap_clip_planes"))
+            s.render.cap_clip_planes = r.boolean(rd["cap_clip_planes"], "render.cap_clip_planes");
         if (rd.contains("blend")) {
             auto b = parse_blend(r.string(rd["blend"], "render.blend"));
             if (!b) throw r.fail("render.blend", "must be \"composite\", \"mip\", \"minip\" or \"average\"");

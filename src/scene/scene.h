@@ -84,6 +84,7 @@ struct RenderSpec {
     std::string device;                // Vulkan device index or name substring
     std::string cache_dir;             // encoded-texture cache (--cache DIR); empty: none
     std::vector<ClipPlane> clip_planes;  // world space (render/render_modes.h); at most 6
+    bool cap_clip_planes = false;        // each plane shows the section where it cuts (scalar encodings)
     std::optional<SectionSpec> section;  // a section view instead of the volume rendering
 };
 

@@ -39,6 +39,7 @@ ReferenceImage render_scene_reference(const PreparedScene& scene, const Camera& 
     s.shading = r.shading;
     s.window_level = r.window_level;
     s.clip_planes = r.clip_planes;
+    s.cap_clip_planes = r.cap_clip_planes;
     if (r.section) s.section = section_plane(*r.section, scene.centre);
     return render_reference(reference_volumes(scene, truth), cam, s, pool);
 }

@@ -151,6 +151,22 @@ std::optional<FrameResult> Presenter::draw(const FrameRecipe& recipe) {
     blit.dstOffsets[1] = blit.srcOffsets[1];
     vkCmdBlitImage(cb, recipe.source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
                    VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
+    if (const auto& in = recipe.inset) {
+        // Over the first blit's pixels: the two writes must not overlap out of order.
+        VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        mb.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0,
+                             nullptr, 0, nullptr);
+        VkImageBlit b2{};
+        b2.srcSubresource = blit.srcSubresource;
+        b2.dstSubresource = blit.srcSubresource;
+        b2.srcOffsets[1] = {int32_t(in->extent.width), int32_t(in->extent.height), 1};
+        b2.dstOffsets[0] = {in->at.x, in->at.y, 0};
+        b2.dstOffsets[1] = {in->at.x + int32_t(in->extent.width), in->at.y + int32_t(in->extent.height), 1};
+        vkCmdBlitImage(cb, in->image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                       1, &b2, VK_FILTER_NEAREST);
+    }
 
     VkRenderPassBeginInfo rb{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rb.renderPass = overlay_pass_;

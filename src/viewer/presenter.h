@@ -18,6 +18,13 @@ namespace voltex {
 
 struct FrameRecipe {
     VkImage source = VK_NULL_HANDLE;               // the picture: TRANSFER_SRC_OPTIMAL, swapchain size
+    // Optional: a second picture copied 1:1 into a rectangle over the first (the section pane).
+    struct Inset {
+        VkImage image = VK_NULL_HANDLE;  // TRANSFER_SRC_OPTIMAL
+        VkExtent2D extent{0, 0};
+        VkOffset2D at{0, 0};
+    };
+    std::optional<Inset> inset;
     std::function<void(VkCommandBuffer)> overlay;  // optional: draws inside the overlay pass
     bool read_back = false;                        // copy the finished swapchain image to the host
 };

@@ -104,6 +104,14 @@ void ProgressiveRenderer::set_scene(const std::vector<DrawVolume>& volumes, cons
     if (job_) job_->begun = false;
 }
 
+void ProgressiveRenderer::set_modes(const RenderModes& modes) {
+    wait_idle();
+    modes_ = modes;
+    full_->set_modes(modes);
+    if (draft_) draft_->set_modes(modes);
+    if (job_) job_->begun = false;
+}
+
 VkExtent2D ProgressiveRenderer::draft_extent() const {
     auto side = [&](uint32_t n) { return std::max<uint32_t>(1, uint32_t(std::lround(n * draft_scale_))); };
     return {side(extent_.width), side(extent_.height)};

@@ -87,8 +87,9 @@ public:
     // the first step finishes.
     VkImage display_image() const { return display_.image; }
 
-    // Both wait until nothing of this renderer is in flight.
+    // These wait until nothing of this renderer is in flight.
     void set_scene(const std::vector<DrawVolume>& volumes, const std::vector<DrawBox>& boxes);
+    void set_modes(const RenderModes& modes);
     void wait_idle();
 
     // Starts a job; the current one stops at its next part boundary.

@@ -66,6 +66,7 @@ ViewerApp::ViewerApp(const ViewerOptions& options) : options_(options) {
     framebuffer_ = fc.format;
     framebuffer_reason_ = fc.reason;
     ui_visible_ = options.show_ui;
+    caps_ = scene.render.cap_clip_planes;
 
     // The window opens only now, so that it never sits unresponsive while volumes load.
     window_ = std::make_unique<Window>(scene.render.width, scene.render.height, "voltex - " + scene.source);
@@ -97,6 +98,7 @@ void ViewerApp::shutdown_gpu() {
     encoder_.reset();
     if (ctx_) vkDeviceWaitIdle(ctx_->device());
     imgui_.reset();
+    pane_renderer_.reset();
     renderer_.reset();
     presenter_.reset();
     scene_.gpu.volumes.clear();
@@ -158,6 +160,8 @@ void ViewerApp::typed(unsigned codepoint) {
         case 'u': case 'U': set_ui_visible(!ui_visible_); break;
         case 'r': case 'R': reset_camera(); break;
         case 'c': case 'C': set_cut(!cut_); break;
+        case 'p': case 'P': next_pane(); break;
+        case 'k': case 'K': set_caps(!caps_); break;
         case 'q': case 'Q': quit(); break;
         default: break;
     }
@@ -166,6 +170,16 @@ void ViewerApp::typed(unsigned codepoint) {
 void ViewerApp::set_cut(bool on) {
     cut_ = on;
     invalidate("cut");
+}
+
+void ViewerApp::set_caps(bool on) {
+    caps_ = on;
+    if (renderer_) {
+        RenderModes m = render_modes(scene_.prepared.scene.render);
+        m.cap_clip_planes = caps_;
+        renderer_->set_modes(m);
+    }
+    invalidate("caps");
 }
 
 void ViewerApp::key(int glfw_key) {
@@ -236,6 +250,7 @@ void ViewerApp::set_tf(std::size_t i, const TransferFunction& tf) {
     st.tf = tf;
     if (tf_edit_cost(scene_, i, tf, st.wanted) == TfEditCost::TablesOnly) {
         if (renderer_) renderer_->wait_idle();  // parts in flight read the tables
+        if (pane_renderer_) pane_renderer_->wait_idle();
         apply_tf_tables(*ctx_, scene_, i, tf);
         if (renderer_) update_renderer_scene();  // bricks the TF shows may have changed
         note_.clear();
@@ -370,7 +385,58 @@ void ViewerApp::request_frames(uint32_t n) {
 }
 
 bool ViewerApp::full_shown() const {
-    return view_shown() && stats_.quality == Quality::Full && !(renderer_ && renderer_->busy());
+    const bool pane_pending = pane_renderer_ && (pane_dirty_ || pane_renderer_->busy() || !pane_shown_);
+    return view_shown() && stats_.quality == Quality::Full && !(renderer_ && renderer_->busy()) && !pane_pending;
+}
+
+void ViewerApp::set_pane(std::optional<int> axis) {
+    if (axis && (*axis < 0 || *axis > 2)) throw Error("view: the section pane's axis must be 0, 1 or 2");
+    pane_axis_ = axis;
+    pane_note_.clear();
+    pane_renderer_.reset();  // ensure_pane() makes the one for this axis
+    pane_shown_ = false;
+    pane_dirty_ = axis.has_value();
+    redraw_ui();
+}
+
+void ViewerApp::next_pane() { set_pane(!pane_axis_ ? std::optional<int>(0) : *pane_axis_ < 2 ? std::optional<int>(*pane_axis_ + 1) : std::nullopt); }
+
+std::optional<VkRect2D> ViewerApp::pane_rect() const {
+    if (!pane_axis_ || !presenter_) return std::nullopt;
+    const VkExtent2D e = presenter_->extent();
+    const uint32_t side = std::min(e.width, e.height) / 3, margin = 8;
+    if (side < 32) return std::nullopt;  // a window too small to hold it
+    return VkRect2D{{int32_t(e.width - side - margin), int32_t(e.height - side - margin)}, {side, side}};
+}
+
+void ViewerApp::ensure_pane() {
+    const std::optional<VkRect2D> rect = pane_rect();
+    if (!rect) {
+        pane_renderer_.reset();
+        return;
+    }
+    if (pane_renderer_ && same(pane_renderer_->extent(), rect->extent) && pane_renderer_->format() == framebuffer_)
+        return;
+    pane_renderer_.reset();
+    const PreparedScene& ps = scene_.prepared;
+    const RenderSpec& r = ps.scene.render;
+    // The modes `voltex render --section` draws with: the plane's scalars through the TF.
+    RenderModes m = render_modes(r);
+    m.section = section_plane(SectionSpec{*pane_axis_, 0.0, {}}, ps.centre);
+    m.blend = BlendMode::Mip;
+    try {
+        pane_renderer_ = std::make_unique<ProgressiveRenderer>(*ctx_, rect->extent, framebuffer_, r.background, m,
+                                                               [](double) {});
+        pane_renderer_->set_scene(draw_volumes(ps, scene_.gpu), visible_boxes(scene_, true));
+    } catch (const Error& e) {
+        // Pre-classified textures have no scalars to show; several volumes need one TF.
+        pane_note_ = std::string("section pane: ") + e.what();
+        pane_renderer_.reset();
+        pane_axis_.reset();
+        return;
+    }
+    pane_dirty_ = true;
+    pane_shown_ = false;
 }
 
 bool ViewerApp::encodes_idle() const { return !encoder_->status().busy; }
@@ -397,6 +463,7 @@ int ViewerApp::run() {
         update_motion();
         if (quit_ || !ensure_swapchain()) continue;
         ensure_renderer();
+        ensure_pane();
         schedule(glfwGetTime());
         collect_renders(glfwGetTime());
         const bool progress_due = ui_visible_ && !encodes_idle() && glfwGetTime() - last_progress_frame_ > 0.1;
@@ -463,6 +530,7 @@ bool ViewerApp::ensure_swapchain() {
 }
 
 void ViewerApp::write_tables(double step) {
+    if (pane_renderer_) pane_renderer_->wait_idle();  // it reads the same tables
     const PreparedScene& ps = scene_.prepared;
     if (ps.scene.render.preintegrated) write_preintegration(*ctx_, scene_.gpu, ps, step, *ui_pool_);
 }
@@ -473,7 +541,9 @@ void ViewerApp::ensure_renderer() {
     presenter_->check_blit_source(vk_format(framebuffer_));
     renderer_.reset();  // its targets go before the new ones are allocated
     const RenderSpec& r = scene_.prepared.scene.render;
-    renderer_ = std::make_unique<ProgressiveRenderer>(*ctx_, e, framebuffer_, r.background, render_modes(r),
+    RenderModes modes = render_modes(r);
+    modes.cap_clip_planes = caps_;
+    renderer_ = std::make_unique<ProgressiveRenderer>(*ctx_, e, framebuffer_, r.background, modes,
                                                       [this](double step) { write_tables(step); });
     update_renderer_scene();
     scene_dirty_ = true;
@@ -481,6 +551,16 @@ void ViewerApp::ensure_renderer() {
 }
 
 void ViewerApp::schedule(double now) {
+    const PreparedScene& ps = scene_.prepared;
+    if (pane_renderer_ && pane_dirty_ && !pane_renderer_->busy()) {
+        // The camera `voltex render --section` aims straight at a named section.
+        CameraParams cam = ps.scene.camera;
+        aim_at_section(SectionSpec{*pane_axis_, 0.0, {}}, cam);
+        pane_renderer_->start({{Quality::Full, spacing_}},
+                              FrameView{cam, ps.centre, ps.radius, ps.delta0, ps.scene.render.clip_planes, false},
+                              ++pane_serial_);
+        pane_dirty_ = false;
+    }
     if (!scene_dirty_) return;
     // A draft in progress finishes first: while the view moves a newer one would be
     // replaced again before it showed anything, and once it stops, the draft of the latest
@@ -503,7 +583,6 @@ void ViewerApp::schedule(double now) {
         if (slow && last_full_ms_ > kRefineAboveMs) steps.push_back({Quality::Refined, coarse});
         steps.push_back({Quality::Full, spacing_});
     }
-    const PreparedScene& ps = scene_.prepared;
     FrameView view{camera_.params, ps.centre, ps.radius, ps.delta0, ps.scene.render.clip_planes, cut_};
     renderer_->start(std::move(steps), view, view_serial_);
     log_.job_started(now, view_serial_);
@@ -511,6 +590,10 @@ void ViewerApp::schedule(double now) {
 }
 
 void ViewerApp::collect_renders(double now) {
+    if (pane_renderer_ && !pane_renderer_->poll(now).empty()) {
+        pane_shown_ = true;
+        fresh_picture_ = true;
+    }
     for (const JobCancelled& c : renderer_->take_cancelled()) log_.cancelled(c);
     for (const StepDone& d : renderer_->poll(now)) {
         log_.step(d);
@@ -543,6 +626,8 @@ void ViewerApp::present() {
     const bool full = full_shown();
     FrameRecipe recipe;
     recipe.source = renderer_->display_image();
+    if (const std::optional<VkRect2D> rect = pane_rect(); rect && pane_renderer_ && pane_shown_)
+        recipe.inset = FrameRecipe::Inset{pane_renderer_->display_image(), rect->extent, rect->offset};
     if (ui_visible_) recipe.overlay = [&](VkCommandBuffer cb) { imgui_->draw(cb); };
     // A screenshot shows the full setting of the latest view, and the UI once it settled.
     recipe.read_back = screenshot_.has_value() && full && (!ui_visible_ || screenshot_warmup_ == 0);
@@ -568,6 +653,10 @@ void ViewerApp::present() {
 
 void ViewerApp::update_renderer_scene() {
     renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_));
+    if (pane_renderer_) {
+        pane_renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_, true));
+        pane_dirty_ = true;
+    }
 }
 
 void ViewerApp::report_frames() {

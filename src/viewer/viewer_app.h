@@ -122,6 +122,19 @@ public:
     // A cut: a plane through the scene's centre facing the camera, the near half cut away (C).
     bool cut() const { return cut_; }
     void set_cut(bool on);
+    // Caps (K): every clip plane, the cut's too, shows the section where it cuts a scalar
+    // volume, opaque (`voltex render --caps on`).
+    bool caps() const { return caps_; }
+    void set_caps(bool on);
+
+    // --- the section pane: a section through the scene's centre normal to axis 0, 1 or 2
+    // (sagittal, coronal, axial), drawn from the same textures as the 3D view (scalar
+    // encodings only) through the TF, or the scene's window, in a square at the bottom right.
+    std::optional<int> pane() const { return pane_axis_; }
+    void set_pane(std::optional<int> axis);
+    void next_pane();                                  // P: off, sagittal, coronal, axial, off
+    std::optional<VkRect2D> pane_rect() const;         // where it is drawn, if it fits
+    const std::string& pane_note() const { return pane_note_; }  // why there is none
 
     // --- window
     void resize_window(uint32_t width, uint32_t height);
@@ -162,6 +175,7 @@ private:
     void collect_renders(double now);
     void present();
     void write_tables(double step);      // pre-integration tables for a slice step
+    void ensure_pane();
     void redraw_ui(int frames = 3) { ui_frames_ = std::max(ui_frames_, frames); }
     // ImGui needs a few frames after each input event (hover, clicks); without the UI, input
     // redraws only through what it changes.
@@ -182,6 +196,11 @@ private:
     std::unique_ptr<Surface> surface_;
     std::unique_ptr<Presenter> presenter_;
     std::unique_ptr<ProgressiveRenderer> renderer_;
+    std::unique_ptr<ProgressiveRenderer> pane_renderer_;  // while the pane is on
+    std::optional<int> pane_axis_;
+    bool pane_dirty_ = false, pane_shown_ = false;
+    uint64_t pane_serial_ = 0;
+    std::string pane_note_;
     std::unique_ptr<ImGuiLayer> imgui_;
     std::unique_ptr<BackgroundEncoder> encoder_;
     std::unique_ptr<ScriptRunner> script_;
@@ -191,7 +210,7 @@ private:
     std::size_t selected_ = 0;
     double spacing_ = 0.5;
     FramebufferFormat framebuffer_ = FramebufferFormat::Rgba16f;
-    bool ui_visible_ = true, help_visible_ = false, cut_ = false;
+    bool ui_visible_ = true, help_visible_ = false, cut_ = false, caps_ = false;
     bool quit_ = false, pretend_minimised_ = false;
     bool scene_dirty_ = true;  // the volume picture must be rendered again
     bool interactive_ = false;

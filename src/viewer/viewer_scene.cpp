@@ -92,11 +92,11 @@ void upload_volume(VulkanContext& ctx, ViewerScene& s, std::size_t volume, Volum
     s.state.at(volume).device_bytes_as = bytes_as(ctx, v);
 }
 
-std::vector<DrawBox> visible_boxes(const ViewerScene& s) {
+std::vector<DrawBox> visible_boxes(const ViewerScene& s, bool section) {
     std::vector<DrawBox> out;
     std::vector<std::optional<VoxelBox>> cuts;
     for (const ViewerVolumeState& st : s.state) cuts.push_back(st.crop);
-    for (const DrawBox& b : draw_boxes(s.prepared, s.gpu, cuts))
+    for (const DrawBox& b : draw_boxes(s.prepared, s.gpu, cuts, section))
         if (s.state.at(b.volume).visible) out.push_back(b);
     return out;
 }

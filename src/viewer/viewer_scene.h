@@ -56,8 +56,8 @@ void apply_tf_tables(VulkanContext& ctx, ViewerScene& s, std::size_t volume, con
 void upload_volume(VulkanContext& ctx, ViewerScene& s, std::size_t volume, VolumeTextures&& textures);
 
 // What the renderer draws: the visible volumes' bricks that their TF shows anything of,
-// cut to their crop boxes.
-std::vector<DrawBox> visible_boxes(const ViewerScene& s);
+// cut to their crop boxes; with `section`, every brick whole (draw_boxes).
+std::vector<DrawBox> visible_boxes(const ViewerScene& s, bool section = false);
 
 // Device bytes of volume textures per encoding, from the images the scene holds.
 std::map<Encoding, uint64_t> texture_bytes_by_encoding(const ViewerScene& s);

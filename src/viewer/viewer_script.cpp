@@ -32,6 +32,7 @@ constexpr CommandSpec kCommands[] = {
     {"wait", "n"},        {"wait-encode", ""},   {"frames", "i"},      {"screenshot", "w"},
     {"print-camera", ""}, {"print-state", ""},   {"quit", ""},         {"orbit", "nn|n"},
     {"wait-full", ""},    {"wait-rendering", "w"}, {"crop", "w"},       {"crop-face", "wwin"},
+    {"pane", "w"},
 };
 
 constexpr double kWindowTimeout = 10, kFrameTimeout = 120, kEncodeTimeout = 1800;
@@ -74,6 +75,8 @@ std::string check_words(const ScriptCommand& c) {
     if (c.name == "drag" && !drag_button(a, b)) return "button must be left, right, middle or shift-left";
     if (c.name == "wait-rendering" && a != "draft" && a != "refined" && a != "full")
         return "the quality must be draft, refined or full";
+    if (c.name == "pane" && a != "off" && a != "sagittal" && a != "coronal" && a != "axial")
+        return "the pane must be off, sagittal, coronal or axial";
     if (c.name == "crop-face" && (a.size() != 1 || a[0] < 'x' || a[0] > 'z') && a != "lo" && a != "hi")
         return "the axis must be x, y or z and the side lo or hi";
     if (c.name == "key" && !is_script_key(a)) return "unknown key '" + a + "'";
@@ -273,6 +276,10 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
             }
             return f >= 1;
         });
+    } else if (n == "pane") {
+        const std::string& w = a[0];
+        app.set_pane(w == "sagittal" ? std::optional<int>(0) : w == "coronal" ? std::optional<int>(1)
+                     : w == "axial"  ? std::optional<int>(2) : std::nullopt);
     } else if (n == "wait-full") {
         wait_for(kFrameTimeout, [](ViewerApp& v, double) { return v.full_shown(); });
     } else if (n == "scroll") {
@@ -356,6 +363,7 @@ void ScriptRunner::start(const ScriptCommand& c, ViewerApp& app, double now) {
         std::cout << "state: interactive " << (app.interactive() ? "yes" : "no") << ", spacing drawn "
                   << s.spacing_drawn << ", " << quality_name(s.quality) << " " << s.drawn_width << "x"
                   << s.drawn_height << ", " << s.render.planes << " slices, cut " << (app.cut() ? "on" : "off")
+                  << ", caps " << (app.caps() ? "on" : "off")
                   << ", framebuffer " << framebuffer_name(app.framebuffer()) << ", encoding "
                   << encoding_name(app.encoding()) << std::endl;
     } else if (n == "quit") {

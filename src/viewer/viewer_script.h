@@ -21,6 +21,7 @@
 //   save-tf PATH               write the TF being edited as JSON
 //   visible N on|off           show or hide volume N
 //   crop X0:X1,Y0:Y1,Z0:Z1|off crop the volume to voxels [X0, X1) x ... (as --crop), or not
+//   pane off|sagittal|coronal|axial   the section pane (as `voltex render --section`)
 //   crop-face x|y|z lo|hi TO SECONDS   drag one face of the crop box to TO, a voxel at a time
 //   spacing S                  slice spacing in voxels
 //   framebuffer rgba8|rgba16f|rgba32f

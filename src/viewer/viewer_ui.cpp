@@ -31,6 +31,12 @@ void settings_section(ViewerApp& app) {
     ImGui::Text("render %.1f ms  (%u slices, %u draws)", s.render_ms, s.render.planes, s.render.draw_calls);
     ImGui::Text("frame  %.1f ms", s.frame_ms);
 
+    int pane = app.pane() ? *app.pane() + 1 : 0;
+    const char* pane_names[] = {"off", "sagittal", "coronal", "axial"};
+    if (ImGui::Combo("section pane (P)", &pane, pane_names, 4))
+        app.set_pane(pane == 0 ? std::nullopt : std::optional<int>(pane - 1));
+    if (!app.pane_note().empty()) ImGui::TextWrapped("%s", app.pane_note().c_str());
+
     int fb = int(app.framebuffer());
     const char* fb_names[] = {"rgba8", "rgba16f", "rgba32f"};
     if (ImGui::Combo("framebuffer", &fb, fb_names, 3)) app.set_framebuffer(FramebufferFormat(fb));
@@ -164,6 +170,8 @@ const char* viewer_bindings_text() {
            "+ / -              slice spacing x2 / /2\n"
            "F                  next framebuffer precision\n"
            "T                  next TF preset (selected volume)\n"
+           "P                  section pane: sagittal, coronal, axial, off\n"
+           "K                  caps: clip planes show the section where they cut\n"
            "S                  screenshot to voltex-view-N.png\n"
            "H, F1              this help\n"
            "U                  hide / show the UI\n"
