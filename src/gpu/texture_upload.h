@@ -18,4 +18,26 @@ ImageDesc volume_image_desc(Encoding e, const std::array<uint32_t, 3>& dims);
 GpuImage upload_volume_texture(VulkanContext& ctx, const EncodedTexture& tex, std::string purpose,
                                VkDeviceSize staging_limit = VkDeviceSize(64) << 20);
 
+// An upload submitted without waiting (the viewer's, so that its loop goes on): the image,
+// the staging buffer that holds every byte, and the fence of the one submission. The
+// destructor waits for the fence, so nothing is freed while the device still copies.
+class PendingTextureUpload {
+public:
+    PendingTextureUpload(VulkanContext& ctx, const EncodedTexture& tex, std::string purpose);
+    ~PendingTextureUpload();
+    PendingTextureUpload(const PendingTextureUpload&) = delete;
+    PendingTextureUpload& operator=(const PendingTextureUpload&) = delete;
+
+    bool done() const;  // never blocks
+    // The image, SHADER_READ_ONLY_OPTIMAL once done(); call only then.
+    GpuImage take_image();
+
+private:
+    VulkanContext& ctx_;
+    GpuImage image_;
+    GpuBuffer staging_;
+    VkCommandBuffer cb_ = VK_NULL_HANDLE;
+    UniqueFence fence_;
+};
+
 }  // namespace voltex

@@ -4,6 +4,12 @@
 #include <chrono>
 #include <exception>
 
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 namespace voltex {
 
 struct WorkerPool::Job {
@@ -18,10 +24,24 @@ struct WorkerPool::Job {
     std::exception_ptr error;
 };
 
-WorkerPool::WorkerPool(unsigned threads) {
+void lower_thread_priority() {
+#ifdef __linux__
+    // On Linux the nice value is per thread: PRIO_PROCESS with a thread id sets that thread's.
+    // Failing to lower it (a sandbox) is harmless: the work only competes as before.
+    (void)setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 10);
+#endif
+}
+
+WorkerPool::WorkerPool(unsigned threads) : WorkerPool(threads, false) {}
+
+WorkerPool::WorkerPool(unsigned threads, bool background) {
     if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
     thread_count_ = threads;
-    for (unsigned i = 1; i < threads; ++i) threads_.emplace_back([this] { worker_loop(); });
+    for (unsigned i = 1; i < threads; ++i)
+        threads_.emplace_back([this, background] {
+            if (background) lower_thread_priority();
+            worker_loop();
+        });
 }
 
 WorkerPool::~WorkerPool() {

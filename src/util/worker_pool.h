@@ -25,11 +25,18 @@ struct CancelToken {
 // second, while a job runs.
 using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 
+// Lowers the calling thread's scheduling priority (nice 10 on Linux; nothing elsewhere).
+void lower_thread_priority();
+
 class WorkerPool {
 public:
     // threads == 0: std::thread::hardware_concurrency(). The calling thread also works, so a
     // pool of N runs N-1 background threads.
     explicit WorkerPool(unsigned threads = 0);
+    // The same, its threads at a lower scheduling priority (nice 10 on Linux) when
+    // `background`: work that must give way to what the user waits for (the viewer's
+    // re-encodes, against its rendering).
+    WorkerPool(unsigned threads, bool background);
     ~WorkerPool();
     WorkerPool(const WorkerPool&) = delete;
     WorkerPool& operator=(const WorkerPool&) = delete;

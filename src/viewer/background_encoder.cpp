@@ -5,7 +5,10 @@ namespace voltex {
 BackgroundEncoder::BackgroundEncoder(std::vector<const PreparedVolume*> volumes, PrepareOptions options,
                                      WorkerPool& pool, std::function<void()> wake)
     : volumes_(std::move(volumes)), options_(std::move(options)), pool_(pool), wake_(std::move(wake)),
-      thread_([this] { run(); }) {}
+      thread_([this] {
+          lower_thread_priority();  // the viewer's rendering comes first
+          run();
+      }) {}
 
 BackgroundEncoder::~BackgroundEncoder() {
     {

@@ -51,7 +51,7 @@ ViewerApp::ViewerApp(const ViewerOptions& options) : options_(options) {
     co.instance_extensions = glfw_.required_instance_extensions();
     co.swapchain = true;
     ctx_ = std::make_unique<VulkanContext>(co);
-    pool_ = std::make_unique<WorkerPool>(scene.render.threads);
+    pool_ = std::make_unique<WorkerPool>(scene.render.threads);  // the scene's first prepare, at full speed
     ui_pool_ = std::make_unique<WorkerPool>(1);
 
     std::cout << "view: preparing " << scene.volumes.size() << " volume(s) on " << pool_->thread_count()
@@ -82,6 +82,8 @@ ViewerApp::ViewerApp(const ViewerOptions& options) : options_(options) {
 
     std::vector<const PreparedVolume*> volumes;
     for (const PreparedVolume& v : scene_.prepared.volumes) volumes.push_back(&v);
+    // Re-encodes give way to rendering: their threads run at a lower priority.
+    pool_ = std::make_unique<WorkerPool>(scene.render.threads, true);
     encoder_ = std::make_unique<BackgroundEncoder>(std::move(volumes), scene_.options, *pool_,
                                                    [] { glfwPostEmptyEvent(); });
     if (options.frames > 0) {
@@ -96,6 +98,7 @@ void ViewerApp::shutdown_gpu() {
     // Threads and GPU objects go before the context; the order matters for validation.
     script_.reset();
     encoder_.reset();
+    uploads_.clear();  // each waits for its copy
     if (ctx_) vkDeviceWaitIdle(ctx_->device());
     imgui_.reset();
     pane_renderer_.reset();
@@ -439,7 +442,7 @@ void ViewerApp::ensure_pane() {
     pane_shown_ = false;
 }
 
-bool ViewerApp::encodes_idle() const { return !encoder_->status().busy; }
+bool ViewerApp::encodes_idle() const { return !encoder_->status().busy && uploads_.empty(); }
 
 EncodeStatus ViewerApp::encode_status() const { return encoder_->status(); }
 
@@ -498,10 +501,33 @@ void ViewerApp::wait_for_events() {
 }
 
 void ViewerApp::collect_encodes() {
-    std::vector<EncodeResult> done = encoder_->take_finished();
-    if (done.empty()) return;
-    if (renderer_) renderer_->wait_idle();  // the old textures may be in use
-    for (EncodeResult& r : done) upload_volume(*ctx_, scene_, r.volume, std::move(r.textures));
+    bool installed = false;
+    for (EncodeResult& r : encoder_->take_finished()) {
+        // A newer encode of a volume replaces its upload still in flight.
+        std::erase_if(uploads_, [&](const PendingVolumeUpload& u) { return u.volume == r.volume; });
+        if (std::optional<PendingVolumeUpload> up = start_volume_upload(*ctx_, scene_, r.volume, r.textures)) {
+            uploads_.push_back(std::move(*up));
+            continue;
+        }
+        // No room for the old and the new textures together: the old go first, and the loop
+        // waits for this upload.
+        if (renderer_) renderer_->wait_idle();
+        if (pane_renderer_) pane_renderer_->wait_idle();
+        upload_volume(*ctx_, scene_, r.volume, std::move(r.textures));
+        installed = true;
+    }
+    for (auto it = uploads_.begin(); it != uploads_.end();) {
+        if (!it->done()) {
+            ++it;
+            continue;
+        }
+        if (renderer_) renderer_->wait_idle();  // its parts in flight read the old images
+        if (pane_renderer_) pane_renderer_->wait_idle();
+        finish_volume_upload(*ctx_, scene_, std::move(*it));
+        it = uploads_.erase(it);
+        installed = true;
+    }
+    if (!installed) return;
     if (encodes_idle()) note_.clear();
     if (renderer_) update_renderer_scene();
     scene_dirty_ = true;

@@ -189,7 +189,7 @@ private:
     ViewerOptions options_;
     GlfwLibrary glfw_;
     std::unique_ptr<VulkanContext> ctx_;
-    std::unique_ptr<WorkerPool> pool_;     // the background encoder's
+    std::unique_ptr<WorkerPool> pool_;     // the first prepare's, then the background encoder's (lower priority)
     std::unique_ptr<WorkerPool> ui_pool_;  // the UI thread's (pre-integration tables)
     ViewerScene scene_;
     std::unique_ptr<Window> window_;
@@ -203,6 +203,7 @@ private:
     std::string pane_note_;
     std::unique_ptr<ImGuiLayer> imgui_;
     std::unique_ptr<BackgroundEncoder> encoder_;
+    std::vector<PendingVolumeUpload> uploads_;  // encoded textures on their way to the device
     std::unique_ptr<ScriptRunner> script_;
 
     CameraController camera_;

@@ -76,13 +76,13 @@ void apply_tf_tables(VulkanContext& ctx, ViewerScene& s, std::size_t volume, con
     write_tf(ctx, s.gpu.volumes.at(volume), v, s.prepared.scene.render.shading);
 }
 
-void upload_volume(VulkanContext& ctx, ViewerScene& s, std::size_t volume, VolumeTextures&& textures) {
-    vkDeviceWaitIdle(ctx.device());  // the old images may still be read by the last frame
+namespace {
+
+// The textures are in place and their images made: the tables, and what the volume no
+// longer needs on the host.
+void install_textures(VulkanContext& ctx, ViewerScene& s, std::size_t volume) {
     PreparedVolume& v = s.prepared.volumes.at(volume);
     GpuVolume& g = s.gpu.volumes.at(volume);
-    g.images.clear();  // before the new ones: the peak stays at one copy
-    v.textures = std::move(textures);
-    g.images = upload_brick_images(ctx, v, volume);
     if (is_scalar(v.textures.encoding)) {
         // A volume keeps its tables once it has them: later encodes only rewrite them.
         if (!g.tf) g.tf = create_tf_textures(ctx, "volume " + std::to_string(volume) + " '" + v.spec.path + "'");
@@ -90,6 +90,52 @@ void upload_volume(VulkanContext& ctx, ViewerScene& s, std::size_t volume, Volum
     }
     drop_texture_bytes(v);
     s.state.at(volume).device_bytes_as = bytes_as(ctx, v);
+}
+
+}  // namespace
+
+void upload_volume(VulkanContext& ctx, ViewerScene& s, std::size_t volume, VolumeTextures&& textures) {
+    vkDeviceWaitIdle(ctx.device());  // the old images may still be read by the last frame
+    PreparedVolume& v = s.prepared.volumes.at(volume);
+    GpuVolume& g = s.gpu.volumes.at(volume);
+    g.images.clear();  // before the new ones: the peak stays at one copy
+    v.textures = std::move(textures);
+    g.images = upload_brick_images(ctx, v, volume);
+    install_textures(ctx, s, volume);
+}
+
+bool PendingVolumeUpload::done() const {
+    for (const auto& b : bricks)
+        if (!b->done()) return false;
+    return true;
+}
+
+std::optional<PendingVolumeUpload> start_volume_upload(VulkanContext& ctx, const ViewerScene& s, std::size_t volume,
+                                                       VolumeTextures& textures) {
+    PendingVolumeUpload up;
+    up.volume = volume;
+    const PreparedVolume& v = s.prepared.volumes.at(volume);
+    try {
+        for (std::size_t k = 0; k < textures.bricks.size(); ++k)
+            up.bricks.push_back(std::make_unique<PendingTextureUpload>(
+                ctx, textures.bricks[k].texture,
+                "volume " + std::to_string(volume) + " brick " + std::to_string(k) + " '" + v.spec.path + "' (" +
+                    encoding_name(textures.bricks[k].texture.encoding) + ")"));
+    } catch (const Error&) {
+        return std::nullopt;  // what was made goes with `up` (each waits for its copy)
+    }
+    up.textures = std::move(textures);
+    return up;
+}
+
+void finish_volume_upload(VulkanContext& ctx, ViewerScene& s, PendingVolumeUpload&& up) {
+    PreparedVolume& v = s.prepared.volumes.at(up.volume);
+    GpuVolume& g = s.gpu.volumes.at(up.volume);
+    std::vector<GpuImage> images;
+    for (auto& b : up.bricks) images.push_back(b->take_image());
+    g.images = std::move(images);  // the old ones are freed here
+    v.textures = std::move(up.textures);
+    install_textures(ctx, s, up.volume);
 }
 
 std::vector<DrawBox> visible_boxes(const ViewerScene& s, bool section) {

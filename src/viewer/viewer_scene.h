@@ -5,10 +5,12 @@
 // the GPU shows.
 #pragma once
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "gpu/texture_upload.h"
 #include "scene/gpu_scene.h"
 #include "scene/prepared_scene.h"
 
@@ -54,6 +56,21 @@ void apply_tf_tables(VulkanContext& ctx, ViewerScene& s, std::size_t volume, con
 // Replaces a volume's textures with encoded ones (waits for the device to be idle first,
 // since the old images may be in use).
 void upload_volume(VulkanContext& ctx, ViewerScene& s, std::size_t volume, VolumeTextures&& textures);
+
+// The same without waiting: the new bricks' images are made and their copies submitted at
+// once; the old images stay in use until finish_volume_upload swaps them, once done(). Both
+// copies are on the device meanwhile: where there is no room for that, `textures` stays
+// with the caller (std::nullopt), who falls back to upload_volume, which frees the old first.
+struct PendingVolumeUpload {
+    std::size_t volume = 0;
+    VolumeTextures textures;
+    std::vector<std::unique_ptr<PendingTextureUpload>> bricks;
+    bool done() const;
+};
+std::optional<PendingVolumeUpload> start_volume_upload(VulkanContext& ctx, const ViewerScene& s, std::size_t volume,
+                                                       VolumeTextures& textures);
+// Nothing may still read the volume's old images (the caller waits for its renders).
+void finish_volume_upload(VulkanContext& ctx, ViewerScene& s, PendingVolumeUpload&& upload);
 
 // What the renderer draws: the visible volumes' bricks that their TF shows anything of,
 // cut to their crop boxes; with `section`, every brick whole (draw_boxes).
