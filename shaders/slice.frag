@@ -15,7 +15,8 @@ layout(constant_id = 1) const bool PREINTEGRATED = false;
 // 0: none; 1: the stored gradient (SOURCE 3); 2: central differences of the scalar.
 layout(constant_id = 2) const int SHADING = 0;
 // 0: composite; 1: maximum (MIP); 2: maximum of 1 - s (MinIP); 3: sum and count (average);
-// 4: a cap, blended as composite: the scalar on a clip plane through the TF's colour, opaque.
+// 4: a cap, blended as composite: the scalar on a clip plane through the TF's colour (or the
+// window's grayscale), opaque.
 layout(constant_id = 3) const int BLEND = 0;
 
 layout(set = 0, binding = 0) uniform sampler3D volume;
@@ -32,6 +33,7 @@ layout(push_constant) uniform Push {
     vec4 eye_exponent;
     vec4 forward_ortho;
     vec4 texel;
+    vec4 window;         // caps: window low, 1 / width (texture units), z: 1 = grayscale
 } pc;
 
 layout(location = 0) in vec3 in_tex;
@@ -74,7 +76,9 @@ void main() {
         // What a section view shows at this point (resolve.frag's TF path), as a surface.
         vec4 s = texture(volume, in_tex);
         float v = SOURCE == 3 ? s.a : s.r;
-        out_color = vec4(texture(tf_table, table_coord(v, vol.tables.x)).rgb, 1.0);
+        vec3 rgb = pc.window.z > 0.5 ? vec3(clamp((v - pc.window.x) * pc.window.y, 0.0, 1.0))
+                                     : texture(tf_table, table_coord(v, vol.tables.x)).rgb;
+        out_color = vec4(rgb, 1.0);
         return;
     }
     if (BLEND != 0) {

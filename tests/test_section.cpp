@@ -111,9 +111,10 @@ TEST(Section, PreClassifiedEncodingsAreRefusedByName) {
 // the cap is in front of what it keeps: there the picture is exactly what a section view of
 // the plane seen from the same camera shows (the cap sits 1e-4 voxel inside the kept side:
 // bound 2/255), and elsewhere the clipped rendering's. Seen from the kept side the cap is
-// behind the volume. Both match the CPU reference, which caps the same way (measured 43.6 dB
-// in front, where the cap's outline pixels rasterise differently from the rays that meet
-// the plane, and 54.0 dB behind; bound 40).
+// behind the volume. With a window/level the cap is the section's grayscale. All match the
+// CPU reference, which caps the same way (measured 43.6 dB in front, where the cap's outline
+// pixels rasterise differently from the rays that meet the plane, 54.0 dB behind and 59.3 dB
+// in the window; bound 40).
 TEST(Section, CapShowsTheSectionOfItsClipPlane) {
     auto ctx = make_context();
     WorkerPool pool(2);
@@ -124,15 +125,19 @@ TEST(Section, CapShowsTheSectionOfItsClipPlane) {
     spec.bricking.division = {2, 1, 2};
     const Volume phantom = make_shepp_logan_3d(48);
     const ClipPlane plane = glm::dvec4(glm::normalize(glm::dvec3(1, 0.2, 0)), 2.0);
-    for (const double azimuth : {-35.0, 35.0}) {  // the cut-away side (-x), then the kept side
+    // The cut-away side (-x), the kept side, and the cut-away side in a grayscale window.
+    std::vector<bool> on_plane;  // pixels whose ray meets the plane in the volume (run 0's section)
+    for (const int run : {0, 1, 2}) {
+        const double azimuth = run == 1 ? 35.0 : -35.0;
         const bool front = azimuth < 0;
-        const std::string name = front ? "front" : "behind";
+        const std::string name = run == 0 ? "front" : run == 1 ? "behind" : "front, window";
         CameraParams cam;
         cam.azimuth_deg = azimuth, cam.elevation_deg = 20;
         RenderSpec r;
         r.width = r.height = 96;
         r.clip_planes = {plane};
         r.cap_clip_planes = true;
+        if (run == 2) r.window_level = WindowLevel{0.4, 0.5};
         const PreparedScene capped = scene_of(spec, phantom, cam, r, pool);
         RenderSpec open = r, sec = r;
         open.cap_clip_planes = sec.cap_clip_planes = false;
@@ -142,11 +147,12 @@ TEST(Section, CapShowsTheSectionOfItsClipPlane) {
         const Rgba8Image& with_caps = capped_run.picture;
         const Rgba8Image clipped = render_headless(*ctx, scene_of(spec, phantom, cam, open, pool), pool).picture;
         const Rgba8Image section = render_headless(*ctx, scene_of(spec, phantom, cam, sec, pool), pool).picture;
-        write_png_rgba8(output_dir() + "/capped_" + name + ".png", with_caps);
+        write_png_rgba8(output_dir() + "/capped_" + std::to_string(run) + ".png", with_caps);
         EXPECT_LT(compare_images(with_caps, clipped).psnr, 35.0) << name << ": the cap is there";
         const ReferenceImage ref = render_scene_reference(capped, capped_run.camera, 0.1, pool);
         std::vector<float> rf(ref.rgb.begin(), ref.rgb.end());
-        write_png_rgba8(output_dir() + "/capped_" + name + "_reference.png", rgba8_from_rgb(rf, r.width, r.height));
+        write_png_rgba8(output_dir() + "/capped_" + std::to_string(run) + "_reference.png",
+                        rgba8_from_rgb(rf, r.width, r.height));
         const ImageDiff against_ref = compare_images(rgb_from_rgba8(with_caps), rf, r.width, r.height);
         std::cout << "caps, " << name << ": PSNR " << against_ref.psnr << " dB against the CPU reference\n";
         EXPECT_GE(against_ref.psnr, 40.0) << name;
@@ -155,9 +161,17 @@ TEST(Section, CapShowsTheSectionOfItsClipPlane) {
         const glm::vec3 bg = r.background;
         double worst_cap = 0;
         std::size_t cap_pixels = 0, other_pixels = 0, others_off = 0;
+        // Through the TF no value there is the background's colour; in the window black is.
+        if (run == 0) {
+            on_plane.clear();
+            for (std::size_t i = 0; i < section.rgba.size(); i += 4) {
+                bool background = true;
+                for (int c = 0; c < 3; ++c) background &= std::abs(section.rgba[i + c] - bg[c] * 255.0f) < 0.5f;
+                on_plane.push_back(!background);
+            }
+        }
         for (std::size_t i = 0; i < section.rgba.size(); i += 4) {
-            bool background = true;
-            for (int c = 0; c < 3; ++c) background &= std::abs(section.rgba[i + c] - bg[c] * 255.0f) < 0.5f;
+            const bool background = !on_plane[i / 4];
             double d = 0;
             for (int c = 0; c < 3; ++c)
                 d = std::max<double>(d, std::abs(int(with_caps.rgba[i + c]) - int((background ? clipped : section).rgba[i + c])));
@@ -169,7 +183,7 @@ TEST(Section, CapShowsTheSectionOfItsClipPlane) {
                 worst_cap = std::max(worst_cap, d);
             }
         }
-        std::cout << "caps, front: " << cap_pixels << " pixels of cap, max |diff| against the section " << worst_cap
+        std::cout << "caps, " << name << ": " << cap_pixels << " pixels of cap, max |diff| against the section " << worst_cap
                   << "; " << others_off << " of " << other_pixels << " other pixels off the clipped rendering by > 2/255\n";
         EXPECT_GT(cap_pixels, 500u);
         EXPECT_LE(worst_cap, 2.0);

@@ -525,6 +525,19 @@ TEST(ViewerXvfb, SectionPaneMatchesRenderSection) {
     expect_same_pixels("axial pane", pane,
                        render("pane_axial", "--width " + std::to_string(side) + " --height " + std::to_string(side) +
                                                 " --zoom 1.2 --encoding bc4 --section axial"));
+    // With a grayscale window the pane is render --section's with that window too.
+    view("pane_window", kSmall + " " + kCamera + " --encoding bc4 --window 300,1500",
+         "ui off\npane coronal\nscreenshot " + out_path("pane_coronal.png") + "\nquit\n");
+    const Rgba8Image coronal_shown = read_png_rgba8(out_path("pane_coronal.png"));
+    Rgba8Image coronal;
+    coronal.width = coronal.height = side;
+    for (uint32_t y = 0; y < side; ++y)
+        for (uint32_t x = 0; x < side; ++x)
+            for (int c = 0; c < 4; ++c)
+                coronal.rgba.push_back(coronal_shown.rgba[(std::size_t(at + y) * 256 + at + x) * 4 + c]);
+    expect_same_pixels("coronal pane, window 300,1500", coronal,
+                       render("pane_coronal", "--width " + std::to_string(side) + " --height " + std::to_string(side) +
+                                                  " --zoom 1.2 --encoding bc4 --section coronal --window 300,1500"));
     // Outside the pane, the 3D view as before.
     Rgba8Image outside = shown, outside_off = off;
     for (uint32_t y = at; y < at + side; ++y)

@@ -233,7 +233,8 @@ std::string shared_options_help() {
   --termination-every N   slices between updates of the termination mask (default 32)
   --occupancy-cell N      empty-space skipping: slice only cells of N^3 voxels the TF shows
                           (default 16, a multiple of 4; 0: whole bricks)
-  --window C,W            MIP/MinIP/average: grayscale window centre and width (data units)
+  --window C,W            MIP/MinIP/average, sections and caps: grayscale window centre
+                          and width (data units) instead of the TF's colour
   --placement auto|centre|file   where volumes sit: centre (each at its translate, the
                           file's orientation unused), file (where the header puts it: NIfTI
                           sform/qform, NRRD space directions, DICOM orientation; LPS mm), auto

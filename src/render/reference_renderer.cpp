@@ -181,7 +181,7 @@ ReferenceImage render_reference(const std::vector<ReferenceVolume>& volumes, con
                                 b.v->rgba)
                                 continue;
                             const glm::dvec3 tex = b.tex_min + u * (b.tex_max - b.tex_min);
-                            cap_rgb = projected_colour(*b.v, sample_trilinear(*b.v->scalars, tex), std::nullopt);
+                            cap_rgb = projected_colour(*b.v, sample_trilinear(*b.v->scalars, tex), settings.window_level);
                             t_cap = t;
                             break;
                         }

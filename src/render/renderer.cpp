@@ -222,6 +222,18 @@ struct Renderer::Impl {
                 const float texel[4] = {1.0f / float(e.width), 1.0f / float(e.height), 1.0f / float(e.depth), 0};
                 vkCmdPushConstants(cb, pipelines.layout(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
                                    offsetof(SlicePushConstants, texel), sizeof(texel), texel);
+                if (as_caps) {
+                    // The window/level in this volume's texture units, as the projection resolve has it.
+                    float window[4] = {0, 0, 0, 0};
+                    if (const std::optional<WindowLevel>& wl = modes.window_level) {
+                        const ScalarWindow& w = volumes.at(boxes[d.box].volume).window;
+                        window[0] = float((wl->centre - wl->width / 2 - w.lo) / w.width());
+                        window[1] = float(w.width() / wl->width);
+                        window[2] = 1;
+                    }
+                    vkCmdPushConstants(cb, pipelines.layout(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
+                                       offsetof(SlicePushConstants, window), sizeof(window), window);
+                }
                 bound_set = box_set[d.box];
             }
             vkCmdDraw(cb, d.vertex_count, 1, d.first_vertex, 0);

@@ -50,7 +50,7 @@ struct RenderModes {
     BlendMode blend = BlendMode::Composite;
     Shading shading;
     bool preintegrated = true;
-    std::optional<WindowLevel> window_level;  // projection modes: grayscale instead of the TF
+    std::optional<WindowLevel> window_level;  // projections, sections, caps: grayscale instead of the TF
     std::vector<ClipPlane> clip_planes;       // world space, applied to the slice polygons
     // Composite: each clip plane shows, where it cuts a scalar volume, the section there
     // (the TF's colour, opaque) in front of what it keeps, as `section` would draw it.

@@ -20,7 +20,9 @@ struct SlicePushConstants {
     float eye_exponent[4];   // eye; slice step / Δ0
     float forward_ortho[4];  // view direction; 1 for orthographic
     float texel[4];          // one texel of the brick's image in texture coordinates
+    float window[4];         // caps: window low, 1 / width (texture units), 1 = grayscale
 };
+static_assert(sizeof(SlicePushConstants) <= 128, "the push constants every device offers");
 
 // The specialization constants of shaders/slice.frag: what a slice samples and how it blends.
 struct SliceMode {

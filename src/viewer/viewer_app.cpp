@@ -10,6 +10,7 @@
 #include "viewer/imgui_layer.h"
 #include "viewer/presenter.h"
 #include "viewer/swapchain.h"
+#include "viewer/tf_edit.h"
 #include "viewer/viewer_script.h"
 #include "viewer/viewer_ui.h"
 
@@ -165,6 +166,7 @@ void ViewerApp::typed(unsigned codepoint) {
         case 'c': case 'C': set_cut(!cut_); break;
         case 'p': case 'P': next_pane(); break;
         case 'k': case 'K': set_caps(!caps_); break;
+        case 'g': case 'G': set_grayscale(!grayscale_); break;
         case 'q': case 'Q': quit(); break;
         default: break;
     }
@@ -175,14 +177,38 @@ void ViewerApp::set_cut(bool on) {
     invalidate("cut");
 }
 
+RenderModes ViewerApp::view_modes() const {
+    const RenderSpec& r = scene_.prepared.scene.render;
+    RenderModes m = render_modes(r);
+    m.cap_clip_planes = caps_;
+    if (grayscale_ && !m.window_level && volume_count() > 0) {
+        // The span of the selected volume's TF points, in data units.
+        const PreparedVolume& v = volume(selected_);
+        const TransferFunction& tf = volume_state(selected_).tf;
+        const TfWindow w = tf_window(tf);
+        double lo = w.level - w.width / 2.0, hi = w.level + w.width / 2.0;
+        if (tf.space == TransferFunction::Space::Normalized) {
+            lo = v.range.min + lo * (v.range.max - v.range.min);
+            hi = v.range.min + hi * (v.range.max - v.range.min);
+        }
+        m.window_level = WindowLevel{(lo + hi) / 2, std::max(hi - lo, 1e-6)};
+    }
+    if (!grayscale_) m.window_level = r.window_level;
+    return m;
+}
+
 void ViewerApp::set_caps(bool on) {
     caps_ = on;
-    if (renderer_) {
-        RenderModes m = render_modes(scene_.prepared.scene.render);
-        m.cap_clip_planes = caps_;
-        renderer_->set_modes(m);
-    }
+    if (renderer_) renderer_->set_modes(view_modes());
     invalidate("caps");
+}
+
+void ViewerApp::set_grayscale(bool on) {
+    grayscale_ = on;
+    if (renderer_) renderer_->set_modes(view_modes());
+    pane_renderer_.reset();  // ensure_pane() makes it again with the new modes
+    pane_shown_ = false;
+    invalidate("grayscale");
 }
 
 void ViewerApp::key(int glfw_key) {
@@ -423,8 +449,10 @@ void ViewerApp::ensure_pane() {
     pane_renderer_.reset();
     const PreparedScene& ps = scene_.prepared;
     const RenderSpec& r = ps.scene.render;
-    // The modes `voltex render --section` draws with: the plane's scalars through the TF.
-    RenderModes m = render_modes(r);
+    // The modes `voltex render --section` draws with: the plane's scalars through the TF
+    // (or the grayscale window).
+    RenderModes m = view_modes();
+    m.cap_clip_planes = false;
     m.section = section_plane(SectionSpec{*pane_axis_, 0.0, {}}, ps.centre);
     m.blend = BlendMode::Mip;
     try {
@@ -567,9 +595,7 @@ void ViewerApp::ensure_renderer() {
     presenter_->check_blit_source(vk_format(framebuffer_));
     renderer_.reset();  // its targets go before the new ones are allocated
     const RenderSpec& r = scene_.prepared.scene.render;
-    RenderModes modes = render_modes(r);
-    modes.cap_clip_planes = caps_;
-    renderer_ = std::make_unique<ProgressiveRenderer>(*ctx_, e, framebuffer_, r.background, modes,
+    renderer_ = std::make_unique<ProgressiveRenderer>(*ctx_, e, framebuffer_, r.background, view_modes(),
                                                       [this](double step) { write_tables(step); });
     update_renderer_scene();
     scene_dirty_ = true;

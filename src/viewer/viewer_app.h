@@ -126,6 +126,10 @@ public:
     // volume, opaque (`voltex render --caps on`).
     bool caps() const { return caps_; }
     void set_caps(bool on);
+    // G: the section pane and the caps in a grayscale window (the scene's --window, else the
+    // span of the selected volume's TF points) instead of the TF's colour.
+    bool grayscale() const { return grayscale_; }
+    void set_grayscale(bool on);
 
     // --- the section pane: a section through the scene's centre normal to axis 0, 1 or 2
     // (sagittal, coronal, axial), drawn from the same textures as the 3D view (scalar
@@ -211,7 +215,8 @@ private:
     std::size_t selected_ = 0;
     double spacing_ = 0.5;
     FramebufferFormat framebuffer_ = FramebufferFormat::Rgba16f;
-    bool ui_visible_ = true, help_visible_ = false, cut_ = false, caps_ = false;
+    bool ui_visible_ = true, help_visible_ = false, cut_ = false, caps_ = false, grayscale_ = false;
+    RenderModes view_modes() const;  // the 3D view's: the scene's, the caps and the grayscale
     bool quit_ = false, pretend_minimised_ = false;
     bool scene_dirty_ = true;  // the volume picture must be rendered again
     bool interactive_ = false;

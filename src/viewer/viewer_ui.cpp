@@ -172,6 +172,7 @@ const char* viewer_bindings_text() {
            "T                  next TF preset (selected volume)\n"
            "P                  section pane: sagittal, coronal, axial, off\n"
            "K                  caps: clip planes show the section where they cut\n"
+           "G                  pane and caps in a grayscale window instead of the TF\n"
            "S                  screenshot to voltex-view-N.png\n"
            "H, F1              this help\n"
            "U                  hide / show the UI\n"
