@@ -308,6 +308,47 @@ TEST(ViewerScene, TextureBytesPerEncodingAreTheImagesHeld) {
     expect_no_validation_messages(*ctx);
 }
 
+// Issue 14's background uploads, and issue 13's "a cancelled prepare leaves no device
+// allocation behind": an upload superseded before it is swapped in frees everything it made
+// (images and staging), and one swapped in frees the textures it replaces.
+TEST(ViewerScene, SupersededUploadLeavesNoDeviceAllocation) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    Scene scene = default_scene();
+    scene.volumes[0].encoding = Encoding::Bc4;
+    ViewerScene s = load_viewer_scene(*ctx, scene, pool);
+    const MemoryLedger& ledger = ctx->ledger();
+    const uint64_t textures = ledger.total(MemoryKind::VolumeTexture), staging = ledger.total(MemoryKind::Staging);
+    Scene as_r8 = scene;
+    as_r8.volumes[0].encoding = Encoding::R8;
+    const PreparedScene encoded = prepare_scene(as_r8, pool, {4096, true});
+    VolumeTextures first = encoded.volumes[0].textures, second = first;
+    {
+        std::optional<PendingVolumeUpload> up = start_volume_upload(*ctx, s, 0, first);
+        ASSERT_TRUE(up.has_value());
+        EXPECT_GT(ledger.total(MemoryKind::VolumeTexture), textures);  // both copies, for now
+        EXPECT_GT(ledger.total(MemoryKind::Staging), staging);
+    }  // superseded: dropped before it was swapped in
+    EXPECT_EQ(ledger.total(MemoryKind::VolumeTexture), textures);
+    EXPECT_EQ(ledger.total(MemoryKind::Staging), staging);
+    std::optional<PendingVolumeUpload> up = start_volume_upload(*ctx, s, 0, second);
+    ASSERT_TRUE(up.has_value());
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!up->done()) {
+        ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    finish_volume_upload(*ctx, s, std::move(*up));
+    up.reset();
+    EXPECT_EQ(s.prepared.volumes[0].textures.encoding, Encoding::R8);
+    uint64_t held = 0;
+    for (const GpuImage& img : s.gpu.volumes[0].images) held += img.bytes;
+    EXPECT_EQ(ledger.total(MemoryKind::VolumeTexture), held);  // the bc4 images are gone
+    EXPECT_GT(held, textures);                                 // r8 takes twice bc4's bytes
+    EXPECT_EQ(ledger.total(MemoryKind::Staging), staging);
+    expect_no_validation_messages(*ctx);
+}
+
 // --- the viewer under Xvfb ----------------------------------------------------------------------
 
 // A scripted camera, a mouse drag (drawn coarsely while it moves), and the +, F and E keys,
