@@ -11,25 +11,16 @@ void VulkanContext::begin_upload(VkDeviceSize bytes, const std::string& purpose)
 }
 
 void VulkanContext::submit_and_wait(const std::string& what, const std::function<void(VkCommandBuffer)>& record) {
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = command_pool_;
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    VkCommandBuffer cb = VK_NULL_HANDLE;
-    vk_check(vkAllocateCommandBuffers(device_, &ai, &cb), "vkAllocateCommandBuffers");
+    VkCommandBuffer cb = allocate_command_buffer(device_, command_pool_);
     struct Free {
         VkDevice d; VkCommandPool p; VkCommandBuffer c;
         ~Free() { vkFreeCommandBuffers(d, p, 1, &c); }
     } guard{device_, command_pool_, cb};
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vk_check(vkBeginCommandBuffer(cb, &bi), "vkBeginCommandBuffer");
+    begin_one_time_commands(cb);
     record(cb);
     vk_check(vkEndCommandBuffer(cb), "vkEndCommandBuffer");
-    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VkFence fence_raw = VK_NULL_HANDLE;
-    vk_check(vkCreateFence(device_, &fi, nullptr, &fence_raw), "vkCreateFence");
-    UniqueFence fence(device_, fence_raw);
+    UniqueFence fence = make_fence(device_);
+    VkFence fence_raw = fence;
     VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cb;

@@ -90,24 +90,15 @@ PendingTextureUpload::PendingTextureUpload(VulkanContext& ctx, const EncodedText
                              MemoryKind::Staging);
     ctx.begin_upload(tex.bytes.size(), purpose);
     std::memcpy(staging_.mapped(), tex.bytes.data(), tex.bytes.size());
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = ctx.command_pool();
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    vk_check(vkAllocateCommandBuffers(ctx.device(), &ai, &cb_), "vkAllocateCommandBuffers");
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vk_check(vkBeginCommandBuffer(cb_, &bi), "vkBeginCommandBuffer");
+    cb_ = allocate_command_buffer(ctx.device(), ctx.command_pool());
+    begin_one_time_commands(cb_);
     record_slab_copy(cb_, staging_.buffer, image_.image, tex.dims, 0, tex.dims[2]);
     vk_check(vkEndCommandBuffer(cb_), "vkEndCommandBuffer");
-    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VkFence f = VK_NULL_HANDLE;
-    vk_check(vkCreateFence(ctx.device(), &fi, nullptr, &f), "vkCreateFence");
-    fence_ = UniqueFence(ctx.device(), f);
+    fence_ = make_fence(ctx.device());
     VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cb_;
-    vk_check(vkQueueSubmit(ctx.queue(), 1, &si, f), "vkQueueSubmit");
+    vk_check(vkQueueSubmit(ctx.queue(), 1, &si, fence_), "vkQueueSubmit");
 }
 
 PendingTextureUpload::~PendingTextureUpload() {

@@ -32,4 +32,28 @@ void vk_check(VkResult r, const char* what) {
                     std::to_string(int(r)) + ")");
 }
 
+UniqueFence make_fence(VkDevice dev, bool signalled) {
+    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    if (signalled) fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+    VkFence f = VK_NULL_HANDLE;
+    vk_check(vkCreateFence(dev, &fi, nullptr, &f), "vkCreateFence");
+    return UniqueFence(dev, f);
+}
+
+VkCommandBuffer allocate_command_buffer(VkDevice dev, VkCommandPool pool) {
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = pool;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VkCommandBuffer cb = VK_NULL_HANDLE;
+    vk_check(vkAllocateCommandBuffers(dev, &ai, &cb), "vkAllocateCommandBuffers");
+    return cb;
+}
+
+void begin_one_time_commands(VkCommandBuffer cb) {
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    vk_check(vkBeginCommandBuffer(cb, &bi), "vkBeginCommandBuffer");
+}
+
 }  // namespace voltex

@@ -61,4 +61,11 @@ using UniqueSemaphore = DeviceHandle<VkSemaphore, vkDestroySemaphore>;
 void vk_check(VkResult r, const char* what);
 const char* vk_result_name(VkResult r);
 
+// The small objects every submission needs. `signalled`: the first wait on it passes.
+UniqueFence make_fence(VkDevice dev, bool signalled = false);
+// One primary command buffer from `pool` (the caller frees it, or the pool's end does).
+VkCommandBuffer allocate_command_buffer(VkDevice dev, VkCommandPool pool);
+// vkBeginCommandBuffer for one submission.
+void begin_one_time_commands(VkCommandBuffer cb);
+
 }  // namespace voltex

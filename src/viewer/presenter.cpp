@@ -62,16 +62,8 @@ Presenter::Presenter(VulkanContext& ctx, VkSurfaceKHR surface, VkExtent2D extent
     create_per_image_objects();
     for (InFlight& f : frames_) {
         f.acquired = make_semaphore(dev);
-        VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-        fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;  // the first wait passes
-        VkFence fence = VK_NULL_HANDLE;
-        vk_check(vkCreateFence(dev, &fi, nullptr, &fence), "vkCreateFence");
-        f.done = UniqueFence(dev, fence);
-        VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-        ai.commandPool = ctx.command_pool();
-        ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-        ai.commandBufferCount = 1;
-        vk_check(vkAllocateCommandBuffers(dev, &ai, &f.cb), "vkAllocateCommandBuffers");
+        f.done = make_fence(dev, true);  // the first wait passes
+        f.cb = allocate_command_buffer(dev, ctx.command_pool());
     }
 }
 
@@ -136,9 +128,7 @@ std::optional<FrameResult> Presenter::draw(const FrameRecipe& recipe) {
     const VkImage image = swapchain_.images[index];
     VkCommandBuffer cb = f.cb;
     vk_check(vkResetCommandBuffer(cb, 0), "vkResetCommandBuffer");
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vk_check(vkBeginCommandBuffer(cb, &bi), "vkBeginCommandBuffer");
+    begin_one_time_commands(cb);
 
     // The source is in TRANSFER_SRC_OPTIMAL, written by a transfer submitted earlier.
     transition_image(cb, image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,

@@ -11,14 +11,6 @@ namespace {
 
 constexpr double kMinDraftScale = 1.0 / 8, kMinDraftSide = 96;
 
-UniqueFence make_fence(VkDevice dev, bool signalled) {
-    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    if (signalled) fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-    VkFence f = VK_NULL_HANDLE;
-    vk_check(vkCreateFence(dev, &fi, nullptr, &f), "vkCreateFence");
-    return UniqueFence(dev, f);
-}
-
 }  // namespace
 
 const char* quality_name(Quality q) {
@@ -70,12 +62,8 @@ ProgressiveRenderer::ProgressiveRenderer(VulkanContext& ctx, VkExtent2D extent, 
     });
 
     for (Slot& s : slots_) {
-        VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-        ai.commandPool = ctx.command_pool();
-        ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-        ai.commandBufferCount = 1;
-        vk_check(vkAllocateCommandBuffers(ctx.device(), &ai, &s.cb), "vkAllocateCommandBuffers");
-        s.fence = make_fence(ctx.device(), false);
+        s.cb = allocate_command_buffer(ctx.device(), ctx.command_pool());
+        s.fence = make_fence(ctx.device());
     }
 }
 
@@ -219,9 +207,7 @@ void ProgressiveRenderer::submit_part(double now) {
     const uint32_t segments = per > 0 ? uint32_t(std::clamp(kPartTargetMs / per, 1.0, 1e6)) : 1;
 
     vk_check(vkResetCommandBuffer(slot->cb, 0), "vkResetCommandBuffer");
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vk_check(vkBeginCommandBuffer(slot->cb, &bi), "vkBeginCommandBuffer");
+    begin_one_time_commands(slot->cb);
     const uint32_t before = r.parts_left();
     const bool last = r.record_parts(slot->cb, segments, j.progress.info);
     if (last) copy_to_display(slot->cb, r);
