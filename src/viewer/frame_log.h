@@ -42,9 +42,6 @@ public:
     void cancelled(const JobCancelled& c) { cancelled_.push_back(c); }
     void frame(const LoggedFrame& f) { frames_.push_back(f); }
 
-    const std::vector<LoggedEvent>& events() const { return events_; }
-    const std::vector<StepDone>& steps() const { return steps_; }
-
     // The JSON: {"summary": {...}, "renders": [...], "cancelled": [...], "frames": [...],
     // "events": [...]}; times in ms from the viewer's start. Written atomically.
     void write(const std::string& path, const std::string& device, double draft_target_ms) const;

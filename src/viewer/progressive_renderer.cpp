@@ -160,7 +160,6 @@ double ProgressiveRenderer::begin_step(double now) {
     j.progress.spacing = s.spacing;
     j.progress.serial = j.serial;
     j.progress.started_at = now;
-    j.progress.last = j.step + 1 == j.steps.size();
     j.progress.info = r.begin_frame(cam, j.view.centre, step_world, j.view.delta0);
     j.renderer = &r;
     j.begun = true;

@@ -62,7 +62,6 @@ struct StepDone {
     uint32_t parts = 0;
     FrameInfo info;
     uint64_t serial = 0;    // of the job
-    bool last = false;      // the job's last step
 };
 
 struct JobCancelled {
@@ -103,8 +102,6 @@ public:
     std::vector<StepDone> poll(double now);
     // Jobs replaced before their last step finished, since the last call.
     std::vector<JobCancelled> take_cancelled();
-
-    double draft_scale() const { return draft_scale_; }
 
 private:
     struct Job {

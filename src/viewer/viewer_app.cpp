@@ -178,8 +178,7 @@ void ViewerApp::set_cut(bool on) {
 }
 
 RenderModes ViewerApp::view_modes() const {
-    const RenderSpec& r = scene_.prepared.scene.render;
-    RenderModes m = render_modes(r);
+    RenderModes m = render_modes(scene_.prepared.scene.render);
     m.cap_clip_planes = caps_;
     if (grayscale_ && !m.window_level && volume_count() > 0) {
         // The span of the selected volume's TF points, in data units.
@@ -193,7 +192,6 @@ RenderModes ViewerApp::view_modes() const {
         }
         m.window_level = WindowLevel{(lo + hi) / 2, std::max(hi - lo, 1e-6)};
     }
-    if (!grayscale_) m.window_level = r.window_level;
     return m;
 }
 
@@ -278,8 +276,7 @@ void ViewerApp::set_tf(std::size_t i, const TransferFunction& tf) {
     ViewerVolumeState& st = scene_.state.at(i);
     st.tf = tf;
     if (tf_edit_cost(scene_, i, tf, st.wanted) == TfEditCost::TablesOnly) {
-        if (renderer_) renderer_->wait_idle();  // parts in flight read the tables
-        if (pane_renderer_) pane_renderer_->wait_idle();
+        wait_for_renders();  // parts in flight read the tables
         apply_tf_tables(*ctx_, scene_, i, tf);
         if (renderer_) update_renderer_scene();  // bricks the TF shows may have changed
         note_.clear();
@@ -430,6 +427,13 @@ void ViewerApp::set_pane(std::optional<int> axis) {
 
 void ViewerApp::next_pane() { set_pane(!pane_axis_ ? std::optional<int>(0) : *pane_axis_ < 2 ? std::optional<int>(*pane_axis_ + 1) : std::nullopt); }
 
+SectionSpec ViewerApp::pane_section() const { return SectionSpec{*pane_axis_, 0.0, {}}; }
+
+void ViewerApp::wait_for_renders() {
+    if (renderer_) renderer_->wait_idle();
+    if (pane_renderer_) pane_renderer_->wait_idle();
+}
+
 std::optional<VkRect2D> ViewerApp::pane_rect() const {
     if (!pane_axis_ || !presenter_) return std::nullopt;
     const VkExtent2D e = presenter_->extent();
@@ -453,7 +457,7 @@ void ViewerApp::ensure_pane() {
     // (or the grayscale window).
     RenderModes m = view_modes();
     m.cap_clip_planes = false;
-    m.section = section_plane(SectionSpec{*pane_axis_, 0.0, {}}, ps.centre);
+    m.section = section_plane(pane_section(), ps.centre);
     m.blend = BlendMode::Mip;
     try {
         pane_renderer_ = std::make_unique<ProgressiveRenderer>(*ctx_, rect->extent, framebuffer_, r.background, m,
@@ -537,10 +541,8 @@ void ViewerApp::collect_encodes() {
             uploads_.push_back(std::move(*up));
             continue;
         }
-        // No room for the old and the new textures together: the old go first, and the loop
-        // waits for this upload.
-        if (renderer_) renderer_->wait_idle();
-        if (pane_renderer_) pane_renderer_->wait_idle();
+        // No room for the old and the new textures together: the old go first (upload_volume
+        // waits for the device), and the loop waits for this upload.
         upload_volume(*ctx_, scene_, r.volume, std::move(r.textures));
         installed = true;
     }
@@ -549,8 +551,7 @@ void ViewerApp::collect_encodes() {
             ++it;
             continue;
         }
-        if (renderer_) renderer_->wait_idle();  // its parts in flight read the old images
-        if (pane_renderer_) pane_renderer_->wait_idle();
+        wait_for_renders();  // their parts in flight read the old images
         finish_volume_upload(*ctx_, scene_, std::move(*it));
         it = uploads_.erase(it);
         installed = true;
@@ -607,7 +608,7 @@ void ViewerApp::schedule(double now) {
     if (pane_renderer_ && pane_dirty_ && !pane_renderer_->busy()) {
         // The camera `voltex render --section` aims straight at a named section.
         CameraParams cam = ps.scene.camera;
-        aim_at_section(SectionSpec{*pane_axis_, 0.0, {}}, cam);
+        aim_at_section(pane_section(), cam);
         pane_renderer_->start({{Quality::Full, spacing_}},
                               FrameView{cam, ps.centre, ps.radius, ps.delta0, ps.scene.render.clip_planes, false},
                               ++pane_serial_);

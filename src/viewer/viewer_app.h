@@ -180,6 +180,8 @@ private:
     void present();
     void write_tables(double step);      // pre-integration tables for a slice step
     void ensure_pane();
+    SectionSpec pane_section() const;  // the named plane the pane shows (pane_axis_ set)
+    void wait_for_renders();           // both renderers' parts in flight done
     void redraw_ui(int frames = 3) { ui_frames_ = std::max(ui_frames_, frames); }
     // ImGui needs a few frames after each input event (hover, clicks); without the UI, input
     // redraws only through what it changes.
