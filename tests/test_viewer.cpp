@@ -546,6 +546,20 @@ TEST(ViewerXvfb, CropFaceDragMatchesTheCliCrop) {
     expect_no_validation_messages(*ctx);
 }
 
+namespace {
+
+// The square of `side` pixels at (at, at) of a screenshot: where the section pane is drawn.
+Rgba8Image square_at(const Rgba8Image& img, uint32_t at, uint32_t side) {
+    Rgba8Image out;
+    out.width = out.height = side;
+    for (uint32_t y = 0; y < side; ++y)
+        for (uint32_t x = 0; x < side; ++x)
+            for (int c = 0; c < 4; ++c) out.rgba.push_back(img.rgba[(std::size_t(at + y) * img.width + at + x) * 4 + c]);
+    return out;
+}
+
+}  // namespace
+
 // Issue 14, item 3 in the viewer: the section pane (P) shows the axial section through the
 // scene's centre in its corner, from the 3D view's textures, and it is the picture
 // `voltex render --section axial` gives at the pane's size (its camera aimed straight at the
@@ -557,26 +571,14 @@ TEST(ViewerXvfb, SectionPaneMatchesRenderSection) {
              out_path("pane_axial.png") + "\nquit\n");
     const uint32_t side = 256 / 3, at = 256 - side - 8;  // ViewerApp::pane_rect
     const Rgba8Image shown = read_png_rgba8(out_path("pane_axial.png")), off = read_png_rgba8(out_path("pane_off.png"));
-    Rgba8Image pane;
-    pane.width = pane.height = side;
-    for (uint32_t y = 0; y < side; ++y)
-        for (uint32_t x = 0; x < side; ++x)
-            for (int c = 0; c < 4; ++c)
-                pane.rgba.push_back(shown.rgba[(std::size_t(at + y) * 256 + at + x) * 4 + c]);
+    const Rgba8Image pane = square_at(shown, at, side);
     expect_same_pixels("axial pane", pane,
                        render("pane_axial", "--width " + std::to_string(side) + " --height " + std::to_string(side) +
                                                 " --zoom 1.2 --encoding bc4 --section axial"));
     // With a grayscale window the pane is render --section's with that window too.
     view("pane_window", kSmall + " " + kCamera + " --encoding bc4 --window 300,1500",
          "ui off\npane coronal\nscreenshot " + out_path("pane_coronal.png") + "\nquit\n");
-    const Rgba8Image coronal_shown = read_png_rgba8(out_path("pane_coronal.png"));
-    Rgba8Image coronal;
-    coronal.width = coronal.height = side;
-    for (uint32_t y = 0; y < side; ++y)
-        for (uint32_t x = 0; x < side; ++x)
-            for (int c = 0; c < 4; ++c)
-                coronal.rgba.push_back(coronal_shown.rgba[(std::size_t(at + y) * 256 + at + x) * 4 + c]);
-    expect_same_pixels("coronal pane, window 300,1500", coronal,
+    expect_same_pixels("coronal pane, window 300,1500", square_at(read_png_rgba8(out_path("pane_coronal.png")), at, side),
                        render("pane_coronal", "--width " + std::to_string(side) + " --height " + std::to_string(side) +
                                                   " --zoom 1.2 --encoding bc4 --section coronal --window 300,1500"));
     // Outside the pane, the 3D view as before.
@@ -586,16 +588,7 @@ TEST(ViewerXvfb, SectionPaneMatchesRenderSection) {
             for (int c = 0; c < 4; ++c)
                 outside.rgba[(std::size_t(y) * 256 + x) * 4 + c] = outside_off.rgba[(std::size_t(y) * 256 + x) * 4 + c] = 0;
     expect_same_pixels("3D view beside the pane", outside, outside_off);
-    expect_different("the pane shows something", pane,
-                     [&] {
-                         Rgba8Image o = pane;
-                         for (uint32_t y = 0; y < side; ++y)
-                             for (uint32_t x = 0; x < side; ++x)
-                                 for (int c = 0; c < 4; ++c)
-                                     o.rgba[(std::size_t(y) * side + x) * 4 + c] =
-                                         off.rgba[(std::size_t(at + y) * 256 + at + x) * 4 + c];
-                         return o;
-                     }());
+    expect_different("the pane shows something", pane, square_at(off, at, side));
 }
 
 // With the UI drawn (ImGui's Vulkan backend, the help overlay), keys that re-encode, and
