@@ -18,6 +18,11 @@ layout(constant_id = 2) const int SHADING = 0;
 // 4: a cap, blended as composite: the scalar on a clip plane through the TF's colour (or the
 // window's grayscale), opaque.
 layout(constant_id = 3) const int BLEND = 0;
+// Pre-integrated: the slabs of one step each that a slice stands for. Its slab (from half a
+// slice nearer to half a slice further) is cut into STEPS slabs between STEPS + 1 samples,
+// composited here front to back: neighbouring slabs share their end sample, and the
+// rasteriser and the blend unit work once per STEPS steps (render/renderer.h).
+layout(constant_id = 4) const int STEPS = 1;
 
 layout(set = 0, binding = 0) uniform sampler3D volume;
 layout(set = 0, binding = 1) uniform sampler1D tf_table;
@@ -39,6 +44,8 @@ layout(push_constant) uniform Push {
 layout(location = 0) in vec3 in_tex;
 layout(location = 1) in vec3 in_world;
 layout(location = 2) in vec3 in_half_slab;
+layout(location = 3) flat in vec3 in_box_lo;
+layout(location = 4) flat in vec3 in_box_hi;
 layout(location = 0) out vec4 out_color;
 
 // bc3-gradient's stored zero (classify/scalar_fields.h): RGB565 holds these bytes exactly.
@@ -69,6 +76,23 @@ vec3 computed_gradient(vec3 t) {
                         scalar_at(t + vec3(0, e.y, 0)) - scalar_at(t - vec3(0, e.y, 0)),
                         scalar_at(t + vec3(0, 0, e.z)) - scalar_at(t - vec3(0, 0, e.z)));
     return g;
+}
+
+// One pre-integrated slab of one step between the texels f (nearer) and b, premultiplied and
+// opacity-corrected; shaded at its centre (texture coordinate `centre`).
+vec4 preintegrated_slab(vec4 f, vec4 b, vec3 centre, vec3 to_eye, float exponent) {
+    float front = SOURCE == 3 ? f.a : f.r, back = SOURCE == 3 ? b.a : b.r;
+    float n = vol.tables.y;
+    vec4 slab = texture(preint_table, vec2(table_coord(front, n), table_coord(back, n)));
+    if (slab.a <= 0.0) return vec4(0.0);
+    // The table holds slabs of its own step; a longer path (oblique ray, or a table of
+    // another spacing) scales the optical depth.
+    float a = 1.0 - pow(max(1.0 - slab.a, 0.0), exponent / vol.tables.z);
+    vec4 c = vec4(slab.rgb * (a / slab.a), a);
+    // The stored gradient: the mean of the slab's two ends.
+    if (SHADING == 1) c.rgb = shade(c.rgb, c.a, (0.5 * (f.rgb + b.rgb) - kGradientZero) * (255.0 / 127.0), to_eye);
+    if (SHADING == 2) c.rgb = shade(c.rgb, c.a, computed_gradient(centre), to_eye);
+    return c;
 }
 
 void main() {
@@ -102,19 +126,31 @@ void main() {
         return;
     }
     vec4 c;
-    vec3 stored_gradient = vec3(0.0);  // SHADING 1: the gradient of the samples taken
     if (PREINTEGRATED) {
-        // The slab this slice stands for: from half a slice nearer to half a slice further.
-        vec4 f = texture(volume, in_tex - in_half_slab), b = texture(volume, in_tex + in_half_slab);
-        float front = SOURCE == 3 ? f.a : f.r, back = SOURCE == 3 ? b.a : b.r;
-        float n = vol.tables.y;
-        vec4 slab = texture(preint_table, vec2(table_coord(front, n), table_coord(back, n)));
-        if (slab.a <= 0.0) discard;
-        // The table holds slabs of its own step; a longer path (oblique ray, or a table of
-        // another spacing) scales the optical depth.
-        float a = 1.0 - pow(max(1.0 - slab.a, 0.0), exponent / vol.tables.z);
-        c = vec4(slab.rgb * (a / slab.a), a);
-        stored_gradient = (0.5 * (f.rgb + b.rgb) - kGradientZero) * (255.0 / 127.0);  // the mean of the two
+        // The slice's slab is in_tex + u in_half_slab, u in [-1, 1] (the nearer end at -1), cut
+        // to the part [u0, u1] inside the box: neighbouring boxes' slabs meet at their faces,
+        // and none passes a face of the volume.
+        vec3 h = mix(vec3(1e-30), in_half_slab, greaterThan(abs(in_half_slab), vec3(1e-30)));
+        vec3 ua = (in_box_lo - in_tex) / h, ub = (in_box_hi - in_tex) / h;
+        vec3 un = min(ua, ub), uf = max(ua, ub);
+        float u0 = max(-1.0, max(un.x, max(un.y, un.z))), u1 = min(1.0, min(uf.x, min(uf.y, uf.z)));
+        if (u0 >= u1) discard;
+        // STEPS slabs of one step, their ends at u = 2i / STEPS - 1 kept within [u0, u1]; a slab
+        // cut short keeps its table entry with the optical depth of its length.
+        float e0 = clamp(-1.0, u0, u1);
+        vec4 f = texture(volume, in_tex + in_half_slab * e0);
+        c = vec4(0.0);
+        for (int i = 1; i <= STEPS; ++i) {
+            float e1 = clamp(float(2 * i - STEPS) / float(STEPS), u0, u1);
+            vec4 b = texture(volume, in_tex + in_half_slab * e1);
+            float share = (e1 - e0) * (0.5 * float(STEPS));  // of a whole step
+            if (share > 0.0)
+                c += (1.0 - c.a) * preintegrated_slab(f, b, in_tex + in_half_slab * (0.5 * (e0 + e1)), to_eye,
+                                                      exponent * share);
+            f = b;
+            e0 = e1;
+        }
+        if (c.a <= 0.0) discard;
     } else {
         vec4 s = texture(volume, in_tex);
         float v = SOURCE == 3 ? s.a : s.r;
@@ -122,9 +158,8 @@ void main() {
         if (t.a <= 0.0) discard;
         float a = 1.0 - pow(max(1.0 - t.a, 0.0), exponent);
         c = vec4(t.rgb * a, a);
-        stored_gradient = (s.rgb - kGradientZero) * (255.0 / 127.0);
+        if (SHADING == 1) c.rgb = shade(c.rgb, c.a, (s.rgb - kGradientZero) * (255.0 / 127.0), to_eye);
+        if (SHADING == 2) c.rgb = shade(c.rgb, c.a, computed_gradient(in_tex), to_eye);
     }
-    if (SHADING == 1) c.rgb = shade(c.rgb, c.a, stored_gradient, to_eye);
-    if (SHADING == 2) c.rgb = shade(c.rgb, c.a, computed_gradient(in_tex), to_eye);
     out_color = c;
 }

@@ -6,6 +6,8 @@
 layout(location = 0) in vec3 in_pos;
 layout(location = 1) in vec3 in_tex;
 layout(location = 2) in vec3 in_half_slab;
+layout(location = 3) in vec3 in_box_lo;  // pre-integration: the box each slab is cut to
+layout(location = 4) in vec3 in_box_hi;
 
 layout(push_constant) uniform Push {
     mat4 view_proj;
@@ -18,10 +20,14 @@ layout(push_constant) uniform Push {
 layout(location = 0) out vec3 out_tex;
 layout(location = 1) out vec3 out_world;
 layout(location = 2) out vec3 out_half_slab;
+layout(location = 3) flat out vec3 out_box_lo;
+layout(location = 4) flat out vec3 out_box_hi;
 
 void main() {
     out_tex = in_tex;
     out_world = in_pos;
     out_half_slab = in_half_slab;
+    out_box_lo = in_box_lo;
+    out_box_hi = in_box_hi;
     gl_Position = pc.view_proj * vec4(in_pos, 1.0);
 }

@@ -324,7 +324,7 @@ TEST(ScalarRender, MipAndMinIpOfARealVolumeMatchTheReference) {
 
 // Pre-integration on a TF with a narrow opacity spike (an iso-surface at the bone's edge):
 // bc4 pre-integrated at spacing 2 is within 1 dB of bc4 post-classified at spacing 0.5,
-// with a quarter of the slices.
+// with a quarter of the steps (an eighth of the slices at two steps a slice).
 TEST(ScalarRender, PreintegrationAtSpacingTwoMatchesSpacingHalf) {
     auto ctx = make_context();
     WorkerPool pool;
@@ -349,6 +349,78 @@ TEST(ScalarRender, PreintegrationAtSpacingTwoMatchesSpacingHalf) {
     }
     EXPECT_GE(psnr[1], psnr[0] - 1.0);
     EXPECT_LE(4 * planes[1], planes[0] + 4);
+    expect_no_validation_messages(*ctx);
+}
+
+// A slice stands for several pre-integrated steps, its slab cut where the data ends: through
+// a cube of constant opacity, head on, the path is the cube's depth at any spacing and any
+// steps a slice, in one brick or in eight (slabs of neighbouring bricks meet at their faces).
+// Cut at the faces, a slab may be any length; uncut (as before two steps a slice), the path
+// is a multiple of the slice spacing and this fails from spacing 0.7 with two steps and
+// spacing 1.3 with one.
+TEST(ScalarRender, PreintegratedSlabsEndWhereTheDataEnds) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    const std::string tf = write_tf("tf_constant_scalar", R"({"space": "normalized",
+        "color": [[0, 1, 1, 1], [1, 1, 1, 1]], "opacity": [[0, 0.05], [1, 0.05]]})");
+    const uint32_t n = 32;
+    const double expected = 1 - std::pow(1 - 0.05, double(n));
+    CameraParams cam;
+    cam.azimuth_deg = 0;
+    cam.elevation_deg = 0;
+    cam.orthographic = true;
+    for (uint32_t brick : {0u, 16u})
+        for (double spacing : {0.7, 1.3, 3.0})
+            for (uint32_t steps : {1u, 2u, 3u}) {
+                VolumeSpec spec;
+                spec.tf = tf;
+                spec.encoding = Encoding::R16;
+                if (brick) spec.bricking.image_size = {brick, brick, brick};
+                RenderSpec r;
+                r.width = r.height = 33;
+                r.spacing = spacing;
+                r.steps_per_slice = steps;
+                PreparedScene s = scene_of(spec, make_constant_cube({n, n, n}, 1.0f), cam, r, pool);
+                HeadlessResult res = render_headless(*ctx, s, pool);
+                const std::string name = "bricks " + std::to_string(brick) + ", spacing " + std::to_string(spacing) +
+                                         ", " + std::to_string(steps) + " steps a slice";
+                EXPECT_EQ(res.frame.steps_per_slice, steps) << name;
+                const uint8_t* centre = &res.picture.rgba[4 * (16 * 33 + 16)];
+                for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(centre[ch] / 255.0, expected, 1.0 / 255) << name;
+            }
+    expect_no_validation_messages(*ctx);
+}
+
+// Two steps a slice (the default) draw the image of one step a slice with half the slices:
+// on the engine crop, oblique and in perspective, the two renders are within 0.1/255 RMS of
+// each other and equally far from the reference. Measured: 53.45 and 53.45 dB (shaded 39.75
+// and 39.75), 0.01/255 RMS apart, at most 1/255.
+TEST(ScalarRender, TwoStepsASliceDrawTheImageOfOne) {
+    VOLTEX_REQUIRE_FILE(shared_data("engine.nii.gz"));
+    auto ctx = make_context();
+    WorkerPool pool;
+    for (bool shading : {false, true}) {
+        Measured m[2];
+        for (uint32_t steps : {1u, 2u}) {
+            VolumeSpec spec;
+            spec.tf = "grayscale";
+            spec.encoding = Encoding::Bc3Gradient;
+            RenderSpec r;
+            r.width = r.height = 96;
+            r.spacing = 0.5;
+            r.steps_per_slice = steps;
+            r.shading.enabled = shading;
+            PreparedScene s = scene_of(spec, engine_crop(), oblique(), r, pool);
+            m[steps - 1] = against_reference(*ctx, s, 0.05, pool,
+                                             "steps_" + std::to_string(steps) + (shading ? "_shaded" : ""));
+        }
+        EXPECT_NEAR(m[1].diff.psnr, m[0].diff.psnr, 0.3) << "shading " << shading;
+        EXPECT_LE(m[1].result.frame.planes, m[0].result.frame.planes / 2 + 1);
+        ImageDiff d = compare_images(rgb_from_rgba8(m[1].result.picture), rgb_from_rgba8(m[0].result.picture), 96, 96);
+        std::cout << "steps 2 against 1" << (shading ? ", shaded" : "") << ": RMSE " << d.rmse << ", max " << d.max_abs
+                  << "\n";
+        EXPECT_LT(d.rmse, 0.1) << "shading " << shading;
+    }
     expect_no_validation_messages(*ctx);
 }
 

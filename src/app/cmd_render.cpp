@@ -154,7 +154,7 @@ int render(const CommandArgs& argv) {
                          {"draw", result.frame.gpu_ms},
                          {"frame", result.frame.geometry_ms + result.frame.gpu_ms},
                          {"total", total_ms}};
-        j["counts"] = {{"planes", result.frame.planes},
+        j["counts"] = {{"planes", result.frame.planes}, {"steps_per_slice", result.frame.steps_per_slice},
                        {"polygons", result.frame.polygons},
                        {"draw_calls", result.frame.draw_calls}};
         j["memory"] = {{"device_bytes_while_rendering", result.device_bytes},

@@ -180,6 +180,7 @@ Scene scene_from_args(Args& args) {
         r.compositing.eps = *e;
     }
     if (auto n = args.count("--termination-every", 1, 100000)) r.compositing.every = *n;
+    if (auto n = args.count("--steps-per-slice", 1, kMaxStepsPerSlice)) r.steps_per_slice = *n;
     if (auto c = args.count("--occupancy-cell", 0, 1024)) {
         if (*c % 4 != 0) throw Error("--occupancy-cell: must be 0 (off) or a multiple of 4 voxels");
         r.occupancy_cell = *c;
@@ -230,7 +231,9 @@ std::string shared_options_help() {
   --order front-to-back|back-to-front   composite order (default front-to-back: under
                           blending, rays stop once opaque; back-to-front: over, every slice)
   --termination EPS       front to back: a ray stops at opacity 1 - EPS (default 1/256; 0: never)
-  --termination-every N   slices between updates of the termination mask (default 32)
+  --termination-every N   steps between updates of the termination mask (default 32)
+  --steps-per-slice N     pre-integrated: slabs of one step that each slice samples and
+                          composites in its shader, sharing their ends (default 2; 1 to 16)
   --occupancy-cell N      empty-space skipping: slice only cells of N^3 voxels the TF shows
                           (default 16, a multiple of 4; 0: whole bricks)
   --window C,W            MIP/MinIP/average, sections and caps: grayscale window centre

@@ -21,9 +21,10 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 std::string label(const TradeoffConfig& c) {
     char b[160];
+    const std::string preint = !c.preintegrated ? "" : c.steps == 2 ? " preint" : " preint/" + std::to_string(c.steps);
     std::snprintf(b, sizeof b, "%s%s%s%s s%.3g %s", encoding_name(c.encoding),
                   is_block_encoded(c.encoding) ? (std::string("/") + quality_name(c.quality)).c_str() : "",
-                  c.preintegrated ? " preint" : "", c.shading ? " shaded" : "", c.spacing, framebuffer_name(c.framebuffer));
+                  preint.c_str(), c.shading ? " shaded" : "", c.spacing, framebuffer_name(c.framebuffer));
     return b;
 }
 
@@ -53,6 +54,9 @@ std::vector<std::pair<std::string, TradeoffConfig>> default_sweep(FramebufferFor
         for (double sp : {2.0, 1.0, 0.5, 0.25, 0.125}) add("spacing x encoding", {e, B, sp, target});
     for (bool pre : {false, true})
         for (double sp : {2.0, 1.0, 0.5, 0.25}) add("spacing x preintegration", {Encoding::Bc4, B, sp, target, pre});
+    for (double sp : {2.0, 0.5})
+        for (uint32_t steps : {1u, 2u, 3u})
+            add("steps per slice", {Encoding::Bc4, B, sp, target, true, false, steps});
     for (Encoding e : {Encoding::Bc4, Encoding::R16, Encoding::Bc3Gradient})
         for (bool sh : {false, true}) add("shading", {e, B, 0.5, target, true, sh});
     for (double sp : {0.5, 0.125})
@@ -112,6 +116,7 @@ std::vector<TradeoffPoint> run_sweep(VulkanContext& ctx, PreparedScene scene, co
         scene.scene.render.spacing = cfg.spacing;
         scene.scene.render.framebuffer = cfg.framebuffer;
         scene.scene.render.preintegrated = cfg.preintegrated;
+        scene.scene.render.steps_per_slice = cfg.steps;
         scene.scene.render.shading.enabled = cfg.shading;
 
         TradeoffPoint p;
@@ -187,7 +192,7 @@ std::string tradeoff_table(const std::vector<TradeoffPoint>& points) {
 std::string tradeoff_csv(const std::vector<TradeoffPoint>& points) {
     std::ostringstream o;
     o << "dataset,axis,encoding,quality,spacing,framebuffer,encode_ms,frame_ms,slices,device_bytes,rmse,psnr,max_abs,"
-         "ssim,pareto_time,pareto_memory,preintegrated,shading,bias_r,bias_g,bias_b,chroma_gr,chroma_gb\n";
+         "ssim,pareto_time,pareto_memory,preintegrated,shading,bias_r,bias_g,bias_b,chroma_gr,chroma_gb,steps_per_slice\n";
     for (const auto& p : points)
         o << p.dataset << "," << p.axis << "," << encoding_name(p.config.encoding) << ","
           << quality_name(p.config.quality) << "," << p.config.spacing << "," << framebuffer_name(p.config.framebuffer)
@@ -195,7 +200,7 @@ std::string tradeoff_csv(const std::vector<TradeoffPoint>& points) {
           << p.error.rmse << "," << p.error.psnr << "," << p.error.max_abs << "," << p.error.ssim << ","
           << p.pareto_time << "," << p.pareto_memory << "," << p.config.preintegrated << "," << p.config.shading << ","
           << p.colour.bias[0] << "," << p.colour.bias[1] << "," << p.colour.bias[2] << "," << p.colour.chroma_gr << ","
-          << p.colour.chroma_gb << "\n";
+          << p.colour.chroma_gb << "," << (p.config.preintegrated ? p.config.steps : 1) << "\n";
     return o.str();
 }
 

@@ -22,6 +22,7 @@ struct TradeoffConfig {
     FramebufferFormat framebuffer = FramebufferFormat::Rgba16f;
     bool preintegrated = false;  // scalar encodings
     bool shading = false;        // scalar encodings
+    uint32_t steps = 2;          // pre-integrated: steps a slice stands for
     bool operator==(const TradeoffConfig&) const = default;
 };
 
@@ -39,7 +40,8 @@ struct TradeoffPoint {
 
 // The default sweep: BC3 quality; every encoding at spacing 0.5; spacing 2..0.125 for RGBA8,
 // BC3 and BC4; pre-integration on and off against spacing for BC4; shading on and off for
-// the scalar encodings; framebuffer precision at spacings 0.5 and 0.125.
+// the scalar encodings; one to three steps a slice for pre-integrated BC4 at spacings 2 and
+// 0.5; framebuffer precision at spacings 0.5 and 0.125.
 std::vector<std::pair<std::string, TradeoffConfig>> default_sweep(FramebufferFormat target);
 
 struct SweepOptions {

@@ -56,6 +56,8 @@ struct Renderer::Impl {
     std::vector<DrawRange> caps_front, caps_back;
     SlicePushConstants push{};
     uint32_t parts = 0, next_part = 0;
+    uint32_t steps = 1;  // steps a slice stands for (update_modes)
+    bool slabs = false;  // every volume pre-integrates: slabs cut to their boxes
 
     void ensure_queries(uint32_t n) {
         if (queries && query_capacity >= n) return;
@@ -106,6 +108,12 @@ struct Renderer::Impl {
         volume_modes.clear();
         for (const DrawVolume& v : volumes)
             volume_modes.push_back(slice_mode(v.encoding, modes.blend, modes.shading, modes.preintegrated));
+        // Several steps a slice where every volume pre-integrates: the planes are the scene's,
+        // so one volume sampled at each plane keeps them all at one step a slice.
+        slabs = !modes.section && !volume_modes.empty() &&
+                std::all_of(volume_modes.begin(), volume_modes.end(), [](const SliceMode& v) { return v.preintegrated; });
+        steps = slabs ? std::max<uint32_t>(modes.steps_per_slice, 1) : 1;
+        for (SliceMode& v : volume_modes) v.steps = int(steps);
         if (modes.blend == BlendMode::Composite || volumes.empty()) return;
         for (const DrawVolume& v : volumes)
             if (v.tf != volumes.front().tf || !(v.window == volumes.front().window))
@@ -303,9 +311,12 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
     SliceGrouping grouping;
     grouping.groups = m.box_set;
     grouping.hulls = m.set_hulls;
-    if (f2b && m.modes.compositing.eps > 0) grouping.segment_planes = std::max<uint32_t>(m.modes.compositing.every, 1);
+    // `every` counts steps, so that a mask refresh comes after the same depth at any steps a slice.
+    if (f2b && m.modes.compositing.eps > 0)
+        grouping.segment_planes = std::max<uint32_t>(m.modes.compositing.every / m.steps, 1);
+    grouping.slabs = m.slabs;
     m.frame = m.modes.section ? build_section_geometry(slice_boxes, *m.modes.section, m.modes.clip_planes)
-                              : build_slice_geometry(slice_boxes, cam, scene_centre, step, m.modes.clip_planes,
+                              : build_slice_geometry(slice_boxes, cam, scene_centre, step * m.steps, m.modes.clip_planes,
                                                      f2b ? SliceOrder::FrontToBack : SliceOrder::BackToFront,
                                                      grouping);
     // The caps: each clip plane's section through the boxes, a hair inside what it keeps so
@@ -329,6 +340,7 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
     }
     const SliceGeometry& geo = m.frame;
     info.planes = geo.planes;
+    info.steps_per_slice = m.steps;
     info.polygons = geo.polygons;
     if (!geo.vertices.empty()) {
         VkDeviceSize bytes = geo.vertices.size() * sizeof(SliceVertex);

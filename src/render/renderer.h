@@ -57,10 +57,16 @@ struct RenderModes {
     bool cap_clip_planes = false;
     std::optional<ClipPlane> section;         // a section view: only this plane, drawn as a projection
     Compositing compositing;                  // composite blending only
+    // Pre-integrated: the steps of `step` that one slice stands for, sampled and composited
+    // in its shader (shaders/slice.frag, STEPS), where every volume pre-integrates. The
+    // planes are `steps` apart; the slabs, and so the image inside the volume, are those of
+    // one step a slice.
+    uint32_t steps_per_slice = 2;
 };
 
 struct FrameInfo {
     uint32_t planes = 0, polygons = 0, draw_calls = 0;
+    uint32_t steps_per_slice = 1;  // steps of the spacing each plane stands for (RenderModes)
     uint32_t mask_refreshes = 0;  // front to back: early-termination mask updates
     uint64_t fragments_passed = 0;  // slice fragments past the mask's stencil test (render() with counting on)
     double geometry_ms = 0;  // CPU time building slice polygons

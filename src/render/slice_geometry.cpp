@@ -77,10 +77,44 @@ SlicePolygon cut_corners(const SliceBox& box, const std::array<glm::dvec3, 8>& w
         glm::dvec3 tex = tmin + hits[i].unit * (tmax - tmin);
         out.v[i] = {{float(hits[i].world.x), float(hits[i].world.y), float(hits[i].world.z)},
                     {float(tex.x), float(tex.y), float(tex.z)},
-                    {0, 0, 0}};
+                    {0, 0, 0},
+                    {box.slab_min.x, box.slab_min.y, box.slab_min.z},
+                    {box.slab_max.x, box.slab_max.y, box.slab_max.z}};
     }
     out.count = uint32_t(n);
     return out;
+}
+
+// The box grown by a half slab of `half_step` (world units along the view direction) along
+// its steepest ray from the eye, in every axis (so by at least that in every direction), at
+// the faces where its data ends (on slab_min..slab_max), its texture coordinates extended
+// with it: its planes then reach every ray whose slab meets it there.
+SliceBox grown_for_slabs(const SliceBox& box, const Camera& cam, double half_step) {
+    double cos_min = 1;
+    if (!cam.orthographic)
+        for (int i = 0; i < 8; ++i) {
+            const glm::dvec3 r = glm::dvec3(box.unit_to_world * glm::dvec4(corner(i), 1.0)) - cam.eye;
+            const double l = glm::length(r);
+            cos_min = std::min(cos_min, l > 0 ? glm::dot(r, cam.forward) / l : 0.0);
+        }
+    const double margin = half_step / std::max(cos_min, 0.05);
+    // Unit coordinates per world distance along each axis: the rows of the inverse.
+    const glm::dmat3 inv = glm::inverse(glm::dmat3(box.unit_to_world));
+    glm::dvec3 lo(0.0), hi(0.0);  // growth of each face, in unit coordinates
+    for (int a = 0; a < 3; ++a) {
+        const double m = margin * glm::length(glm::dvec3(inv[0][a], inv[1][a], inv[2][a]));
+        // A face on the data's end, within a hundredth of a texel of it.
+        const double eps = 1e-2 * std::abs(double(box.tex_max[a]) - double(box.tex_min[a])) / 4096;
+        if (box.tex_min[a] <= box.slab_min[a] + eps) lo[a] = m;
+        if (box.tex_max[a] >= box.slab_max[a] - eps) hi[a] = m;
+    }
+    SliceBox big = box;
+    big.unit_to_world =
+        box.unit_to_world * glm::translate(glm::dmat4(1.0), -lo) * glm::scale(glm::dmat4(1.0), 1.0 + lo + hi);
+    const glm::dvec3 t0(box.tex_min), t1(box.tex_max);
+    big.tex_min = glm::vec3(t0 - lo * (t1 - t0));
+    big.tex_max = glm::vec3(t1 + hi * (t1 - t0));
+    return big;
 }
 
 }  // namespace
@@ -109,7 +143,7 @@ void clip_polygon(SlicePolygon& poly, const ClipPlane& plane) {
         // Strictly opposite sides only: a vertex on the plane is kept once, as itself.
         if (((da > 0 && db < 0) || (da < 0 && db > 0)) && out.count < out.v.size()) {
             const float t = float(da / (da - db));
-            SliceVertex m{};
+            SliceVertex m = a;  // box_lo, box_hi: the polygon's
             for (int k = 0; k < 3; ++k) {
                 m.pos[k] = a.pos[k] + t * (b.pos[k] - a.pos[k]);
                 m.tex[k] = a.tex[k] + t * (b.tex[k] - a.tex[k]);
@@ -360,6 +394,14 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
     const glm::dvec3 n = cam.forward;
     const double eye_d = glm::dot(n, cam.eye);
 
+    // Slabs: each box grown by the half slab along its steepest ray.
+    std::vector<SliceBox> grown;
+    if (grouping.slabs) {
+        grown.reserve(boxes.size());
+        for (const SliceBox& box : boxes) grown.push_back(grown_for_slabs(box, cam, 0.5 * step));
+    }
+    const std::vector<SliceBox>& sliced = grouping.slabs ? grown : boxes;
+
     // Each box's corners and their depths along the view direction, once per frame: a plane
     // then costs only the boxes it cuts.
     struct Corners {
@@ -373,7 +415,7 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
         Corners& c = corners[b];
         c.lo = std::numeric_limits<double>::max(), c.hi = -c.lo;
         for (int i = 0; i < 8; ++i) {
-            c.world[i] = glm::dvec3(boxes[b].unit_to_world * glm::dvec4(corner(i), 1.0));
+            c.world[i] = glm::dvec3(sliced[b].unit_to_world * glm::dvec4(corner(i), 1.0));
             c.depth[i] = glm::dot(n, c.world[i]);
             c.lo = std::min(c.lo, c.depth[i]);
             c.hi = std::max(c.hi, c.depth[i]);
@@ -472,7 +514,7 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
         for (uint32_t b : active) {
             std::array<double, 8> dist;
             for (int i = 0; i < 8; ++i) dist[i] = corners[b].depth[i] - d;
-            SlicePolygon poly = cut_corners(boxes[b], corners[b].world, dist, n);
+            SlicePolygon poly = cut_corners(sliced[b], corners[b].world, dist, n);
             for (const ClipPlane& c : clip_planes) clip_polygon(poly, c);
             if (poly.count == 0) continue;
             if (!cut && segment_of(k) != segment) {

@@ -19,9 +19,14 @@ namespace voltex {
 
 // A box to slice: the unit cube [0,1]^3 mapped into the world, and the texture coordinates
 // its corners take (a brick with a border samples only the inside of its image).
+// `slab_min`..`slab_max`: where the data the box samples ends, in the same texture
+// coordinates (the brick's interior, cut by a crop): pre-integrated slabs stop there, and
+// the box's faces that lie on it are grown for them (SliceGrouping::slabs). Other faces
+// border more of the same texture, which the slabs may pass into as samples do.
 struct SliceBox {
     glm::dmat4 unit_to_world{1.0};
     glm::vec3 tex_min{0.0f}, tex_max{1.0f};
+    glm::vec3 slab_min{0.0f}, slab_max{1.0f};
 };
 
 struct SliceVertex {
@@ -32,6 +37,10 @@ struct SliceVertex {
     // and back samples). Half a slice nearer is the same offset backwards, for perspective
     // rays too (both scale the ray about the eye by the same amount).
     float half_slab[3];
+    // Pre-integrated slabs: the texture box the shader keeps of each slab (the box's
+    // slab_min..slab_max), so that no slab passes where its data ends and the slabs of
+    // bricks meet exactly at their faces (SliceGrouping::slabs). The same for a whole polygon.
+    float box_lo[3], box_hi[3];
 };
 
 // A convex cut of a box: 0 or 3..6 vertices in order around their centroid, and one more
@@ -87,10 +96,14 @@ enum class SliceOrder { BackToFront, FrontToBack };
 // among themselves and as one unit in the order. With one cluster, or no hulls, the planes
 // are drawn in order across all groups (plane_starts and plane_numbers are filled then).
 // `segment_planes`: planes per segment (0: one segment).
+// `slabs`: the slices stand for slabs that the shader cuts to each vertex's box (pre-
+// integration): a box is then sliced grown by half a slab along every ray, so that its
+// planes reach every ray whose slab meets it, not only those whose plane does.
 struct SliceGrouping {
     std::vector<uint32_t> groups;
     std::vector<SliceBox> hulls;
     uint32_t segment_planes = 0;
+    bool slabs = false;
 };
 
 // Hard cap on planes, so a tiny spacing fails with a message instead of exhausting memory.

@@ -190,23 +190,26 @@ VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass, bool fr
     struct Constants {
         int32_t source;
         VkBool32 preintegrated;
-        int32_t shading, blend;
-    } values{mode.source, mode.preintegrated ? VK_TRUE : VK_FALSE, mode.shading, mode.blend};
-    const VkSpecializationMapEntry entries[4] = {{0, offsetof(Constants, source), 4},
+        int32_t shading, blend, steps;
+    } values{mode.source, mode.preintegrated ? VK_TRUE : VK_FALSE, mode.shading, mode.blend, mode.steps};
+    const VkSpecializationMapEntry entries[5] = {{0, offsetof(Constants, source), 4},
                                                  {1, offsetof(Constants, preintegrated), 4},
                                                  {2, offsetof(Constants, shading), 4},
-                                                 {3, offsetof(Constants, blend), 4}};
-    VkSpecializationInfo spec{4, entries, sizeof(values), &values};
+                                                 {3, offsetof(Constants, blend), 4},
+                                                 {4, offsetof(Constants, steps), 4}};
+    VkSpecializationInfo spec{5, entries, sizeof(values), &values};
 
     VkVertexInputBindingDescription vb{0, sizeof(SliceVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-    VkVertexInputAttributeDescription attrs[3] = {
+    VkVertexInputAttributeDescription attrs[5] = {
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, pos)},
         {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, tex)},
-        {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, half_slab)}};
+        {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, half_slab)},
+        {3, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, box_lo)},
+        {4, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, box_hi)}};
     VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     vi.vertexBindingDescriptionCount = 1;
     vi.pVertexBindingDescriptions = &vb;
-    vi.vertexAttributeDescriptionCount = 3;
+    vi.vertexAttributeDescriptionCount = 5;
     vi.pVertexAttributeDescriptions = attrs;
 
     PipelineDesc d;

@@ -30,6 +30,7 @@ struct SliceMode {
     bool preintegrated = false;
     int shading = 0;            // 0 none, 1 stored gradient, 2 central differences
     int blend = 0;              // 0 composite, 1 max, 2 max of 1 - s, 3 sum, 4 a clip plane's cap
+    int steps = 1;              // pre-integrated: slabs of one step each that a slice stands for
     auto operator<=>(const SliceMode&) const = default;
 };
 

@@ -92,14 +92,19 @@ RgbaVolume extract_brick(const RgbaVolume& rgba, const BrickPlan& b) {
 }
 
 SliceBox voxel_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
-                   const BrickPlan& b, const VoxelBox& part) {
+                   const BrickPlan& b, const VoxelBox& part, const VoxelBox* limit) {
     glm::dvec3 u0, u1;
     SliceBox box;
+    auto tex = [&](uint32_t voxel, int a) { return float((double(voxel) - b.image_origin[a]) / b.image_dims[a]); };
     for (int a = 0; a < 3; ++a) {
         u0[a] = double(part.lo[a]) / dims[a];
         u1[a] = double(part.hi[a]) / dims[a];
-        box.tex_min[a] = float(double(part.lo[a] - b.image_origin[a]) / b.image_dims[a]);
-        box.tex_max[a] = float(double(part.hi[a] - b.image_origin[a]) / b.image_dims[a]);
+        box.tex_min[a] = tex(part.lo[a], a);
+        box.tex_max[a] = tex(part.hi[a], a);
+        uint32_t lo = b.interior_origin[a], hi = b.interior_origin[a] + b.interior_dims[a];
+        if (limit) lo = std::max(lo, limit->lo[a]), hi = std::min(hi, limit->hi[a]);
+        box.slab_min[a] = tex(lo, a);
+        box.slab_max[a] = tex(hi, a);
     }
     box.unit_to_world = glm::scale(glm::translate(volume_unit_to_world, u0), u1 - u0);
     return box;

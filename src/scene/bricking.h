@@ -49,9 +49,11 @@ struct VoxelBox {
     std::array<uint32_t, 3> lo, hi;
 };
 
-// The world box and texture coordinates (in the brick's image) of voxels of a brick.
+// The world box and texture coordinates (in the brick's image) of voxels of a brick; its
+// slab limits (render/slice_geometry.h) are the brick's interior, cut to `limit` if given
+// (a crop that keeps the textures whole).
 SliceBox voxel_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
-                   const BrickPlan& brick, const VoxelBox& part);
+                   const BrickPlan& brick, const VoxelBox& part, const VoxelBox* limit = nullptr);
 
 // The world box and texture coordinates of a brick's interior.
 SliceBox brick_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,

@@ -163,7 +163,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
             for (const VoxelBox& whole : parts) {
                 const std::optional<VoxelBox> part = cut ? intersect(whole, *cut) : std::optional<VoxelBox>(whole);
                 if (part)
-                    out.push_back({image, voxel_box(v.box.unit_to_world, v.dims, p, *part), uint32_t(i),
+                    out.push_back({image, voxel_box(v.box.unit_to_world, v.dims, p, *part, cut), uint32_t(i),
                                    t.bricks[k].box});
             }
         }
@@ -174,6 +174,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
 RenderModes render_modes(const RenderSpec& r) {
     RenderModes m{r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes, r.cap_clip_planes, std::nullopt};
     m.compositing = r.compositing;
+    m.steps_per_slice = r.steps_per_slice;
     return m;
 }
 

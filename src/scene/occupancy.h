@@ -7,8 +7,8 @@
 // kOccupancyApron voxels of it is: a sample drawn in the cell reads texels up to one voxel
 // away (trilinear filtering), a BC block reaches three voxels beyond a voxel that shows (the
 // decoded alpha of a transparent texel sharing a block with an opaque one may not be 0), and
-// a pre-integrated slab's ends lie half a slice along the ray (at most one voxel at a slice
-// spacing of 2). So skipping a cell never drops a sample that could show.
+// a pre-integrated slice's slab ends half a slice along the ray (at most two voxels at a
+// spacing of 2 with two steps a slice). So skipping a cell never drops a sample that could show.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -25,7 +25,7 @@
 namespace voltex {
 
 inline constexpr uint32_t kOccupancyBlock = 4;
-inline constexpr uint32_t kOccupancyApron = 5;  // voxels (see above)
+inline constexpr uint32_t kOccupancyApron = 6;  // voxels (see above)
 
 // Per 4^3 block: the largest alpha, or the smallest and largest value.
 struct OccupancySummary {

@@ -366,7 +366,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
         const json& rd = j["render"];
         r.only_keys(rd, "render", {"spacing", "framebuffer", "threads", "budget", "device", "shading",
                                    "preintegrated", "blend", "window", "clip_planes", "cap_clip_planes", "section",
-                                   "section_offset", "order", "termination", "termination_every",
+                                   "section_offset", "order", "termination", "termination_every", "steps_per_slice",
                                    "occupancy_cell"});
         if (rd.contains("spacing")) {
             s.render.spacing = r.number(rd["spacing"], "render.spacing");
@@ -413,6 +413,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
             if (s.render.occupancy_cell % 4 != 0)
                 throw r.fail("render.occupancy_cell", "must be 0 (off) or a multiple of 4 voxels");
         }
+        if (rd.contains("steps_per_slice"))
+            s.render.steps_per_slice = r.positive_int(rd["steps_per_slice"], "render.steps_per_slice", kMaxStepsPerSlice);
         if (rd.contains("termination_every"))
             s.render.compositing.every = r.positive_int(rd["termination_every"], "render.termination_every", 100000);
         if (rd.contains("section")) {
