@@ -70,13 +70,15 @@ TEST(ScalarRender, EveryScalarEncodingMatchesItsReference) {
         double min_psnr;
     };
     // Bounds about 2 dB under what was measured (96x96, spacing 0.5, reference step 0.05):
-    // r16 50.0 / 50.0 (pre-integrated), r8 49.9, bc4 48.1 / 48.2, bc3-gradient unshaded 48.2
-    // (its alpha half is bc4's block); shaded: r16 50.7, bc4 45.3 (gradients in the shader
-    // from BC4 scalars), bc3-gradient 39.5 (the RGB565 blocks of the stored gradient).
+    // r16 50.0 / 61.0 (pre-integrated), r8 60.7, bc4 48.5 / 53.5, bc3-gradient unshaded 53.5
+    // (its alpha half is bc4's block); shaded: r16 59.1, bc4 47.3 (gradients in the shader
+    // from BC4 scalars), bc3-gradient 39.8 (the RGB565 blocks of the stored gradient). The
+    // crop's faces cut through the engine: pre-integrated slabs end there exactly (before
+    // they ran up to half a slice past them, and r16 pre-integrated measured 50.0).
     const Case cases[] = {
-        {Encoding::R16, false, false, 48}, {Encoding::R16, true, false, 48}, {Encoding::R8, true, false, 48},
-        {Encoding::Bc4, false, false, 46}, {Encoding::Bc4, true, false, 46}, {Encoding::Bc3Gradient, true, false, 46},
-        {Encoding::R16, true, true, 48},   {Encoding::Bc4, true, true, 43},  {Encoding::Bc3Gradient, true, true, 37},
+        {Encoding::R16, false, false, 48}, {Encoding::R16, true, false, 59}, {Encoding::R8, true, false, 58},
+        {Encoding::Bc4, false, false, 46}, {Encoding::Bc4, true, false, 51}, {Encoding::Bc3Gradient, true, false, 51},
+        {Encoding::R16, true, true, 57},   {Encoding::Bc4, true, true, 45},  {Encoding::Bc3Gradient, true, true, 37.5},
     };
     for (const Case& c : cases) {
         VolumeSpec spec;
