@@ -315,10 +315,11 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
     if (f2b && m.modes.compositing.eps > 0)
         grouping.segment_planes = std::max<uint32_t>(m.modes.compositing.every / m.steps, 1);
     grouping.slabs = m.slabs;
-    m.frame = m.modes.section ? build_section_geometry(slice_boxes, *m.modes.section, m.modes.clip_planes)
-                              : build_slice_geometry(slice_boxes, cam, scene_centre, step * m.steps, m.modes.clip_planes,
-                                                     f2b ? SliceOrder::FrontToBack : SliceOrder::BackToFront,
-                                                     grouping);
+    if (m.modes.section)
+        m.frame = build_section_geometry(slice_boxes, *m.modes.section, m.modes.clip_planes);
+    else
+        build_slice_geometry(m.frame, slice_boxes, cam, scene_centre, step * m.steps, m.modes.clip_planes,
+                             f2b ? SliceOrder::FrontToBack : SliceOrder::BackToFront, grouping);
     // The caps: each clip plane's section through the boxes, a hair inside what it keeps so
     // that it clips nothing of itself, its vertices after the slices'. Seen from the side the
     // plane cuts away, every ray enters what it keeps at the plane: the cap is in front of

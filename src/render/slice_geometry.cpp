@@ -371,14 +371,18 @@ std::optional<Visibility> visibility_order(const std::vector<SliceBox>& hulls, c
 
 }  // namespace
 
-SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
-                                   glm::dvec3 scene_centre, double step,
-                                   const std::vector<ClipPlane>& clip_planes, SliceOrder order,
-                                   const SliceGrouping& grouping) {
+void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, const Camera& cam,
+                          glm::dvec3 scene_centre, double step, const std::vector<ClipPlane>& clip_planes,
+                          SliceOrder order, const SliceGrouping& grouping) {
     const std::vector<uint32_t>& groups = grouping.groups;
-    SliceGeometry g;
-    g.plane_starts.push_back(0);
-    if (boxes.empty()) return g;
+    g.vertices.clear();
+    g.draws.clear();
+    g.planes = g.polygons = 0;
+    g.plane_starts.assign(1, 0);
+    g.plane_numbers.clear();
+    g.segment_starts.clear();
+    g.group_major = false;
+    if (boxes.empty()) return;
     if (!(step > 0) || !std::isfinite(step))
         throw Error("--spacing: slice spacing must be a positive number");
     if (clip_planes.size() > kMaxClipPlanes)
@@ -424,7 +428,7 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
         hi = std::max(hi, c.hi);
     }
     lo = std::max(lo, eye_d + cam.near_plane);
-    if (lo >= hi) return g;
+    if (lo >= hi) return;
 
     // Planes at anchor + (k + 1/2) * step: anchoring at the scene centre keeps them still
     // while the camera only zooms, and the half step keeps them off the faces of boxes
@@ -432,7 +436,7 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
     const double anchor = glm::dot(n, scene_centre);
     const double k_lo = std::ceil((lo - anchor) / step - 0.5);
     const double k_hi = std::floor((hi - anchor) / step - 0.5);
-    if (k_hi < k_lo) return g;
+    if (k_hi < k_lo) return;
     if (k_hi - k_lo + 1 > kMaxSlicePlanes)
         throw Error("--spacing: " + std::to_string(step) + " would need " +
                     std::to_string(k_hi - k_lo + 1) + " slices (at most " +
@@ -461,11 +465,13 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
     // Group-major: the polygons of each cluster of groups wait in `pending` until the
     // segment ends, then go out cluster by cluster in visibility order (reversed for back to
     // front); within a cluster, plane by plane. Without an order, everything plane by plane.
-    std::optional<Visibility> vis;
-    if (grouping.hulls.size() > 1 && !groups.empty()) vis = visibility_order(grouping.hulls, cam);
-    if (vis && vis->rank.size() < 2) vis.reset();  // one cluster: plane order is that order
-    if (vis && !near_first) std::reverse(vis->rank.begin(), vis->rank.end());
-    const bool by_cluster = vis.has_value();
+    Visibility order_of;  // empty rank: plane by plane
+    if (grouping.hulls.size() > 1 && !groups.empty())
+        if (std::optional<Visibility> found = visibility_order(grouping.hulls, cam)) order_of = std::move(*found);
+    if (order_of.rank.size() < 2) order_of.rank.clear();  // one cluster: plane order is that order
+    if (!near_first) std::reverse(order_of.rank.begin(), order_of.rank.end());
+    const bool by_cluster = !order_of.rank.empty();
+    const Visibility* vis = &order_of;
     g.group_major = by_cluster;
     struct Pending {
         std::vector<SliceVertex> vertices;
@@ -551,6 +557,14 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
     }
     flush();
     g.segment_starts.push_back(uint32_t(g.vertices.size()));
+}
+
+SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Camera& cam,
+                                   glm::dvec3 scene_centre, double step,
+                                   const std::vector<ClipPlane>& clip_planes, SliceOrder order,
+                                   const SliceGrouping& grouping) {
+    SliceGeometry g;
+    build_slice_geometry(g, boxes, cam, scene_centre, step, clip_planes, order, grouping);
     return g;
 }
 
