@@ -46,13 +46,6 @@ std::string shown_path(const std::string& path) {
     return rel.empty() || rel.rfind("../../", 0) == 0 ? path : rel;
 }
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
-
 std::string with_suffix(const std::string& path, const std::string& suffix) {
     auto dot = path.rfind('.');
     if (dot == std::string::npos || path.find('/', dot) != std::string::npos) return path + "-" + suffix;

@@ -6,13 +6,12 @@
 #include <vector>
 
 #include "render/camera.h"
+#include "util/statistics.h"  // median, which every benchmark reports
 
 namespace voltex {
 
 // "CPU: ..., N hardware threads; compiler: g++ 12.2.0; flags: Release: -O3 -DNDEBUG".
 std::string machine_description();
-
-double median(std::vector<double> v);
 
 // "1,2,4": thread counts from 1 to 1024; throws voltex::Error naming --threads otherwise.
 std::vector<unsigned> parse_threads(const std::string& s);

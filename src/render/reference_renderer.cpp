@@ -173,7 +173,7 @@ ReferenceImage render_reference(const std::vector<ReferenceVolume>& volumes, con
                         const glm::dvec3 p = ray.origin + t * ray.dir;
                         bool inside = true;
                         for (std::size_t j = 0; j < settings.clip_planes.size(); ++j)
-                            if (j != i) inside &= inside_clip_planes({settings.clip_planes[j]}, p);
+                            if (j != i) inside &= inside_clip_plane(settings.clip_planes[j], p);
                         if (!inside) continue;
                         for (const auto& b : prepared) {
                             const glm::dvec3 u(b.world_to_unit * glm::dvec4(p, 1.0));

@@ -74,10 +74,15 @@ inline ClipPlane section_plane(const SectionSpec& s, const glm::dvec3& centre) {
     return p;
 }
 
+// Whether `p` lies on the kept side of one plane.
+inline bool inside_clip_plane(const ClipPlane& c, const glm::dvec3& p) {
+    return !(c.x * p.x + c.y * p.y + c.z * p.z + c.w < 0);
+}
+
 // Whether `p` lies on the kept side of every plane.
 inline bool inside_clip_planes(const std::vector<ClipPlane>& planes, const glm::dvec3& p) {
     for (const ClipPlane& c : planes)
-        if (c.x * p.x + c.y * p.y + c.z * p.z + c.w < 0) return false;
+        if (!inside_clip_plane(c, p)) return false;
     return true;
 }
 

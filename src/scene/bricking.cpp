@@ -91,8 +91,18 @@ RgbaVolume extract_brick(const RgbaVolume& rgba, const BrickPlan& b) {
     return cut_box(rgba, b.image_origin, b.image_dims);
 }
 
+VoxelBox brick_interior(const BrickPlan& b) {
+    VoxelBox interior;
+    for (int a = 0; a < 3; ++a) {
+        interior.lo[a] = b.interior_origin[a];
+        interior.hi[a] = b.interior_origin[a] + b.interior_dims[a];
+    }
+    return interior;
+}
+
 SliceBox voxel_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
                    const BrickPlan& b, const VoxelBox& part, const VoxelBox* limit) {
+    const VoxelBox interior = brick_interior(b);
     glm::dvec3 u0, u1;
     SliceBox box;
     auto tex = [&](uint32_t voxel, int a) { return float((double(voxel) - b.image_origin[a]) / b.image_dims[a]); };
@@ -101,7 +111,7 @@ SliceBox voxel_box(const glm::dmat4& volume_unit_to_world, const std::array<uint
         u1[a] = double(part.hi[a]) / dims[a];
         box.tex_min[a] = tex(part.lo[a], a);
         box.tex_max[a] = tex(part.hi[a], a);
-        uint32_t lo = b.interior_origin[a], hi = b.interior_origin[a] + b.interior_dims[a];
+        uint32_t lo = interior.lo[a], hi = interior.hi[a];
         if (limit) lo = std::max(lo, limit->lo[a]), hi = std::min(hi, limit->hi[a]);
         box.slab_min[a] = tex(lo, a);
         box.slab_max[a] = tex(hi, a);
@@ -112,12 +122,7 @@ SliceBox voxel_box(const glm::dmat4& volume_unit_to_world, const std::array<uint
 
 SliceBox brick_box(const glm::dmat4& volume_unit_to_world, const std::array<uint32_t, 3>& dims,
                    const BrickPlan& b) {
-    VoxelBox interior;
-    for (int a = 0; a < 3; ++a) {
-        interior.lo[a] = b.interior_origin[a];
-        interior.hi[a] = b.interior_origin[a] + b.interior_dims[a];
-    }
-    return voxel_box(volume_unit_to_world, dims, b, interior);
+    return voxel_box(volume_unit_to_world, dims, b, brick_interior(b));
 }
 
 }  // namespace voltex

@@ -49,6 +49,9 @@ struct VoxelBox {
     std::array<uint32_t, 3> lo, hi;
 };
 
+// The voxels a brick draws (its interior).
+VoxelBox brick_interior(const BrickPlan& brick);
+
 // The world box and texture coordinates (in the brick's image) of voxels of a brick; its
 // slab limits (render/slice_geometry.h) are the brick's interior, cut to `limit` if given
 // (a crop that keeps the textures whole).

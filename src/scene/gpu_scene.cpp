@@ -153,12 +153,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
             if (grid) {
                 parts = occupied_boxes(*grid, p);
             } else {
-                VoxelBox interior;
-                for (int a = 0; a < 3; ++a) {
-                    interior.lo[a] = p.interior_origin[a];
-                    interior.hi[a] = p.interior_origin[a] + p.interior_dims[a];
-                }
-                parts.push_back(interior);
+                parts.push_back(brick_interior(p));
             }
             for (const VoxelBox& whole : parts) {
                 const std::optional<VoxelBox> part = cut ? intersect(whole, *cut) : std::optional<VoxelBox>(whole);

@@ -7,6 +7,7 @@
 #include <GLFW/glfw3.h>
 
 #include "util/png_io.h"
+#include "util/statistics.h"
 #include "viewer/imgui_layer.h"
 #include "viewer/presenter.h"
 #include "viewer/swapchain.h"
@@ -33,12 +34,6 @@ glm::dvec2 framebuffer_pixels(GLFWwindow* w, double x, double y) {
 }
 
 bool same(VkExtent2D a, VkExtent2D b) { return a.width == b.width && a.height == b.height; }
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
 
 }  // namespace
 
