@@ -1,6 +1,6 @@
 // Micro-benchmark of the slice geometry a frame needs for many boxes (Google Benchmark): the
 // case of fine empty-space skipping, 10,922 boxes of 8^3 voxels (every third cell of a 256^3
-// volume) sliced every half voxel, 285,000 polygons. Fresh: a new SliceGeometry each frame,
+// volume) sliced every half voxel, 284,000 polygons. Fresh: a new SliceGeometry each frame,
 // as the renderer did; reused: one SliceGeometry sliced into frame after frame, as it does
 // (timed after its first frame, which grows it).
 //

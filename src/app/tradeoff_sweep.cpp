@@ -21,7 +21,10 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 std::string label(const TradeoffConfig& c) {
     char b[160];
-    const std::string preint = !c.preintegrated ? "" : c.steps == 2 ? " preint" : " preint/" + std::to_string(c.steps);
+    // "preint/N" where N is not the default steps a slice.
+    const std::string preint = !c.preintegrated                             ? ""
+                               : c.steps == RenderSpec{}.steps_per_slice ? " preint"
+                                                                         : " preint/" + std::to_string(c.steps);
     std::snprintf(b, sizeof b, "%s%s%s%s s%.3g %s", encoding_name(c.encoding),
                   is_block_encoded(c.encoding) ? (std::string("/") + quality_name(c.quality)).c_str() : "",
                   preint.c_str(), c.shading ? " shaded" : "", c.spacing, framebuffer_name(c.framebuffer));

@@ -103,7 +103,9 @@ SliceBox grown_for_slabs(const SliceBox& box, const Camera& cam, double half_ste
     glm::dvec3 lo(0.0), hi(0.0);  // growth of each face, in unit coordinates
     for (int a = 0; a < 3; ++a) {
         const double m = margin * glm::length(glm::dvec3(inv[0][a], inv[1][a], inv[2][a]));
-        // A face on the data's end, within a hundredth of a texel of it.
+        // A face on the data's end: the same float as slab_min/max where voxel_box made both
+        // from one voxel index, so the tolerance (1/409,600 of the box's texture extent) only
+        // absorbs rounding in boxes made otherwise.
         const double eps = 1e-2 * std::abs(double(box.tex_max[a]) - double(box.tex_min[a])) / 4096;
         if (box.tex_min[a] <= box.slab_min[a] + eps) lo[a] = m;
         if (box.tex_max[a] >= box.slab_max[a] - eps) hi[a] = m;
@@ -471,13 +473,12 @@ void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, 
     if (order_of.rank.size() < 2) order_of.rank.clear();  // one cluster: plane order is that order
     if (!near_first) std::reverse(order_of.rank.begin(), order_of.rank.end());
     const bool by_cluster = !order_of.rank.empty();
-    const Visibility* vis = &order_of;
     g.group_major = by_cluster;
     struct Pending {
         std::vector<SliceVertex> vertices;
         std::vector<DrawRange> draws;  // first_vertex relative to `vertices`
     };
-    std::vector<Pending> pending(by_cluster ? vis->rank.size() : 0);
+    std::vector<Pending> pending(order_of.rank.size());
     auto add_draw = [&](std::vector<DrawRange>& draws, uint32_t b, uint32_t first, uint32_t count) {
         if (!draws.empty() && group_of(draws.back().box) == group_of(b) &&
             draws.back().first_vertex + draws.back().vertex_count == first)
@@ -487,7 +488,7 @@ void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, 
     };
     auto flush = [&] {
         if (!by_cluster) return;
-        for (uint32_t c : vis->rank) {
+        for (uint32_t c : order_of.rank) {
             Pending& p = pending[c];
             const uint32_t base = uint32_t(g.vertices.size());
             g.vertices.insert(g.vertices.end(), p.vertices.begin(), p.vertices.end());
@@ -537,7 +538,7 @@ void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, 
                 glm::dvec3 t(world_to_tex[b] * glm::dvec4(back - p, 0.0));
                 vx.half_slab[0] = float(t.x), vx.half_slab[1] = float(t.y), vx.half_slab[2] = float(t.z);
             }
-            Pending* p = by_cluster ? &pending[vis->cluster_of[groups[b]]] : nullptr;
+            Pending* p = by_cluster ? &pending[order_of.cluster_of[groups[b]]] : nullptr;
             std::vector<SliceVertex>& out = p ? p->vertices : g.vertices;
             const uint32_t first = uint32_t(out.size());
             for (uint32_t i = 1; i + 1 < poly.count; ++i) {

@@ -122,7 +122,7 @@ SliceGeometry build_slice_geometry(const std::vector<SliceBox>& boxes, const Cam
                                    const SliceGrouping& grouping = {});
 // The same into `g`, whose vectors keep their capacity: a renderer that slices every frame
 // into one SliceGeometry neither faults in fresh pages nor regrows the vertices after its
-// first frame (which were two thirds of the time on 285,000 polygons).
+// first frame (which were two thirds of the time on 284,000 polygons).
 void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, const Camera& cam,
                           glm::dvec3 scene_centre, double step, const std::vector<ClipPlane>& clip_planes,
                           SliceOrder order, const SliceGrouping& grouping);
