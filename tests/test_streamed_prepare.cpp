@@ -11,6 +11,7 @@
 #include "scene/prepared_scene.h"
 #include "scene/slab_encoding.h"
 #include "test_support.h"
+#include "util/huge_pages.h"
 #include "volume/resample.h"
 
 namespace voltex {
@@ -49,6 +50,51 @@ TEST(StreamedPrepare, SlabsGiveTheWholeRegionsBytes) {
                 EXPECT_TRUE(t->bytes == whole.bytes) << "slab " << slab << ", " << pool->thread_count() << " threads";
             }
     }
+}
+
+// The 8-bit texels r8 and bc4 are quantised to directly are the rounded top bytes of the
+// 16-bit levels, with and without the table of every stored value (16-bit samples use it
+// from 2^18 voxels), through a rescale, for every type.
+TEST(StreamedPrepare, EightBitLevelsAreTheRoundedSixteenBitOnes) {
+    std::mt19937 rng(7);
+    WorkerPool one(1), two(2);
+    const std::array<std::array<uint32_t, 3>, 2> sizes{{{13, 11, 7}, {72, 68, 62}}};
+    for (VoxelType type : {VoxelType::U8, VoxelType::I8, VoxelType::U16, VoxelType::I16, VoxelType::F32})
+        for (const std::array<uint32_t, 3>& dims : sizes) {
+            SCOPED_TRACE(std::string(voxel_type_name(type)) + " " + std::to_string(dims[0]));
+            std::vector<float> values(std::size_t{dims[0]} * dims[1] * dims[2]);
+            const bool wide = type == VoxelType::U16 || type == VoxelType::I16 || type == VoxelType::F32;
+            std::uniform_int_distribution<int> pick(type == VoxelType::I8 || type == VoxelType::I16 ? -100 : 0,
+                                                    wide ? 3000 : 120);
+            for (float& x : values) x = float(pick(rng));
+            Volume v = volume_of(dims, type, values);
+            v.rescale = {0.5, -20};
+            const Region r{{1, 2, 1}, {dims[0] - 3, dims[1] - 2, dims[2] - 1}};
+            const ScalarWindow w{-10, wide ? 1400.0 : 50.0};
+            const ScalarTexels levels = quantise_region(v, r, w, one);
+            for (WorkerPool* pool : {&one, &two}) {
+                std::vector<uint8_t> bytes(levels.values.size());
+                quantise_region_8bit(v, r, w, *pool, bytes.data());
+                std::size_t wrong = 0;
+                for (std::size_t i = 0; i < bytes.size(); ++i) wrong += bytes[i] != to_unorm8(levels.values[i]);
+                EXPECT_EQ(wrong, 0u) << pool->thread_count() << " threads";
+            }
+        }
+}
+
+// Storage first touched on the pool's threads holds what resize gives: the old values, then
+// zeros.
+TEST(StreamedPrepare, StorageTouchedOnThePoolIsValueInitialised) {
+    WorkerPool two(2);
+    std::vector<uint16_t> fresh;
+    resize_huge(fresh, (std::size_t(5) << 20) + 3, &two);  // 10 MiB and a partial page
+    EXPECT_EQ(fresh.size(), (std::size_t(5) << 20) + 3);
+    EXPECT_EQ(std::count(fresh.begin(), fresh.end(), uint16_t(0)), std::ptrdiff_t(fresh.size()));
+    std::vector<uint8_t> grown = {1, 2, 3};
+    resize_huge(grown, std::size_t(3) << 20, &two);
+    EXPECT_EQ(grown[0], 1);
+    EXPECT_EQ(grown[2], 3);
+    EXPECT_EQ(std::count(grown.begin() + 3, grown.end(), uint8_t(0)), std::ptrdiff_t(grown.size() - 3));
 }
 
 // rgba8 and bc3 slab by slab: the bytes of the region cut from the whole volume classified

@@ -2,13 +2,14 @@
 //
 // How the whole front end scales with threads: prepare_scene (read and gunzip, crop and
 // resample, classify or window, encode every brick) timed per stage, median of --repeats
-// runs at each thread count, the speed-up against the first count. Thread counts above the
+// runs at each thread count (interleaved), the speed-up against the first count. Thread counts above the
 // machine's are run too (and marked), so the same command gives a curve on any machine.
 // Default scenes: the MRI brain and the four-volume comparison scene.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -54,25 +55,33 @@ int bench_prepare(const CommandArgs& all) {
     for (const std::string& path : scenes) {
         const Scene scene = load_scene_file(path);
         const std::string name = std::filesystem::path(path).stem().string();
-        double first_total = 0;
-        for (unsigned t : threads) {
-            WorkerPool pool(t);
+        // Repeats interleaved across the thread counts (1, 2, ..., 1, 2, ...), so drift in
+        // a shared machine's load falls on every count alike, not on the last ones.
+        std::vector<std::unique_ptr<WorkerPool>> pools;
+        for (unsigned t : threads) pools.push_back(std::make_unique<WorkerPool>(t));
+        struct Times {
             std::vector<double> read, classify, encode, total;
-            for (unsigned r = 0; r < repeats; ++r) {
+        };
+        std::vector<Times> times(threads.size());
+        for (unsigned r = 0; r < repeats; ++r)
+            for (std::size_t k = 0; k < threads.size(); ++k) {
                 const auto t0 = std::chrono::steady_clock::now();
-                const PreparedScene p = prepare_scene(scene, pool, {4096, true});
-                total.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-                read.push_back(p.times.read_ms);
-                classify.push_back(p.times.classify_ms);
-                encode.push_back(p.times.encode_ms);
-                csv_text << name << "," << t << "," << r << "," << read.back() << "," << classify.back() << ","
-                         << encode.back() << "," << total.back() << "\n";
+                const PreparedScene p = prepare_scene(scene, *pools[k], {4096, true});
+                Times& m = times[k];
+                m.total.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+                m.read.push_back(p.times.read_ms);
+                m.classify.push_back(p.times.classify_ms);
+                m.encode.push_back(p.times.encode_ms);
+                csv_text << name << "," << threads[k] << "," << r << "," << m.read.back() << "," << m.classify.back()
+                         << "," << m.encode.back() << "," << m.total.back() << "\n";
             }
-            const double m = median(total);
-            if (t == threads.front()) first_total = m;
-            std::snprintf(line, sizeof line, "%-24s %7u %9.1f %9.1f %9.1f %9.1f %7.2fx%s\n", name.c_str(), t,
-                          median(read), median(classify), median(encode), m, first_total / m,
-                          t > cores ? " (more threads than cores)" : "");
+        const double first_total = median(times.front().total);
+        for (std::size_t k = 0; k < threads.size(); ++k) {
+            const Times& m = times[k];
+            const double total = median(m.total);
+            std::snprintf(line, sizeof line, "%-24s %7u %9.1f %9.1f %9.1f %9.1f %7.2fx%s\n", name.c_str(), threads[k],
+                          median(m.read), median(m.classify), median(m.encode), total, first_total / total,
+                          threads[k] > cores ? " (more threads than cores)" : "");
             std::cout << line << std::flush;
         }
     }

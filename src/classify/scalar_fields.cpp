@@ -6,6 +6,8 @@
 #include <type_traits>
 #include <variant>
 
+#include "util/huge_pages.h"
+
 namespace voltex {
 namespace {
 
@@ -18,22 +20,29 @@ ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
     // the thread count.
     constexpr std::size_t kRows = 64;
     const std::size_t rows = std::size_t(r.dims[1]) * r.dims[2];
+    if (rows == 0 || r.dims[0] == 0) return {};
     std::vector<std::pair<float, float>> part((rows + kRows - 1) / kRows,
                                               {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
     // Extremes of the stored samples, rescaled at the end (a negative slope swaps them).
     std::visit(
         [&](const auto& samples) {
+            using T = typename std::decay_t<decltype(samples)>::value_type;
             auto scan = [&](std::size_t begin, std::size_t end) {
                 for (std::size_t c = begin / kRows; c * kRows < end; ++c) {
                     float lo = part[c].first, hi = part[c].second;
                     for (std::size_t row = std::max(begin, c * kRows); row < std::min(end, (c + 1) * kRows); ++row) {
                         const std::size_t y = row % r.dims[1], z = row / r.dims[1];
-                        const auto* p =
-                            &samples[((r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] + r.origin[0]];
-                        for (uint32_t x = 0; x < r.dims[0]; ++x) {
-                            const float f = float(p[x]);
-                            if (!std::isfinite(f)) continue;
-                            lo = std::min(lo, f), hi = std::max(hi, f);
+                        const T* p = &samples[((r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] + r.origin[0]];
+                        if constexpr (std::is_integral_v<T>) {
+                            // Integers are finite: extremes in the stored type, which vectorises.
+                            T l = p[0], h = p[0];
+                            for (uint32_t x = 0; x < r.dims[0]; ++x) l = std::min(l, p[x]), h = std::max(h, p[x]);
+                            lo = std::min(lo, float(l)), hi = std::max(hi, float(h));
+                        } else {
+                            for (uint32_t x = 0; x < r.dims[0]; ++x) {
+                                if (!std::isfinite(p[x])) continue;
+                                lo = std::min(lo, p[x]), hi = std::max(hi, p[x]);
+                            }
                         }
                     }
                     part[c] = {lo, hi};
@@ -50,29 +59,36 @@ ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
     return {std::min(a, b), std::max(a, b)};
 }
 
-ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool) {
-    ScalarTexels t;
-    t.dims = r.dims;
-    t.values.resize(t.voxel_count());
+namespace {
+
+// The region's scalars as levels over the window into `dst` (x fastest), each level through
+// `out` (the 16-bit level itself, or its 8-bit texel).
+template <typename Out, typename Convert>
+void quantise_into(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool, Out* dst_all,
+                   Convert out) {
     const double scale = 1.0 / w.width();
-    auto level = [&](double stored) { return quantise((double(v.rescaled(stored)) - w.lo) * scale); };
+    auto level = [&](double stored) { return out(quantise((double(v.rescaled(stored)) - w.lo) * scale)); };
+    const std::size_t count = std::size_t(r.dims[0]) * r.dims[1] * r.dims[2];
     std::visit(
         [&](const auto& samples) {
             using T = typename std::decay_t<decltype(samples)>::value_type;
             // 8- and 16-bit samples: an exact table of every stored value's level, where the
             // region is large enough to pay for it (small bricks compute each level).
-            std::vector<uint16_t> lut;
-            const bool table = std::is_integral_v<T> && t.voxel_count() >= (std::size_t(4) << (8 * sizeof(T)));
+            std::vector<Out> lut;
+            const bool table = std::is_integral_v<T> && count >= (std::size_t(4) << (8 * sizeof(T)));
             if (table) {
+                // On the pool: 16-bit tables are a millisecond each, once per brick and slab.
                 lut.resize(std::size_t(1) << (8 * sizeof(T)));
-                for (std::size_t k = 0; k < lut.size(); ++k) lut[k] = level(double(T(k)));
+                pool.parallel_for(lut.size(), 4096, [&](std::size_t b, std::size_t e) {
+                    for (std::size_t k = b; k < e; ++k) lut[k] = level(double(T(k)));
+                });
             }
             pool.parallel_for(std::size_t(r.dims[1]) * r.dims[2], 64, [&](std::size_t begin, std::size_t end) {
                 for (std::size_t row = begin; row < end; ++row) {
                     const uint32_t y = uint32_t(row % r.dims[1]), z = uint32_t(row / r.dims[1]);
                     const T* src = &samples[(std::size_t(r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] +
                                             r.origin[0]];
-                    uint16_t* dst = &t.values[row * r.dims[0]];
+                    Out* dst = dst_all + row * r.dims[0];
                     if constexpr (std::is_integral_v<T>)
                         if (table) {
                             for (uint32_t x = 0; x < r.dims[0]; ++x) dst[x] = lut[std::make_unsigned_t<T>(src[x])];
@@ -83,7 +99,20 @@ ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindo
             });
         },
         v.samples);
+}
+
+}  // namespace
+
+ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool) {
+    ScalarTexels t;
+    t.dims = r.dims;
+    resize_huge(t.values, t.voxel_count());
+    quantise_into(v, r, w, pool, t.values.data(), [](uint16_t level) { return level; });
     return t;
+}
+
+void quantise_region_8bit(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool, uint8_t* out) {
+    quantise_into(v, r, w, pool, out, [](uint16_t level) { return to_unorm8(level); });
 }
 
 double range_width(ValueRange range) {

@@ -47,6 +47,9 @@ ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool = nul
 
 // The region's scalars as 16-bit texels over the window.
 ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool);
+// Their 8-bit texels (to_unorm8 of each) into `out` (the region's voxel count of bytes, x
+// fastest): what r8 and bc4 store, without the 16-bit copy.
+void quantise_region_8bit(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool, uint8_t* out);
 
 // Width of a value range as the gradient's unit (1 for a constant volume).
 double range_width(ValueRange range);

@@ -2,6 +2,7 @@
 // half of a BC3 block (bc_format.h). The encoder is BC3's alpha encoder
 // (bc3_alpha_endpoints.h) at the same quality levels.
 #pragma once
+#include <array>
 #include <cstdint>
 
 #include "codec/bc_format.h"
@@ -24,5 +25,11 @@ void decode_bc4_block(const uint8_t in[8], uint8_t values[16], bc::Rounding roun
 bool encode_bc4_volume(const ScalarTexels& src, Bc3Quality q, WorkerPool& pool, uint8_t* out,
                        uint64_t* constant_blocks = nullptr, const CancelToken* cancel = nullptr,
                        const ProgressFn& progress = {});
+
+// The same from 8-bit values (x fastest, dims[0] * dims[1] * dims[2] of them), as the r8 and
+// bc4 paths of the scene quantise them, without a 16-bit copy.
+bool encode_bc4_bytes(const uint8_t* values, std::array<uint32_t, 3> dims, Bc3Quality q, WorkerPool& pool,
+                      uint8_t* out, uint64_t* constant_blocks = nullptr, const CancelToken* cancel = nullptr,
+                      const ProgressFn& progress = {});
 
 }  // namespace voltex

@@ -59,7 +59,7 @@ namespace simd = scalar;
 #endif
 
 template <Bc3Quality Q>
-void encode_rows(const std::vector<uint8_t>& values, std::array<uint32_t, 3> dims, std::size_t begin,
+void encode_rows(const uint8_t* values, std::array<uint32_t, 3> dims, std::size_t begin,
                  std::size_t end, uint8_t* out, uint64_t& constant_out) {
     uint64_t constant = 0;
     const uint32_t w = dims[0], h = dims[1];
@@ -69,7 +69,7 @@ void encode_rows(const std::vector<uint8_t>& values, std::array<uint32_t, 3> dim
         const uint32_t z = uint32_t(r / bh), by = uint32_t(r % bh);
         const uint8_t* rows[4];
         for (uint32_t y = 0; y < 4; ++y)
-            rows[y] = values.data() + (std::size_t(z) * h + std::min(4 * by + y, h - 1)) * w;
+            rows[y] = values + (std::size_t(z) * h + std::min(4 * by + y, h - 1)) * w;
         for (uint32_t bx = 0; bx < bw; ++bx, out += 8) {
             simd::gather(rows, 4 * bx, w, b);
             constant += encode_block<Q>(b.v, b.lo, b.hi, out);
@@ -111,17 +111,22 @@ bool encode_bc4_volume(const ScalarTexels& src, Bc3Quality q, WorkerPool& pool, 
             },
             cancel))
         return false;
-    const uint32_t bw = (src.dims[0] + 3) / 4, bh = (src.dims[1] + 3) / 4;
+    return encode_bc4_bytes(v8.data(), src.dims, q, pool, out, constant_blocks, cancel, progress);
+}
+
+bool encode_bc4_bytes(const uint8_t* values, std::array<uint32_t, 3> dims, Bc3Quality q, WorkerPool& pool,
+                      uint8_t* out, uint64_t* constant_blocks, const CancelToken* cancel, const ProgressFn& progress) {
+    const uint32_t bw = (dims[0] + 3) / 4, bh = (dims[1] + 3) / 4;
     std::atomic<uint64_t> constant{0};
     bool ok = pool.parallel_for(
-        std::size_t(bh) * src.dims[2], block_rows_per_chunk(bw),
+        std::size_t(bh) * dims[2], block_rows_per_chunk(bw),
         [&](std::size_t begin, std::size_t end) {
             uint64_t nc = 0;
             uint8_t* dst = out + begin * bw * 8;
             switch (q) {
-            case Bc3Quality::Fast: encode_rows<Bc3Quality::Fast>(v8, src.dims, begin, end, dst, nc); break;
-            case Bc3Quality::Balanced: encode_rows<Bc3Quality::Balanced>(v8, src.dims, begin, end, dst, nc); break;
-            case Bc3Quality::Best: encode_rows<Bc3Quality::Best>(v8, src.dims, begin, end, dst, nc); break;
+            case Bc3Quality::Fast: encode_rows<Bc3Quality::Fast>(values, dims, begin, end, dst, nc); break;
+            case Bc3Quality::Balanced: encode_rows<Bc3Quality::Balanced>(values, dims, begin, end, dst, nc); break;
+            case Bc3Quality::Best: encode_rows<Bc3Quality::Best>(values, dims, begin, end, dst, nc); break;
             }
             constant += nc;
         },

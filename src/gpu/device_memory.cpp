@@ -2,6 +2,7 @@
 #include "gpu/device_memory.h"
 
 #include "gpu/vulkan_context.h"
+#include "util/huge_pages.h"
 
 namespace voltex {
 
@@ -52,6 +53,18 @@ DeviceMemory VulkanContext::allocate(const VkMemoryRequirements& req, VkMemoryPr
             vkFreeMemory(device_, mem, nullptr);
             throw Error("Vulkan: mapping " + std::to_string(req.size) + " bytes for " + purpose +
                         " failed: " + vk_result_name(r));
+        }
+    }
+    // Where device memory is the process's own (lavapipe), a fresh allocation costs a page
+    // fault per 4 KiB on its first write, about 14 us each on a virtual machine: two thirds of
+    // uploading the MRI brain's 17 MiB. Huge pages over large ones cut that to a few hundred
+    // faults. Advice only: a mapping the kernel cannot advise is left as it is.
+    const bool host_memory = memory_properties_.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT;
+    if (host_memory && (mapped || properties_.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU)) {
+        void* p = mapped;
+        if (p || vkMapMemory(device_, mem, 0, VK_WHOLE_SIZE, 0, &p) == VK_SUCCESS) {
+            advise_huge_pages(p, std::size_t(req.size));
+            if (!mapped) vkUnmapMemory(device_, mem);
         }
     }
     uint64_t id = ledger_.add(std::move(purpose), kind, req.size,

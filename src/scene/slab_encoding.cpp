@@ -6,20 +6,22 @@
 #include <string>
 
 #include "classify/classify.h"
+#include "codec/bc4_block.h"
 #include "util/huge_pages.h"
 
 namespace voltex {
 namespace {
 
-// Runs make(slab) -> texture for every slab of whole z slices of `r` and copies each into its
-// place; progress counts slices.
+// Runs make(slab, on_chunk, dst) for every slab of whole z slices of `r`, which writes the
+// slab's bytes at dst, their place in the texture, and says false if cancelled; progress
+// counts slices.
 template <typename Make>
-std::optional<EncodedTexture> by_slabs(const Region& r, Encoding e, std::size_t slab_voxels, const CancelToken* cancel,
-                                       const ProgressFn& progress, Make make) {
+std::optional<EncodedTexture> by_slabs(const Region& r, Encoding e, std::size_t slab_voxels, WorkerPool& pool,
+                                       const CancelToken* cancel, const ProgressFn& progress, Make make) {
     EncodedTexture t;
     t.encoding = e;
     t.dims = r.dims;
-    resize_huge(t.bytes, encoded_size(e, r.dims));
+    resize_huge(t.bytes, encoded_size(e, r.dims), &pool);
     const std::size_t slice_voxels = std::size_t(r.dims[0]) * r.dims[1];
     const std::size_t slice_bytes = encoded_size(e, {r.dims[0], r.dims[1], 1});
     const uint32_t slices = uint32_t(std::clamp<std::size_t>(slab_voxels / std::max<std::size_t>(1, slice_voxels), 1,
@@ -34,12 +36,17 @@ std::optional<EncodedTexture> by_slabs(const Region& r, Encoding e, std::size_t 
                 // In thousandths of a slice: the callback takes integers.
                 progress(std::size_t(z) * 1000 + (n ? d * 1000 * slab.dims[2] / n : 0), std::size_t(r.dims[2]) * 1000);
             };
-        std::optional<EncodedTexture> part = make(slab, on_chunk);
-        if (!part) return std::nullopt;
-        std::memcpy(t.bytes.data() + std::size_t(z) * slice_bytes, part->bytes.data(), part->bytes.size());
+        if (!make(slab, on_chunk, t.bytes.data() + std::size_t(z) * slice_bytes)) return std::nullopt;
         if (cancel && cancel->is_cancelled()) return std::nullopt;
     }
     return t;
+}
+
+// A slab's texture into its place.
+bool place(const std::optional<EncodedTexture>& part, uint8_t* dst) {
+    if (!part) return false;
+    std::memcpy(dst, part->bytes.data(), part->bytes.size());
+    return true;
 }
 
 }  // namespace
@@ -48,8 +55,25 @@ std::optional<EncodedTexture> encode_scalar_region(const Volume& v, const Region
                                                    Encoding e, Bc3Quality q, WorkerPool& pool,
                                                    const CancelToken* cancel, const ProgressFn& progress,
                                                    std::size_t slab_voxels) {
-    return by_slabs(r, e, slab_voxels, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk) {
-        return encode_scalar_texture(quantise_region(v, slab, w, pool), e, q, pool, cancel, on_chunk);
+    if (e == Encoding::R16)
+        return by_slabs(r, e, slab_voxels, pool, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
+            return place(encode_scalar_texture(quantise_region(v, slab, w, pool), e, q, pool, cancel, on_chunk), dst);
+        });
+    if (e != Encoding::R8 && e != Encoding::Bc4)
+        throw std::invalid_argument(std::string("encode_scalar_region: ") + encoding_name(e) + " is not r8, r16 or bc4");
+    // r8 and bc4 keep 8 bits: quantised straight to them (r8: into the texture itself), with
+    // no 16-bit copy, one buffer for all of bc4's slabs and no copy of a slab's blocks.
+    std::vector<uint8_t> values;
+    return by_slabs(r, e, slab_voxels, pool, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
+        const std::size_t n = std::size_t(slab.dims[0]) * slab.dims[1] * slab.dims[2];
+        if (e == Encoding::R8) {
+            quantise_region_8bit(v, slab, w, pool, dst);
+            if (on_chunk) on_chunk(1, 1);
+            return !(cancel && cancel->is_cancelled());
+        }
+        if (values.size() < n) resize_huge(values, n);
+        quantise_region_8bit(v, slab, w, pool, values.data());
+        return encode_bc4_bytes(values.data(), slab.dims, q, pool, dst, nullptr, cancel, on_chunk);
     });
 }
 
@@ -57,10 +81,11 @@ std::optional<EncodedTexture> encode_gradient_region(const Volume& v, const Regi
                                                      ValueRange range, double gradient_scale, Bc3Quality q,
                                                      WorkerPool& pool, const CancelToken* cancel,
                                                      const ProgressFn& progress, std::size_t slab_voxels) {
-    return by_slabs(r, Encoding::Bc3Gradient, slab_voxels, cancel, progress,
-                    [&](const Region& slab, const ProgressFn& on_chunk) {
-                        return encode_texture(gradient_texels(v, slab, w, range, gradient_scale, pool),
-                                              Encoding::Bc3Gradient, q, pool, cancel, on_chunk);
+    return by_slabs(r, Encoding::Bc3Gradient, slab_voxels, pool, cancel, progress,
+                    [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
+                        return place(encode_texture(gradient_texels(v, slab, w, range, gradient_scale, pool),
+                                                    Encoding::Bc3Gradient, q, pool, cancel, on_chunk),
+                                     dst);
                     });
 }
 
@@ -73,11 +98,11 @@ std::optional<EncodedTexture> encode_classified_region(const Volume& v, const Re
                                     " is not pre-classified");
     bool any = false;
     std::optional<EncodedTexture> t =
-        by_slabs(r, e, slab_voxels, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk) {
+        by_slabs(r, e, slab_voxels, pool, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
             const RgbaVolume texels = e == Encoding::Bc3 ? classify_straight_region(v, slab, tf, range, pool)
                                                          : classify_region(v, slab, tf, range, pool);
             for (std::size_t i = 3; i < texels.rgba.size() && !any; i += 4) any = texels.rgba[i] != 0;
-            return encode_texture(texels, e, q, pool, cancel, on_chunk);
+            return place(encode_texture(texels, e, q, pool, cancel, on_chunk), dst);
         });
     if (shown) *shown = any;
     return t;

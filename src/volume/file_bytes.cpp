@@ -223,7 +223,8 @@ BytesPrefix read_file_prefix(const std::string& path, std::size_t max_bytes, Gun
         // A file of known size is read whole (its real bytes, not a claim) and inflated in
         // one piece; a stream of unknown size is inflated as it comes.
         if (!ec && file_size >= start + magic_len) {
-            std::vector<uint8_t> gz(static_cast<std::size_t>(file_size - start));
+            std::vector<uint8_t> gz;
+            resize_huge(gz, static_cast<std::size_t>(file_size - start));
             std::copy(magic, magic + magic_len, gz.begin());
             const std::size_t got = magic_len + read_some(f.get(), gz.data() + magic_len, gz.size() - magic_len, path);
             gz.resize(got);
@@ -249,6 +250,7 @@ BytesPrefix read_file_prefix(const std::string& path, std::size_t max_bytes, Gun
     if (!ec) {
         out.bytes.reserve(
             static_cast<std::size_t>(std::min<uintmax_t>(file_size - start, max_bytes)));
+        advise_huge_pages(out.bytes.data(), out.bytes.capacity());
     }
     out.bytes.assign(magic, magic + std::min(magic_len, max_bytes));
     if (magic_len > max_bytes) {

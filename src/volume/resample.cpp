@@ -11,14 +11,14 @@
 namespace voltex {
 namespace {
 
-Volume like(const Volume& v, std::array<uint32_t, 3> dims) {
+Volume like(const Volume& v, std::array<uint32_t, 3> dims, WorkerPool* pool = nullptr) {
     Volume out;
     out.dims = dims;
     out.spacing = v.spacing;
     out.origin = v.origin;
     out.rescale = v.rescale;
     out.source = v.source;
-    allocate_samples(out, v.type());
+    allocate_samples(out, v.type(), pool);
     return out;
 }
 
@@ -138,7 +138,7 @@ Volume downsample2(const Volume& v) {
 Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims, WorkerPool* pool) {
     check_input(v, "resample");
     check_dims({new_dims[0], new_dims[1], new_dims[2]}, v.source + " (resample target)");
-    Volume out = like(v, new_dims);
+    Volume out = like(v, new_dims, pool);
     for (int a = 0; a < 3; ++a) out.spacing[a] = v.spacing[a] * v.dims[a] / new_dims[a];
     // New voxel j samples old index (j + 1/2) * old / new - 1/2 (taps below).
     if (v.index_to_patient) {

@@ -69,7 +69,7 @@ std::vector<float>& Volume::f32() {
     throw Error(std::string("internal: f32 samples asked of a ") + voxel_type_name(type()) + " volume");
 }
 
-void allocate_samples(Volume& v, VoxelType type) {
+void allocate_samples(Volume& v, VoxelType type, WorkerPool* pool) {
     switch (type) {
         case VoxelType::U8: v.samples = std::vector<uint8_t>(); break;
         case VoxelType::I8: v.samples = std::vector<int8_t>(); break;
@@ -77,7 +77,7 @@ void allocate_samples(Volume& v, VoxelType type) {
         case VoxelType::I16: v.samples = std::vector<int16_t>(); break;
         case VoxelType::F32: v.samples = std::vector<float>(); break;
     }
-    std::visit([&](auto& s) { resize_huge(s, v.voxel_count()); }, v.samples);
+    std::visit([&](auto& s) { resize_huge(s, v.voxel_count(), pool); }, v.samples);
 }
 
 float representable(float x, VoxelType type) {
@@ -119,12 +119,18 @@ ValueRange value_range(const Volume& v) {
             using T = typename std::decay_t<decltype(s)>::value_type;
             bool any = false;
             T lo{}, hi{};
-            for (T x : s) {
-                if constexpr (std::is_floating_point_v<T>)
+            if constexpr (std::is_floating_point_v<T>) {
+                for (T x : s) {
                     if (!std::isfinite(x)) continue;
-                if (!any) lo = hi = x, any = true;
-                else if (x < lo) lo = x;
-                else if (x > hi) hi = x;
+                    if (!any) lo = hi = x, any = true;
+                    else if (x < lo) lo = x;
+                    else if (x > hi) hi = x;
+                }
+            } else if (!s.empty()) {
+                // Branch-free, so the compiler vectorises it: a pass over the MRI brain took
+                // 30 ms with the branches above.
+                lo = hi = s[0], any = true;
+                for (T x : s) lo = std::min(lo, x), hi = std::max(hi, x);
             }
             if (!any) return {};  // no finite values at all
             float a = v.rescaled(double(lo)), b = v.rescaled(double(hi));

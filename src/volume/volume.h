@@ -73,8 +73,11 @@ struct Volume {
     std::vector<float>& f32();
 };
 
-// Zeroed samples of `type` for every voxel of v.dims (readers decode into them).
-void allocate_samples(Volume& v, VoxelType type);
+class WorkerPool;
+
+// Zeroed samples of `type` for every voxel of v.dims (readers decode into them); with a pool,
+// the fresh pages are first touched on its threads (util/huge_pages.h).
+void allocate_samples(Volume& v, VoxelType type, WorkerPool* pool = nullptr);
 
 // A volume of `type` holding `values` (rounded half away from zero and clamped for the integer
 // types), with no rescale.
