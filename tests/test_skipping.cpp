@@ -168,6 +168,31 @@ TEST(Occupancy, SkippingEmptyCellsKeepsThePicture) {
     expect_no_validation_messages(*ctx);
 }
 
+// The same where pre-integrated slabs reach far past their slice (half a slab: 8 voxels at
+// spacing 4 with four steps a slice, 8 at spacing 8 with two): the apron grows with them, so
+// no slab that reaches a shown voxel is skipped.
+TEST(Occupancy, SkippingKeepsThePictureOfLongSlabs) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    PreparedScene s = default_head(Encoding::Bc4, pool);
+    for (auto [spacing, steps] : {std::pair{4.0, 4u}, std::pair{8.0, 2u}}) {
+        s.scene.render.spacing = spacing;
+        s.scene.render.steps_per_slice = steps;
+        Rgba8Image whole = render_with(*ctx, s, {}, 0, pool), cells = render_with(*ctx, s, {}, 16, pool);
+        ImageDiff d = compare_images(whole, cells);
+        std::cout << "spacing " << spacing << ", " << steps << " steps a slice: skipping 16^3 cells: "
+                  << d.pixels_over_tolerance << " px differ, max " << d.max_abs << ", PSNR " << d.psnr << " dB\n";
+        // Measured: max 4 at both (PSNR 75.2, 73.5 dB); with the fixed apron of 6 voxels, 19
+        // and 12 (67.0, 70.5 dB).
+        EXPECT_LE(d.max_abs, 8.0) << spacing;
+        EXPECT_LE(double(d.pixels_over_tolerance), 0.01 * whole.width * whole.height) << spacing;
+        EXPECT_GE(d.psnr, 70.0) << spacing;
+    }
+    EXPECT_EQ(occupancy_apron(0.5), kOccupancyApron);
+    EXPECT_EQ(occupancy_apron(8), 12u);
+    expect_no_validation_messages(*ctx);
+}
+
 // Front to back with no early termination equals back to front within float reordering
 // (bound 1/255, RGBA32F); with the default termination (opacity 1 - 1/256) a pixel changes by
 // at most what is behind the stop, 1/256 of full scale, plus rounding: bound 2/255.

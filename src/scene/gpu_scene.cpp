@@ -1,5 +1,6 @@
 #include "scene/gpu_scene.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "gpu/texture_upload.h"
@@ -126,7 +127,7 @@ std::optional<VoxelBox> intersect(const VoxelBox& a, const VoxelBox& b) {
 }  // namespace
 
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
-                                const std::vector<std::optional<VoxelBox>>& cuts, bool section) {
+                                const std::vector<std::optional<VoxelBox>>& cuts, bool section, double spacing) {
     std::vector<DrawBox> out;
     const RenderSpec& r = scene.scene.render;
     section = section || r.section.has_value();
@@ -134,12 +135,17 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
     // projection counts every sample inside the volume, a section shows every value).
     const bool composite = r.blend == BlendMode::Composite && !section;
     const bool fine = r.occupancy_cell > 0 && composite;
+    // A pre-integrated slice's slab reaches half a slice (steps_per_slice steps) each way, in
+    // voxels of the finest volume, so at most as many of any other's.
+    const double half_slab = 0.5 * (spacing > 0 ? spacing : r.spacing) * std::max(1u, r.steps_per_slice);
     for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
         const PreparedVolume& v = scene.volumes[i];
         const VolumeTextures& t = v.textures;
         const VoxelBox* cut = i < cuts.size() && cuts[i] ? &*cuts[i] : nullptr;
         std::optional<OccupancyGrid> grid;
-        if (fine && !t.occupancy.empty()) grid = occupancy_grid(t.occupancy, r.occupancy_cell, t.tf, v.range);
+        if (fine && !t.occupancy.empty())
+            grid = occupancy_grid(t.occupancy, r.occupancy_cell, t.tf, v.range,
+                                  r.preintegrated && is_scalar(t.encoding) ? occupancy_apron(half_slab) : kOccupancyApron);
         for (std::size_t k = 0; k < t.bricks.size() && k < g.volumes.at(i).images.size(); ++k) {
             const BrickPlan& p = t.bricks[k].plan;
             if (is_scalar(t.encoding) && composite && !any_visible(t.tf, v.range, p.value_min, p.value_max))

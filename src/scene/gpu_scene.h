@@ -52,9 +52,11 @@ double write_preintegration(VulkanContext& ctx, GpuScene& g, const PreparedScene
 // interpolate with the voxels beyond them).
 std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene& g);
 // `section`: the boxes a section view needs (every brick whole), as a scene's
-// render.section does.
+// render.section does. `spacing` (voxels; 0: the scene's): the coarsest slice spacing the
+// boxes will be drawn at, which sets how far pre-integrated slabs reach past them.
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
-                                const std::vector<std::optional<VoxelBox>>& cuts = {}, bool section = false);
+                                const std::vector<std::optional<VoxelBox>>& cuts = {}, bool section = false,
+                                double spacing = 0);
 
 // Device bytes of the early-termination mask the scene's render needs (0 where it has none:
 // back to front, a projection or a section).

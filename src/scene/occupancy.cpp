@@ -1,6 +1,7 @@
 #include "scene/occupancy.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <type_traits>
 #include <variant>
@@ -105,7 +106,15 @@ OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {
     return s;
 }
 
-OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const TransferFunction& tf, ValueRange range) {
+uint32_t occupancy_apron(double half_slab) {
+    // Past any volume's size the apron covers everything anyway; the cap keeps the arithmetic
+    // of absurd spacings in range.
+    const double reach = std::clamp(std::ceil(half_slab), 2.0, double(1u << 20));
+    return std::max(kOccupancyApron, 4 + uint32_t(reach));
+}
+
+OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const TransferFunction& tf, ValueRange range,
+                             uint32_t apron) {
     if (cell == 0 || cell % kOccupancyBlock != 0)
         throw Error("occupancy cells must be a positive multiple of 4 voxels, not " + std::to_string(cell));
     OccupancyGrid g;
@@ -122,8 +131,8 @@ OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const Tra
                 const uint32_t c[3] = {cx, cy, cz};
                 uint32_t b0[3], b1[3];
                 for (int a = 0; a < 3; ++a) {
-                    const int64_t v0 = int64_t(c[a]) * cell - kOccupancyApron;
-                    const int64_t v1 = int64_t(c[a] + 1) * cell + kOccupancyApron;  // exclusive
+                    const int64_t v0 = int64_t(c[a]) * cell - apron;
+                    const int64_t v1 = int64_t(c[a] + 1) * cell + apron;  // exclusive
                     b0[a] = uint32_t(std::max<int64_t>(v0, 0) / kOccupancyBlock);
                     b1[a] = uint32_t(std::min<int64_t>((v1 + kOccupancyBlock - 1) / kOccupancyBlock, s.blocks[a]));
                 }

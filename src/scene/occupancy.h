@@ -4,11 +4,12 @@
 // The volume is summarised once, when its textures are made, per 4^3 block of voxels: the
 // largest classified alpha (pre-classified encodings) or the value range (scalar encodings,
 // whose TF can change without new textures). A cell is occupied if any block within
-// kOccupancyApron voxels of it is: a sample drawn in the cell reads texels up to one voxel
+// occupancy_apron() voxels of it is: a sample drawn in the cell reads texels up to one voxel
 // away (trilinear filtering), a BC block reaches three voxels beyond a voxel that shows (the
 // decoded alpha of a transparent texel sharing a block with an opaque one may not be 0), and
-// a pre-integrated slice's slab ends half a slice along the ray (at most two voxels at a
-// spacing of 2 with two steps a slice). So skipping a cell never drops a sample that could show.
+// a pre-integrated slice's slab ends half a slice along the ray (two voxels at a spacing of 2
+// with two steps a slice; 32 at the viewer's coarsest drafts). So skipping a cell never drops a
+// sample that could show.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -25,7 +26,11 @@
 namespace voltex {
 
 inline constexpr uint32_t kOccupancyBlock = 4;
-inline constexpr uint32_t kOccupancyApron = 6;  // voxels (see above)
+inline constexpr uint32_t kOccupancyApron = 6;  // voxels: the least apron (see above)
+
+// The apron for slabs that reach `half_slab` voxels (of the finest volume) along the ray from
+// their slice: 1 + 3 voxels, and the slab's reach, at least 2.
+uint32_t occupancy_apron(double half_slab);
 
 // Per 4^3 block: the largest alpha, or the smallest and largest value.
 struct OccupancySummary {
@@ -50,7 +55,8 @@ struct OccupancyGrid {
     std::array<uint32_t, 3> cells{};
     std::vector<uint8_t> occupied;
 };
-OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const TransferFunction& tf, ValueRange range);
+OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const TransferFunction& tf, ValueRange range,
+                             uint32_t apron = kOccupancyApron);
 
 // Boxes (voxel coordinates) covering the occupied cells inside the brick's interior, and
 // nothing else of it: runs along x merged, then equal runs along y, then equal rectangles

@@ -314,8 +314,11 @@ void ViewerApp::set_crop(std::size_t i, std::optional<VoxelBox> box) {
     moved("crop");  // drafts while a face is dragged
 }
 
+double ViewerApp::coarse_spacing() const { return std::max(spacing_ * kInteractiveSpacingFactor, kMinCoarseSpacing); }
+
 void ViewerApp::set_spacing(double voxels) {
     spacing_ = std::clamp(voxels, kMinSpacing, kMaxSpacing);
+    if (renderer_) update_renderer_scene();  // the slabs' reach past the boxes changed
     invalidate("spacing");
 }
 
@@ -615,7 +618,7 @@ void ViewerApp::schedule(double now) {
     // view is the first step of the refinement anyway. Refinement gives way at once.
     const std::optional<Quality> running = renderer_->running();
     if (running == Quality::Draft && (interactive_ || renderer_->running_serial() == view_serial_)) return;
-    const double coarse = std::max(spacing_ * kInteractiveSpacingFactor, kMinCoarseSpacing);
+    const double coarse = coarse_spacing();
     std::vector<StepSpec> steps;
     if (frames_left_ > 0) {
         steps = {{Quality::Full, spacing_}};  // --frames / `frames N`: full frames, timed
@@ -700,7 +703,8 @@ void ViewerApp::present() {
 }
 
 void ViewerApp::update_renderer_scene() {
-    renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_));
+    // Boxes for the coarsest slices drawn with them (drafts), whose slabs reach furthest.
+    renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_, false, coarse_spacing()));
     if (pane_renderer_) {
         pane_renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_, true));
         pane_dirty_ = true;

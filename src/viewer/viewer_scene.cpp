@@ -138,11 +138,11 @@ void finish_volume_upload(VulkanContext& ctx, ViewerScene& s, PendingVolumeUploa
     install_textures(ctx, s, up.volume);
 }
 
-std::vector<DrawBox> visible_boxes(const ViewerScene& s, bool section) {
+std::vector<DrawBox> visible_boxes(const ViewerScene& s, bool section, double spacing) {
     std::vector<DrawBox> out;
     std::vector<std::optional<VoxelBox>> cuts;
     for (const ViewerVolumeState& st : s.state) cuts.push_back(st.crop);
-    for (const DrawBox& b : draw_boxes(s.prepared, s.gpu, cuts, section))
+    for (const DrawBox& b : draw_boxes(s.prepared, s.gpu, cuts, section, spacing))
         if (s.state.at(b.volume).visible) out.push_back(b);
     return out;
 }

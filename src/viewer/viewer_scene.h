@@ -74,7 +74,7 @@ void finish_volume_upload(VulkanContext& ctx, ViewerScene& s, PendingVolumeUploa
 
 // What the renderer draws: the visible volumes' bricks that their TF shows anything of,
 // cut to their crop boxes; with `section`, every brick whole (draw_boxes).
-std::vector<DrawBox> visible_boxes(const ViewerScene& s, bool section = false);
+std::vector<DrawBox> visible_boxes(const ViewerScene& s, bool section = false, double spacing = 0);
 
 // Device bytes of volume textures per encoding, from the images the scene holds.
 std::map<Encoding, uint64_t> texture_bytes_by_encoding(const ViewerScene& s);
