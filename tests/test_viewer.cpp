@@ -23,6 +23,7 @@
 #include "scene/gpu_scene.h"
 #include "viewer/background_encoder.h"
 #include "viewer/camera_controller.h"
+#include "viewer/progressive_renderer.h"
 #include "viewer/tf_edit.h"
 #include "viewer/viewer_scene.h"
 #include "viewer/viewer_script.h"
@@ -225,6 +226,26 @@ TEST(ViewerCamera, ArcballOrbitZoomPanAndReset) {
 
 // The background encoder makes the textures prepare_volume makes for `voltex render` with the
 // same TF: one function (make_textures) behind both, run on the encoder's thread.
+// Drafts at 4x the spacing take a quarter of the steps a slice (at least one), so their
+// slices lie no further apart than the full frame's and the occupancy boxes cover their slabs.
+TEST(ViewerDrafts, CoarseStepsKeepTheSlicesOfTheView) {
+    EXPECT_EQ(steps_for_spacing(4, 0.5, 0.5), 4u);   // the view itself
+    EXPECT_EQ(steps_for_spacing(4, 0.5, 2.0), 1u);   // default draft: slices 2 voxels apart, as the view's
+    EXPECT_EQ(steps_for_spacing(8, 0.25, 1.0), 2u);
+    EXPECT_EQ(steps_for_spacing(3, 0.5, 2.0), 1u);   // never 0
+    EXPECT_EQ(steps_for_spacing(16, 1.0, 3.0), 5u);  // 5 steps of 3: 15 <= 16
+    EXPECT_EQ(steps_for_spacing(4, 2.0, 1.0), 4u);   // finer than the view: as the view
+    for (uint32_t steps : {1u, 2u, 4u, 7u, 16u})
+        for (double view : {0.125, 0.5, 1.0, 3.0})
+            for (double factor : {1.0, 1.5, 4.0, 9.0}) {
+                const uint32_t n = steps_for_spacing(steps, view, view * factor);
+                EXPECT_GE(n, 1u);
+                if (n > 1) {
+                    EXPECT_LE(n * view * factor, steps * view * (1 + 1e-9)) << steps << " " << view << " " << factor;
+                }
+            }
+}
+
 TEST(ViewerEncoder, BackgroundEncodeEqualsPrepareVolume) {
     WorkerPool pool(2), encoder_pool(2);
     VolumeSpec spec;

@@ -58,7 +58,7 @@ std::vector<std::pair<std::string, TradeoffConfig>> default_sweep(FramebufferFor
     for (bool pre : {false, true})
         for (double sp : {2.0, 1.0, 0.5, 0.25}) add("spacing x preintegration", {Encoding::Bc4, B, sp, target, pre});
     for (double sp : {2.0, 0.5})
-        for (uint32_t steps : {1u, 2u, 3u})
+        for (uint32_t steps : {1u, 2u, 4u, 8u})
             add("steps per slice", {Encoding::Bc4, B, sp, target, true, false, steps});
     for (Encoding e : {Encoding::Bc4, Encoding::R16, Encoding::Bc3Gradient})
         for (bool sh : {false, true}) add("shading", {e, B, 0.5, target, true, sh});

@@ -126,6 +126,8 @@ std::optional<VoxelBox> intersect(const VoxelBox& a, const VoxelBox& b) {
 
 }  // namespace
 
+double draft_spacing(double spacing) { return std::max(spacing * kDraftSpacingFactor, kMinDraftSpacing); }
+
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
                                 const std::vector<std::optional<VoxelBox>>& cuts, bool section, double spacing) {
     std::vector<DrawBox> out;
@@ -135,9 +137,12 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
     // projection counts every sample inside the volume, a section shows every value).
     const bool composite = r.blend == BlendMode::Composite && !section;
     const bool fine = r.occupancy_cell > 0 && composite;
-    // A pre-integrated slice's slab reaches half a slice (steps_per_slice steps) each way, in
-    // voxels of the finest volume, so at most as many of any other's.
-    const double half_slab = 0.5 * (spacing > 0 ? spacing : r.spacing) * std::max(1u, r.steps_per_slice);
+    // A pre-integrated slice's slab reaches half a slice each way, in voxels of the finest
+    // volume, so at most as many of any other's: the view's slices (steps_per_slice steps),
+    // or its drafts' at one step (steps_for_spacing keeps theirs no further apart than
+    // that); a tenth more covers the longer path of oblique perspective rays.
+    const double view = spacing > 0 ? spacing : r.spacing;
+    const double half_slab = 0.55 * std::max(view * std::max(1u, r.steps_per_slice), draft_spacing(view));
     for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
         const PreparedVolume& v = scene.volumes[i];
         const VolumeTextures& t = v.textures;

@@ -51,9 +51,17 @@ double write_preintegration(VulkanContext& ctx, GpuScene& g, const PreparedScene
 // textures stay whole, so unlike a scene's "crop" it frees no memory, and its faces
 // interpolate with the voxels beyond them).
 std::vector<DrawVolume> draw_volumes(const PreparedScene& scene, const GpuScene& g);
+// The slice spacing (voxels) of the viewer's drafts and refined steps for a view at
+// `spacing`: 4x it, at least 1 voxel.
+constexpr double kDraftSpacingFactor = 4, kMinDraftSpacing = 1;
+double draft_spacing(double spacing);
+
 // `section`: the boxes a section view needs (every brick whole), as a scene's
-// render.section does. `spacing` (voxels; 0: the scene's): the coarsest slice spacing the
-// boxes will be drawn at, which sets how far pre-integrated slabs reach past them.
+// render.section does. `spacing` (voxels; 0: the scene's): the view's slice spacing. The
+// occupancy boxes are sized for the longest slabs drawn with them, the view's or its
+// drafts' (draft_spacing at one step a slice), so that a draft skips nothing it could show
+// and the viewer's full frames draw the boxes, and so the pixels, of `voltex render` at that
+// spacing.
 std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
                                 const std::vector<std::optional<VoxelBox>>& cuts = {}, bool section = false,
                                 double spacing = 0);

@@ -22,6 +22,12 @@ const char* quality_name(Quality q) {
     return "?";
 }
 
+uint32_t steps_for_spacing(uint32_t steps, double view_spacing, double spacing) {
+    if (!(spacing > view_spacing)) return std::max(steps, 1u);
+    const double n = std::floor(double(steps) * view_spacing / spacing + 1e-9);
+    return uint32_t(std::clamp(n, 1.0, double(std::max(steps, 1u))));
+}
+
 std::vector<ClipPlane> view_clip_planes(const FrameView& view, const Camera& cam) {
     std::vector<ClipPlane> planes = view.scene_planes;
     if (view.cut && planes.size() < kMaxClipPlanes)
@@ -150,6 +156,11 @@ double ProgressiveRenderer::begin_step(double now) {
     if (before_step_) before_step_(step_world);
     now += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     Renderer& r = renderer_for(s.quality);
+    if (j.view.spacing > 0) {
+        RenderModes m = modes_;
+        m.steps_per_slice = steps_for_spacing(modes_.steps_per_slice, j.view.spacing, s.spacing);
+        if (r.modes().steps_per_slice != m.steps_per_slice) r.set_modes(m);  // nothing is in flight (above)
+    }
     const TargetDesc& t = r.target();
     const Camera cam = make_orbit_camera(j.view.camera, j.view.centre, j.view.radius, t.width, t.height);
     r.set_clip_planes(view_clip_planes(j.view, cam));

@@ -46,7 +46,15 @@ struct FrameView {
     double delta0 = 1;                    // world units of a voxel (spacing x delta0 = step)
     std::vector<ClipPlane> scene_planes;  // the scene's own
     bool cut = false;                     // and a plane through the centre facing the camera
+    // The view's own slice spacing (voxels; 0: none). A coarser step takes fewer steps a
+    // slice (steps_for_spacing), so its slices lie no further apart than the view's.
+    double spacing = 0;
 };
+
+// Steps a slice for a step at `spacing` of a view at `view_spacing` whose slices stand for
+// `steps` steps: as many as keep the slices no further apart than the view's, at least 1.
+// Its slabs then reach no further past the occupancy boxes than the view's (draw_boxes).
+uint32_t steps_for_spacing(uint32_t steps, double view_spacing, double spacing);
 
 // The planes a view cuts with: the scene's, and with `cut` one through `centre` facing the
 // camera, keeping what lies beyond it (the plane `voltex render --clip-plane` takes).

@@ -314,7 +314,7 @@ void ViewerApp::set_crop(std::size_t i, std::optional<VoxelBox> box) {
     moved("crop");  // drafts while a face is dragged
 }
 
-double ViewerApp::coarse_spacing() const { return std::max(spacing_ * kInteractiveSpacingFactor, kMinCoarseSpacing); }
+double ViewerApp::coarse_spacing() const { return draft_spacing(spacing_); }
 
 void ViewerApp::set_spacing(double voxels) {
     spacing_ = std::clamp(voxels, kMinSpacing, kMaxSpacing);
@@ -608,7 +608,8 @@ void ViewerApp::schedule(double now) {
         CameraParams cam = ps.scene.camera;
         aim_at_section(pane_section(), cam);
         pane_renderer_->start({{Quality::Full, spacing_}},
-                              FrameView{cam, ps.centre, ps.radius, ps.delta0, ps.scene.render.clip_planes, false},
+                              FrameView{cam, ps.centre, ps.radius, ps.delta0, ps.scene.render.clip_planes, false,
+                                        spacing_},
                               ++pane_serial_);
         pane_dirty_ = false;
     }
@@ -634,7 +635,7 @@ void ViewerApp::schedule(double now) {
         if (slow && last_full_ms_ > kRefineAboveMs) steps.push_back({Quality::Refined, coarse});
         steps.push_back({Quality::Full, spacing_});
     }
-    FrameView view{camera_.params, ps.centre, ps.radius, ps.delta0, ps.scene.render.clip_planes, cut_};
+    FrameView view{camera_.params, ps.centre, ps.radius, ps.delta0, ps.scene.render.clip_planes, cut_, spacing_};
     renderer_->start(std::move(steps), view, view_serial_);
     log_.job_started(now, view_serial_);
     scene_dirty_ = false;
@@ -703,8 +704,8 @@ void ViewerApp::present() {
 }
 
 void ViewerApp::update_renderer_scene() {
-    // Boxes for the coarsest slices drawn with them (drafts), whose slabs reach furthest.
-    renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_, false, coarse_spacing()));
+    // The boxes `voltex render` draws at this spacing (sized for its drafts too).
+    renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_, false, spacing_));
     if (pane_renderer_) {
         pane_renderer_->set_scene(draw_volumes(scene_.prepared, scene_.gpu), visible_boxes(scene_, true));
         pane_dirty_ = true;

@@ -53,10 +53,8 @@ struct ViewerStats {
     uint32_t drawn_width = 0, drawn_height = 0;  // its resolution
 };
 
-// Drafts and refined pictures use the slice spacing times this, and at least
-// kMinCoarseSpacing voxels; when the motion stops for kMotionSettleSeconds the chosen
-// spacing is drawn again.
-constexpr double kInteractiveSpacingFactor = 4, kMinCoarseSpacing = 1;
+// Drafts and refined pictures use draft_spacing() of the slice spacing (scene/gpu_scene.h);
+// when the motion stops for kMotionSettleSeconds the chosen spacing is drawn again.
 constexpr double kMotionSettleSeconds = 0.15;
 
 class ViewerApp {
