@@ -75,25 +75,41 @@ TEST(Cli, SceneOverBudgetIsRefusedWithTheBytes) {
 // samples) under a 256 MiB device budget. As rgba8 (448 MiB of textures) it is refused before
 // any work; as bc4 (56 MiB) and bc3 (112 MiB) it renders, and the process's peak host memory
 // stays within the samples + the textures + 300 MiB (issue 13's bound for 1024^3).
+// Under AddressSanitizer (the sanitizer build) the volume is an eighth of the size and the
+// memory bound is not checked: the sanitizer's shadow memory and slowness (188 s for the full
+// size) would measure the sanitizer, not voltex.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 TEST(Cli, LargeVolumeRendersAsScalarsAndBlocksWhereRgba8IsRefused) {
     const std::string ct = shared_data("CThead_256x256x113_int16be.raw.gz");
     VOLTEX_REQUIRE_FILE(ct);
+    const uint32_t n = kSanitized ? 256 : 512, nz = kSanitized ? 224 : 448;
     nlohmann::json scene = {
         {"volumes",
          {{{"path", ct},
            {"tf", "ct-bone"},
            {"raw", {{"dims", {256, 256, 113}}, {"type", "i16"}, {"endian", "big"}, {"spacing", {1, 1, 2}}}},
-           {"resample", {512, 512, 448}},
+           {"resample", {n, n, nz}},
            {"rescale", {1, -1024}}}}},
         {"image", {{"width", 128}, {"height", 128}}},
-        {"render", {{"budget", "256MiB"}}}};
+        {"render", {{"budget", kSanitized ? "32MiB" : "256MiB"}}}};
     const std::string path = temp_file("large_volume.json", scene.dump());
     const std::string png = output_dir() + "/large_volume.png";
     fs::remove(png);
     CommandRun refused = run_cli("render " + path + " --encoding rgba8 -o " + png);
     expect_one_line_error(refused, "budget");
     EXPECT_FALSE(fs::exists(png));
-    const uint64_t samples = uint64_t(512) * 512 * 448 * 2;
+    const uint64_t samples = uint64_t(n) * n * nz * 2;
     for (const char* e : {"bc4", "bc3"}) {
         SCOPED_TRACE(e);
         const std::string stats = output_dir() + "/large_volume_" + e + ".json";
@@ -103,10 +119,12 @@ TEST(Cli, LargeVolumeRendersAsScalarsAndBlocksWhereRgba8IsRefused) {
         const nlohmann::json j = nlohmann::json::parse(in);
         const uint64_t textures = j["memory"]["texture_bytes"].get<uint64_t>();
         const uint64_t peak = j["host_memory"]["peak"].get<uint64_t>();
-        EXPECT_EQ(j["settings"]["volumes"][0]["dims"], nlohmann::json({512, 512, 448}));
+        EXPECT_EQ(j["settings"]["volumes"][0]["dims"], nlohmann::json({n, n, nz}));
         EXPECT_LE(textures, samples / (std::string(e) == "bc4" ? 4 : 2));  // 1/2 and 1 byte a voxel, empty bricks skipped
         std::cout << e << ": textures " << (textures >> 20) << " MiB, peak host " << (peak >> 20) << " MiB\n";
-        EXPECT_LE(peak, samples + textures + (uint64_t(300) << 20));
+        if (!kSanitized) {
+            EXPECT_LE(peak, samples + textures + (uint64_t(300) << 20));
+        }
     }
 }
 
