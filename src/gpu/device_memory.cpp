@@ -55,10 +55,12 @@ DeviceMemory VulkanContext::allocate(const VkMemoryRequirements& req, VkMemoryPr
                         " failed: " + vk_result_name(r));
         }
     }
-    // Where device memory is the process's own (lavapipe), a fresh allocation costs a page
-    // fault per 4 KiB on its first write, about 14 us each on a virtual machine: two thirds of
-    // uploading the MRI brain's 17 MiB. Huge pages over large ones cut that to a few hundred
-    // faults. Advice only: a mapping the kernel cannot advise is left as it is.
+    // Memory the process writes (mapped staging on any device, and every host-visible
+    // allocation on a CPU device such as lavapipe, where images live in the process's own
+    // pages) costs a page fault per 4 KiB on its first write, about 14 us each on a virtual
+    // machine: two thirds of uploading the MRI brain's 17 MiB. Huge pages over large ones cut
+    // that to a few hundred faults. Advice only: a mapping the kernel cannot advise is left as
+    // it is.
     const bool host_memory = memory_properties_.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT;
     if (host_memory && (mapped || properties_.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU)) {
         void* p = mapped;
