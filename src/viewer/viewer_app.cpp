@@ -314,8 +314,6 @@ void ViewerApp::set_crop(std::size_t i, std::optional<VoxelBox> box) {
     moved("crop");  // drafts while a face is dragged
 }
 
-double ViewerApp::coarse_spacing() const { return draft_spacing(spacing_); }
-
 void ViewerApp::set_spacing(double voxels) {
     spacing_ = std::clamp(voxels, kMinSpacing, kMaxSpacing);
     if (renderer_) update_renderer_scene();  // the slabs' reach past the boxes changed
@@ -619,7 +617,7 @@ void ViewerApp::schedule(double now) {
     // view is the first step of the refinement anyway. Refinement gives way at once.
     const std::optional<Quality> running = renderer_->running();
     if (running == Quality::Draft && (interactive_ || renderer_->running_serial() == view_serial_)) return;
-    const double coarse = coarse_spacing();
+    const double coarse = draft_spacing(spacing_);
     std::vector<StepSpec> steps;
     if (frames_left_ > 0) {
         steps = {{Quality::Full, spacing_}};  // --frames / `frames N`: full frames, timed

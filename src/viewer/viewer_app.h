@@ -104,7 +104,6 @@ public:
 
     // --- settings
     double spacing() const { return spacing_; }
-    double coarse_spacing() const;  // the drafts' and refined steps' spacing
     void set_spacing(double voxels);
     FramebufferFormat framebuffer() const { return framebuffer_; }
     const std::string& framebuffer_reason() const { return framebuffer_reason_; }  // why this one
