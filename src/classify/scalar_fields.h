@@ -37,14 +37,6 @@ namespace voltex {
 constexpr double kFullShadeGradient = 0.05;
 constexpr int kGradientZero[3] = {132, 130, 132};
 
-struct Region {
-    std::array<uint32_t, 3> origin{0, 0, 0}, dims{0, 0, 0};
-};
-
-// Finite minimum and maximum of the scalars in the region.
-// With a pool, rows are shared among its threads.
-ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool = nullptr);
-
 // The region's scalars as 16-bit texels over the window.
 ScalarTexels quantise_region(const Volume& v, const Region& r, const ScalarWindow& w, WorkerPool& pool);
 // Their 8-bit texels (to_unorm8 of each) into `out` (the region's voxel count of bytes, x

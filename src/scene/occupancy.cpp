@@ -107,10 +107,11 @@ OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {
 }
 
 uint32_t occupancy_apron(double half_slab) {
-    // Past any volume's size the apron covers everything anyway; the cap keeps the arithmetic
-    // of absurd spacings in range.
+    // At least 2 voxels of reach, so never below kOccupancyApron (4 + 2). Past any volume's
+    // size the apron covers everything anyway; the cap keeps absurd spacings in range.
     const double reach = std::clamp(std::ceil(half_slab), 2.0, double(1u << 20));
-    return std::max(kOccupancyApron, 4 + uint32_t(reach));
+    static_assert(kOccupancyApron == 4 + 2);
+    return 4 + uint32_t(reach);
 }
 
 OccupancyGrid occupancy_grid(const OccupancySummary& s, uint32_t cell, const TransferFunction& tf, ValueRange range,

@@ -329,7 +329,7 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     pv.dims = vol.dims;
     pv.spacing = vol.spacing;
     pv.type = vol.type();
-    pv.range = value_range(vol);
+    pv.range = value_range(vol, &pool);
     pv.box.unit_to_world =
         volume_unit_to_world(spec, vol.dims, vol.spacing, crop_offset, vol.index_to_patient, vol.source);
     pv.cache_dir = options.cache_dir;

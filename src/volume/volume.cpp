@@ -9,6 +9,7 @@
 
 #include "util/error.h"
 #include "util/huge_pages.h"
+#include "util/worker_pool.h"
 
 namespace voltex {
 
@@ -112,31 +113,52 @@ std::vector<float> values_of(const Volume& v) {
     return out;
 }
 
-ValueRange value_range(const Volume& v) {
-    // The extremes of the stored samples, then the rescale (which may flip them).
-    return std::visit(
-        [&](const auto& s) -> ValueRange {
-            using T = typename std::decay_t<decltype(s)>::value_type;
-            bool any = false;
-            T lo{}, hi{};
-            if constexpr (std::is_floating_point_v<T>) {
-                for (T x : s) {
-                    if (!std::isfinite(x)) continue;
-                    if (!any) lo = hi = x, any = true;
-                    else if (x < lo) lo = x;
-                    else if (x > hi) hi = x;
+ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
+    // Rows in chunks of 64, each chunk's extremes in its own slot: the same result whatever
+    // the thread count.
+    constexpr std::size_t kRows = 64;
+    const std::size_t rows = std::size_t(r.dims[1]) * r.dims[2];
+    if (rows == 0 || r.dims[0] == 0) return {};
+    std::vector<std::pair<float, float>> part((rows + kRows - 1) / kRows,
+                                              {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
+    // Extremes of the stored samples, rescaled at the end (a negative slope swaps them).
+    std::visit(
+        [&](const auto& samples) {
+            using T = typename std::decay_t<decltype(samples)>::value_type;
+            auto scan = [&](std::size_t begin, std::size_t end) {
+                for (std::size_t c = begin / kRows; c * kRows < end; ++c) {
+                    float lo = part[c].first, hi = part[c].second;
+                    for (std::size_t row = std::max(begin, c * kRows); row < std::min(end, (c + 1) * kRows); ++row) {
+                        const std::size_t y = row % r.dims[1], z = row / r.dims[1];
+                        const T* p = &samples[((r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] + r.origin[0]];
+                        if constexpr (std::is_integral_v<T>) {
+                            // Integers are finite: extremes in the stored type, which vectorises.
+                            T l = p[0], h = p[0];
+                            for (uint32_t x = 0; x < r.dims[0]; ++x) l = std::min(l, p[x]), h = std::max(h, p[x]);
+                            lo = std::min(lo, float(l)), hi = std::max(hi, float(h));
+                        } else {
+                            for (uint32_t x = 0; x < r.dims[0]; ++x) {
+                                if (!std::isfinite(p[x])) continue;
+                                lo = std::min(lo, p[x]), hi = std::max(hi, p[x]);
+                            }
+                        }
+                    }
+                    part[c] = {lo, hi};
                 }
-            } else if (!s.empty()) {
-                // Branch-free, so the compiler vectorises it: a pass over the MRI brain took
-                // 30 ms with the branches above.
-                lo = hi = s[0], any = true;
-                for (T x : s) lo = std::min(lo, x), hi = std::max(hi, x);
-            }
-            if (!any) return {};  // no finite values at all
-            float a = v.rescaled(double(lo)), b = v.rescaled(double(hi));
-            return {std::min(a, b), std::max(a, b)};
+            };
+            if (pool) pool->parallel_for(rows, kRows, scan);
+            else scan(0, rows);
         },
         v.samples);
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (const auto& [a, b] : part) lo = std::min(lo, a), hi = std::max(hi, b);
+    if (lo > hi) return {};
+    const float a = v.rescaled(lo), b = v.rescaled(hi);
+    return {std::min(a, b), std::max(a, b)};
+}
+
+ValueRange value_range(const Volume& v, WorkerPool* pool) {
+    return region_range(v, Region{{0, 0, 0}, v.dims}, pool);
 }
 
 void check_finite_values(const Volume& v) {

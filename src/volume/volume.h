@@ -115,8 +115,18 @@ void check_dims(const std::array<int64_t, 3>& dims, const std::string& source);
 struct ValueRange {
     float min = 0, max = 0;
 };
-// Finite min/max of the values (rescale applied) over all voxels (NaN and Inf skipped).
-ValueRange value_range(const Volume& v);
+
+// A box of voxels: its first voxel and its size.
+struct Region {
+    std::array<uint32_t, 3> origin{0, 0, 0}, dims{0, 0, 0};
+};
+
+// Finite minimum and maximum of the values (rescale applied) in the region (NaN and Inf
+// skipped; an empty region or one with no finite value gives {0, 0}). With a pool, rows are
+// shared among its threads; the result is the same whatever the thread count.
+ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool = nullptr);
+// The same over all voxels.
+ValueRange value_range(const Volume& v, WorkerPool* pool = nullptr);
 
 // "256x256x113", for messages.
 std::string dims_text(const std::array<int64_t, 3>& dims);
