@@ -46,6 +46,8 @@ layout(location = 1) in vec3 in_world;
 layout(location = 2) in vec3 in_half_slab;
 layout(location = 3) flat in vec3 in_box_lo;
 layout(location = 4) flat in vec3 in_box_hi;
+layout(location = 5) flat in vec3 in_own_lo;
+layout(location = 6) flat in vec3 in_own_hi;
 layout(location = 0) out vec4 out_color;
 
 // bc3-gradient's stored zero (classify/scalar_fields.h): RGB565 holds these bytes exactly.
@@ -96,6 +98,10 @@ vec4 preintegrated_slab(vec4 f, vec4 b, vec3 centre, vec3 to_eye, float exponent
 }
 
 void main() {
+    // Boxes overlap a little where they meet; each fragment is drawn by the one box that owns
+    // its texture coordinate (half-open, so exactly one of two neighbours), not by whichever
+    // polygon the rasteriser happened to give it.
+    if (BLEND != 4 && (any(lessThan(in_tex, in_own_lo)) || any(greaterThanEqual(in_tex, in_own_hi)))) discard;
     if (BLEND == 4) {
         // What a section view shows at this point (resolve.frag's TF path), as a surface.
         vec4 s = texture(volume, in_tex);

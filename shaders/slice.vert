@@ -8,6 +8,8 @@ layout(location = 1) in vec3 in_tex;
 layout(location = 2) in vec3 in_half_slab;
 layout(location = 3) in vec3 in_box_lo;  // pre-integration: the box each slab is cut to
 layout(location = 4) in vec3 in_box_hi;
+layout(location = 5) in vec3 in_own_lo;  // the fragments this polygon draws (slice_geometry.h)
+layout(location = 6) in vec3 in_own_hi;
 
 layout(push_constant) uniform Push {
     mat4 view_proj;
@@ -22,6 +24,8 @@ layout(location = 1) out vec3 out_world;
 layout(location = 2) out vec3 out_half_slab;
 layout(location = 3) flat out vec3 out_box_lo;
 layout(location = 4) flat out vec3 out_box_hi;
+layout(location = 5) flat out vec3 out_own_lo;
+layout(location = 6) flat out vec3 out_own_hi;
 
 void main() {
     out_tex = in_tex;
@@ -29,5 +33,7 @@ void main() {
     out_half_slab = in_half_slab;
     out_box_lo = in_box_lo;
     out_box_hi = in_box_hi;
+    out_own_lo = in_own_lo;
+    out_own_hi = in_own_hi;
     gl_Position = pc.view_proj * vec4(in_pos, 1.0);
 }

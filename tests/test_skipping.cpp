@@ -25,13 +25,37 @@ double triangle_area(const SliceVertex& a, const SliceVertex& b, const SliceVert
     return 0.5 * glm::length(glm::cross(q - p, r - p));
 }
 
-// Area of the polygons of each plane.
+// The part of a triangle its polygon owns (own_lo <= tex < own_hi), as a polygon: clipped in
+// texture space, with the world positions carried along in half_slab (which clip_polygon
+// interpolates like the texture coordinates).
+SlicePolygon owned_part(const SliceVertex& a, const SliceVertex& b, const SliceVertex& c) {
+    SlicePolygon poly;
+    for (const SliceVertex* v : {&a, &b, &c}) {
+        SliceVertex t = *v;
+        std::copy(v->tex, v->tex + 3, t.pos);
+        std::copy(v->pos, v->pos + 3, t.half_slab);
+        poly.v[poly.count++] = t;
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+        ClipPlane lo(0.0f), hi(0.0f);
+        lo[axis] = 1, lo.w = -a.own_lo[axis];
+        hi[axis] = -1, hi.w = a.own_hi[axis];
+        if (a.own_lo[axis] > -kUnbounded) clip_polygon(poly, lo);
+        if (a.own_hi[axis] < kUnbounded) clip_polygon(poly, hi);
+    }
+    for (uint32_t i = 0; i < poly.count; ++i) std::copy(poly.v[i].half_slab, poly.v[i].half_slab + 3, poly.v[i].pos);
+    return poly;
+}
+
+// Area of what the polygons of each plane own.
 std::vector<double> plane_areas(const SliceGeometry& g) {
     std::vector<double> out;
     for (uint32_t p = 0; p < g.planes; ++p) {
         double a = 0;
-        for (uint32_t v = g.plane_starts[p]; v < g.plane_starts[p + 1]; v += 3)
-            a += triangle_area(g.vertices[v], g.vertices[v + 1], g.vertices[v + 2]);
+        for (uint32_t v = g.plane_starts[p]; v < g.plane_starts[p + 1]; v += 3) {
+            const SlicePolygon own = owned_part(g.vertices[v], g.vertices[v + 1], g.vertices[v + 2]);
+            for (uint32_t i = 1; i + 1 < own.count; ++i) a += triangle_area(own.v[0], own.v[i], own.v[i + 1]);
+        }
         out.push_back(a);
     }
     return out;
@@ -89,9 +113,10 @@ TEST(Occupancy, BoxesCoverExactlyTheOccupiedCells) {
     std::cout << boxes.size() << " boxes for " << cells << " occupied cells\n";
 }
 
-// The parts of a fully occupied brick slice into polygons that tile each plane's cut of the
-// whole brick: the same area on every plane (relative 1e-6: float vertices), so no point of a plane is drawn
-// twice or left out; and one draw group makes one draw for the frame.
+// The parts of a fully occupied brick slice into polygons whose owned parts tile each plane's
+// cut of the whole brick: the same area on every plane (relative 1e-4: float vertices,
+// clipped in float), so no point of a plane is drawn twice or left out; and one draw group
+// makes one draw for the frame.
 TEST(Occupancy, PartsTileEveryPlaneAndShareOneDraw) {
     OccupancyGrid g;
     g.cell = 8;
@@ -128,7 +153,7 @@ TEST(Occupancy, PartsTileEveryPlaneAndShareOneDraw) {
     SliceGeometry s = build_slice_geometry(split, cam, centre, 0.7, {}, SliceOrder::FrontToBack);
     ASSERT_EQ(s.planes, w.planes);
     auto aw = plane_areas(w), as = plane_areas(s), ah = plane_areas(holes);
-    for (uint32_t p = 0; p < w.planes; ++p) ASSERT_NEAR(as[p], aw[p], 1e-6 * aw[p]) << "plane " << p;
+    for (uint32_t p = 0; p < w.planes; ++p) ASSERT_NEAR(as[p], aw[p], 1e-4 * aw[p]) << "plane " << p;  // float vertices, clipped in float
     double hole_area = 0, whole_area = 0;
     for (uint32_t p = 0; p < holes.planes; ++p) hole_area += ah[p];
     for (double a : aw) whole_area += a;
@@ -139,23 +164,30 @@ TEST(Occupancy, PartsTileEveryPlaneAndShareOneDraw) {
     for (uint32_t p = 0; p < w.planes; ++p) EXPECT_EQ(b2f.plane_numbers[p], w.plane_numbers[w.planes - 1 - p]);
 }
 
-// Skipping empty cells changes the picture only where part boundaries rasterise an edge pixel
-// differently (T-junctions between merged boxes): on the CT head, at most 1% of pixels differ,
-// none by more than 12/255, PSNR at least 60 dB (measured: 0.2% of pixels, max 5/255, 79 dB at
-// 512x512); and the boxes drawn hold less than the volume (90%; measured 81% and 83%: the
-// ct-bone TF shows the skin, so little of the head's box is empty).
+// Skipping empty cells changes the picture only in rounding: where boxes meet, each fragment
+// is drawn by the one box that owns its texture coordinate, so T-junctions between merged
+// boxes leave no cracks; a fragment interpolated across another box's polygon may differ in
+// its last bits. On the CT head at spacings 1 and 0.5: at most 0.5% of pixels differ, none by
+// more than 2/255, PSNR at least 70 dB (measured at 160x160: 42 to 59 pixels, max 1 and 2/255,
+// 78.5 to 80.5 dB; before ownership, at 512x512, 0.1-0.2% of pixels, max 5/255 at spacing 0.5
+// and 16/255 at spacing 1). The boxes drawn hold less
+// than the volume (90%; measured 81% and 83%: the ct-bone TF shows the skin, so little of
+// the head's box is empty).
 TEST(Occupancy, SkippingEmptyCellsKeepsThePicture) {
     auto ctx = make_context();
     WorkerPool pool(2);
     for (Encoding e : {Encoding::Rgba8, Encoding::Bc4}) {
         PreparedScene s = default_head(e, pool);
-        Rgba8Image whole = render_with(*ctx, s, {}, 0, pool), cells = render_with(*ctx, s, {}, 16, pool);
-        ImageDiff d = compare_images(whole, cells);
-        std::cout << encoding_name(e) << ": skipping 16^3 cells: " << d.pixels_over_tolerance << " px differ, max " << d.max_abs
-                  << ", PSNR " << d.psnr << " dB\n";
-        EXPECT_LE(d.max_abs, 12.0) << encoding_name(e);
-        EXPECT_LE(double(d.pixels_over_tolerance), 0.01 * whole.width * whole.height) << encoding_name(e);
-        EXPECT_GE(d.psnr, 60.0) << encoding_name(e);
+        for (double spacing : {1.0, 0.5}) {
+            s.scene.render.spacing = spacing;
+            Rgba8Image whole = render_with(*ctx, s, {}, 0, pool), cells = render_with(*ctx, s, {}, 16, pool);
+            ImageDiff d = compare_images(whole, cells);
+            std::cout << encoding_name(e) << ", spacing " << spacing << ": skipping 16^3 cells: " << d.pixels_over_tolerance
+                      << " px differ, max " << d.max_abs << ", PSNR " << d.psnr << " dB\n";
+            EXPECT_LE(d.max_abs, 2.0) << encoding_name(e) << " spacing " << spacing;
+            EXPECT_LE(double(d.pixels_over_tolerance), 0.005 * whole.width * whole.height) << encoding_name(e);
+            EXPECT_GE(d.psnr, 70.0) << encoding_name(e);
+        }
         // The boxes drawn: a fraction of the volume.
         GpuScene gpu = upload_scene(*ctx, s);
         s.scene.render.occupancy_cell = 16;
@@ -182,8 +214,8 @@ TEST(Occupancy, SkippingKeepsThePictureOfLongSlabs) {
         ImageDiff d = compare_images(whole, cells);
         std::cout << "spacing " << spacing << ", " << steps << " steps a slice: skipping 16^3 cells: "
                   << d.pixels_over_tolerance << " px differ, max " << d.max_abs << ", PSNR " << d.psnr << " dB\n";
-        // Measured: max 4 at both (PSNR 75.2, 73.5 dB); with the fixed apron of 6 voxels, 19
-        // and 12 (67.0, 70.5 dB).
+        // Measured: max 2 and 5 (PSNR 79.6, 75.0 dB); before ownership, 4 at both (75.2, 73.5
+        // dB); with the fixed apron of 6 voxels, 19 and 12 (67.0, 70.5 dB).
         EXPECT_LE(d.max_abs, 8.0) << spacing;
         EXPECT_LE(double(d.pixels_over_tolerance), 0.01 * whole.width * whole.height) << spacing;
         EXPECT_GE(d.psnr, 70.0) << spacing;

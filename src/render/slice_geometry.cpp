@@ -79,36 +79,45 @@ SlicePolygon cut_corners(const SliceBox& box, const std::array<glm::dvec3, 8>& w
                     {float(tex.x), float(tex.y), float(tex.z)},
                     {0, 0, 0},
                     {box.slab_min.x, box.slab_min.y, box.slab_min.z},
-                    {box.slab_max.x, box.slab_max.y, box.slab_max.z}};
+                    {box.slab_max.x, box.slab_max.y, box.slab_max.z},
+                    {-kUnbounded, -kUnbounded, -kUnbounded},
+                    {kUnbounded, kUnbounded, kUnbounded}};
     }
     out.count = uint32_t(n);
     return out;
 }
 
-// The box grown by a half slab of `half_step` (world units along the view direction) along
-// its steepest ray from the eye, in every axis (so by at least that in every direction), at
-// the faces where its data ends (on slab_min..slab_max), its texture coordinates extended
-// with it: its planes then reach every ray whose slab meets it there.
-SliceBox grown_for_slabs(const SliceBox& box, const Camera& cam, double half_step) {
+// A face of `box` on the end of its data (on slab_min or slab_max): the same float where
+// voxel_box made both from one voxel index, so the tolerance (1/409,600 of the box's texture
+// extent) only absorbs rounding in boxes made otherwise.
+bool on_slab_face(const SliceBox& box, int axis, bool high) {
+    const double eps = 1e-2 * std::abs(double(box.tex_max[axis]) - double(box.tex_min[axis])) / 4096;
+    return high ? box.tex_max[axis] >= box.slab_max[axis] - eps : box.tex_min[axis] <= box.slab_min[axis] + eps;
+}
+
+// The box grown at each face, its texture coordinates extended with it:
+// - by a half slab of `half_step` (world units along the view direction; 0 without slabs)
+//   along its steepest ray from the eye, in every axis (so by at least that in every
+//   direction), at the faces where its data ends: its planes then reach every ray whose slab
+//   meets it there;
+// - by `edge` (world units) at its other faces: neighbouring boxes' polygons then overlap,
+//   and ownership keeps one of each fragment.
+SliceBox grown(const SliceBox& box, const Camera& cam, double half_step, double edge) {
     double cos_min = 1;
-    if (!cam.orthographic)
+    if (!cam.orthographic && half_step > 0)
         for (int i = 0; i < 8; ++i) {
             const glm::dvec3 r = glm::dvec3(box.unit_to_world * glm::dvec4(corner(i), 1.0)) - cam.eye;
             const double l = glm::length(r);
             cos_min = std::min(cos_min, l > 0 ? glm::dot(r, cam.forward) / l : 0.0);
         }
-    const double margin = half_step / std::max(cos_min, 0.05);
+    const double slab = half_step / std::max(cos_min, 0.05);
     // Unit coordinates per world distance along each axis: the rows of the inverse.
     const glm::dmat3 inv = glm::inverse(glm::dmat3(box.unit_to_world));
     glm::dvec3 lo(0.0), hi(0.0);  // growth of each face, in unit coordinates
     for (int a = 0; a < 3; ++a) {
-        const double m = margin * glm::length(glm::dvec3(inv[0][a], inv[1][a], inv[2][a]));
-        // A face on the data's end: the same float as slab_min/max where voxel_box made both
-        // from one voxel index, so the tolerance (1/409,600 of the box's texture extent) only
-        // absorbs rounding in boxes made otherwise.
-        const double eps = 1e-2 * std::abs(double(box.tex_max[a]) - double(box.tex_min[a])) / 4096;
-        if (box.tex_min[a] <= box.slab_min[a] + eps) lo[a] = m;
-        if (box.tex_max[a] >= box.slab_max[a] - eps) hi[a] = m;
+        const double per_world = glm::length(glm::dvec3(inv[0][a], inv[1][a], inv[2][a]));
+        lo[a] = per_world * (half_step > 0 && on_slab_face(box, a, false) ? slab : edge);
+        hi[a] = per_world * (half_step > 0 && on_slab_face(box, a, true) ? slab : edge);
     }
     SliceBox big = box;
     big.unit_to_world =
@@ -117,6 +126,24 @@ SliceBox grown_for_slabs(const SliceBox& box, const Camera& cam, double half_ste
     big.tex_min = glm::vec3(t0 - lo * (t1 - t0));
     big.tex_max = glm::vec3(t1 + hi * (t1 - t0));
     return big;
+}
+
+// Growth of faces that ownership tests, in pixels. T-junction cracks are as wide as the
+// rasteriser's vertex snapping: 1/512 of a pixel on lavapipe (8 subpixel bits), at most 1/32
+// where a device has the 4 bits Vulkan requires. A whole pixel cost 15% of the MRI brain's
+// frame on lavapipe (oblique faces move their cuts by several pixels, all shaded and
+// discarded); an eighth cost nothing measurable.
+constexpr double kEdgeMargin = 0.125;
+
+// The world size of a pixel (the larger of its width and height) at the far end of `box`:
+// planes face the camera, so a perspective projection scales each by its depth alone.
+double pixel_size(const SliceBox& box, const Camera& cam) {
+    const double sx = 2.0 / (std::abs(cam.proj[0][0]) * cam.width), sy = 2.0 / (std::abs(cam.proj[1][1]) * cam.height);
+    if (cam.orthographic) return std::max(sx, sy);
+    double far = cam.near_plane;
+    for (int i = 0; i < 8; ++i)
+        far = std::max(far, glm::dot(glm::dvec3(box.unit_to_world * glm::dvec4(corner(i), 1.0)) - cam.eye, cam.forward));
+    return far * std::max(sx, sy);
 }
 
 }  // namespace
@@ -400,13 +427,27 @@ void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, 
     const glm::dvec3 n = cam.forward;
     const double eye_d = glm::dot(n, cam.eye);
 
-    // Slabs: each box grown by the half slab along its steepest ray.
-    std::vector<SliceBox> grown;
-    if (grouping.slabs) {
-        grown.reserve(boxes.size());
-        for (const SliceBox& box : boxes) grown.push_back(grown_for_slabs(box, cam, 0.5 * step));
-    }
-    const std::vector<SliceBox>& sliced = grouping.slabs ? grown : boxes;
+    // Each box grown (see grown): with slabs by half a slice where its data ends, and by
+    // kEdgeMargin of a pixel at its other faces, so that neighbours' polygons overlap by more
+    // than any rasterisation crack; and the part of the planes it owns: its own texture box,
+    // unbounded at faces that slabs cut. The planes that meet a box are those that meet what
+    // it reaches (the box grown for slabs only): the edge margin widens their polygons, it
+    // adds no plane, which would own nothing.
+    const double half_slab = grouping.slabs ? 0.5 * step : 0.0;
+    std::vector<SliceBox> sliced;
+    sliced.reserve(boxes.size());
+    for (const SliceBox& box : boxes) sliced.push_back(grown(box, cam, half_slab, kEdgeMargin * pixel_size(box, cam)));
+    struct Own {
+        float lo[3], hi[3];
+    };
+    std::vector<Own> own(boxes.size());
+    for (std::size_t b = 0; b < boxes.size(); ++b)
+        for (int a = 0; a < 3; ++a) {
+            const bool lo_cut = grouping.slabs && on_slab_face(boxes[b], a, false);
+            const bool hi_cut = grouping.slabs && on_slab_face(boxes[b], a, true);
+            own[b].lo[a] = lo_cut ? -kUnbounded : boxes[b].tex_min[a];
+            own[b].hi[a] = hi_cut ? kUnbounded : boxes[b].tex_max[a];
+        }
 
     // Each box's corners and their depths along the view direction, once per frame: a plane
     // then costs only the boxes it cuts.
@@ -420,11 +461,13 @@ void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, 
     for (std::size_t b = 0; b < boxes.size(); ++b) {
         Corners& c = corners[b];
         c.lo = std::numeric_limits<double>::max(), c.hi = -c.lo;
+        const SliceBox reach = grouping.slabs ? grown(boxes[b], cam, half_slab, 0.0) : boxes[b];
         for (int i = 0; i < 8; ++i) {
             c.world[i] = glm::dvec3(sliced[b].unit_to_world * glm::dvec4(corner(i), 1.0));
             c.depth[i] = glm::dot(n, c.world[i]);
-            c.lo = std::min(c.lo, c.depth[i]);
-            c.hi = std::max(c.hi, c.depth[i]);
+            const double depth = glm::dot(n, glm::dvec3(reach.unit_to_world * glm::dvec4(corner(i), 1.0)));
+            c.lo = std::min(c.lo, depth);
+            c.hi = std::max(c.hi, depth);
         }
         lo = std::min(lo, c.lo);
         hi = std::max(hi, c.hi);
@@ -537,6 +580,8 @@ void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, 
                 glm::dvec3 back = cam.orthographic ? p + (step / 2) * n : cam.eye + (p - cam.eye) * scale;
                 glm::dvec3 t(world_to_tex[b] * glm::dvec4(back - p, 0.0));
                 vx.half_slab[0] = float(t.x), vx.half_slab[1] = float(t.y), vx.half_slab[2] = float(t.z);
+                std::copy(own[b].lo, own[b].lo + 3, vx.own_lo);
+                std::copy(own[b].hi, own[b].hi + 3, vx.own_hi);
             }
             Pending* p = by_cluster ? &pending[order_of.cluster_of[groups[b]]] : nullptr;
             std::vector<SliceVertex>& out = p ? p->vertices : g.vertices;

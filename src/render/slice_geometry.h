@@ -41,7 +41,16 @@ struct SliceVertex {
     // slab_min..slab_max), so that no slab passes where its data ends and the slabs of
     // bricks meet exactly at their faces (SliceGrouping::slabs). The same for a whole polygon.
     float box_lo[3], box_hi[3];
+    // The part of the plane the polygon draws: the fragments whose texture coordinate lies in
+    // [own_lo, own_hi). Boxes are sliced grown a little past their faces and each keeps only
+    // its own box, so where boxes meet (an empty-space box beside two smaller ones, edges cut
+    // from different matrices) every fragment is drawn once: rasterised edges leave cracks
+    // at T-junctions. Unbounded (+-kUnbounded) where a face needs no test. Flat, like box_lo.
+    float own_lo[3], own_hi[3];
 };
+
+// An ownership bound that every texture coordinate passes.
+inline constexpr float kUnbounded = 1e30f;
 
 // A convex cut of a box: 0 or 3..6 vertices in order around their centroid, and one more
 // for each clip plane that cuts it.
@@ -97,8 +106,10 @@ enum class SliceOrder { BackToFront, FrontToBack };
 // are drawn in order across all groups (plane_starts and plane_numbers are filled then).
 // `segment_planes`: planes per segment (0: one segment).
 // `slabs`: the slices stand for slabs that the shader cuts to each vertex's box (pre-
-// integration): a box is then sliced grown by half a slab along every ray, so that its
-// planes reach every ray whose slab meets it, not only those whose plane does.
+// integration): a box is then sliced grown by half a slab along every ray at the faces where
+// its data ends, so that its planes reach every ray whose slab meets it, not only those whose
+// plane does; those faces need no ownership test (own_lo, own_hi), the slab cut decides.
+// Every other face of every box is grown by the same margin and tested for ownership.
 struct SliceGrouping {
     std::vector<uint32_t> groups;
     std::vector<SliceBox> hulls;

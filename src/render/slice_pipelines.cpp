@@ -200,16 +200,18 @@ VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass, bool fr
     VkSpecializationInfo spec{5, entries, sizeof(values), &values};
 
     VkVertexInputBindingDescription vb{0, sizeof(SliceVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-    VkVertexInputAttributeDescription attrs[5] = {
+    VkVertexInputAttributeDescription attrs[7] = {
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, pos)},
         {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, tex)},
         {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, half_slab)},
         {3, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, box_lo)},
-        {4, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, box_hi)}};
+        {4, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, box_hi)},
+        {5, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, own_lo)},
+        {6, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SliceVertex, own_hi)}};
     VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     vi.vertexBindingDescriptionCount = 1;
     vi.pVertexBindingDescriptions = &vb;
-    vi.vertexAttributeDescriptionCount = 5;
+    vi.vertexAttributeDescriptionCount = 7;
     vi.pVertexAttributeDescriptions = attrs;
 
     PipelineDesc d;
