@@ -34,6 +34,18 @@ void for_each_block(const OccupancySummary& s, WorkerPool& pool, Fn block_fn) {
     });
 }
 
+// Folds one row into running per-column extremes. Kept out of the lambdas that call it, so
+// that GCC vectorises it (it did not vectorise the per-block loops it replaces: 33 ms for the
+// MRI brain's summary on one thread).
+template <typename T>
+void fold_row(const T* __restrict row, std::size_t n, T* __restrict lo, T* __restrict hi) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const T x = row[i];
+        lo[i] = x < lo[i] ? x : lo[i];
+        hi[i] = x > hi[i] ? x : hi[i];
+    }
+}
+
 }  // namespace
 
 OccupancySummary summarise_alpha(const RgbaVolume& rgba, WorkerPool& pool) {
@@ -89,17 +101,32 @@ OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {
     std::visit(
         [&](const auto& samples) {
             using T = typename std::decay_t<decltype(samples)>::value_type;
-            for_each_block(s, pool, [&](std::size_t i, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1, uint32_t z0,
-                                        uint32_t z1) {
-                T lo = samples[(std::size_t(z0) * v.dims[1] + y0) * v.dims[0] + x0], hi = lo;
-                for (uint32_t z = z0; z < z1; ++z)
-                    for (uint32_t y = y0; y < y1; ++y) {
-                        const T* row = &samples[(std::size_t(z) * v.dims[1] + y) * v.dims[0]];
-                        for (uint32_t x = x0; x < x1; ++x) lo = std::min(lo, row[x]), hi = std::max(hi, row[x]);
+            // A row of blocks at a time: the extremes of each column over the row's 4x4 rows
+            // of voxels, then of each block's 4 columns (samples are finite here:
+            // check_finite_values ran).
+            pool.parallel_for(s.blocks[2], 1, [&](std::size_t b0, std::size_t b1) {
+                std::vector<T> lo(v.dims[0]), hi(v.dims[0]);
+                for (std::size_t bz = b0; bz < b1; ++bz)
+                    for (uint32_t by = 0; by < s.blocks[1]; ++by) {
+                        const uint32_t y0 = by * kOccupancyBlock, y1 = std::min(y0 + kOccupancyBlock, v.dims[1]);
+                        const uint32_t z0 = uint32_t(bz) * kOccupancyBlock, z1 = std::min(z0 + kOccupancyBlock, v.dims[2]);
+                        const T* first = &samples[(std::size_t(z0) * v.dims[1] + y0) * v.dims[0]];
+                        std::copy(first, first + v.dims[0], lo.begin());
+                        std::copy(first, first + v.dims[0], hi.begin());
+                        for (uint32_t z = z0; z < z1; ++z)
+                            for (uint32_t y = y0; y < y1; ++y)
+                                fold_row(&samples[(std::size_t(z) * v.dims[1] + y) * v.dims[0]], v.dims[0], lo.data(),
+                                         hi.data());
+                        for (uint32_t bx = 0; bx < s.blocks[0]; ++bx) {
+                            const uint32_t x0 = bx * kOccupancyBlock, x1 = std::min(x0 + kOccupancyBlock, v.dims[0]);
+                            T l = lo[x0], h = hi[x0];
+                            for (uint32_t x = x0 + 1; x < x1; ++x) l = std::min(l, lo[x]), h = std::max(h, hi[x]);
+                            // Values, not stored samples: a negative slope swaps the ends.
+                            const float a = v.rescaled(double(l)), b = v.rescaled(double(h));
+                            const std::size_t i = (bz * s.blocks[1] + by) * s.blocks[0] + bx;
+                            s.lo[i] = std::min(a, b), s.hi[i] = std::max(a, b);
+                        }
                     }
-                // Values, not stored samples: a negative slope swaps the ends.
-                const float a = v.rescaled(double(lo)), b = v.rescaled(double(hi));
-                s.lo[i] = std::min(a, b), s.hi[i] = std::max(a, b);
             });
         },
         v.samples);

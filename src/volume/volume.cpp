@@ -113,6 +113,24 @@ std::vector<float> values_of(const Volume& v) {
     return out;
 }
 
+namespace {
+
+// The smallest and largest of n integer samples, folded into lo and hi. Out of the scan's
+// lambdas, where GCC 12 did not vectorise the same loop ("control flow in loop"): a range of
+// the MRI brain took 31.6 ms on one thread there.
+template <typename T>
+void fold_extremes(const T* p, std::size_t n, T& lo, T& hi) {
+    T l = lo, h = hi;
+    for (std::size_t i = 0; i < n; ++i) {
+        const T x = p[i];
+        l = x < l ? x : l;
+        h = x > h ? x : h;
+    }
+    lo = l, hi = h;
+}
+
+}  // namespace
+
 ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
     // Rows in chunks of 64, each chunk's extremes in its own slot: the same result whatever
     // the thread count.
@@ -126,15 +144,23 @@ ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
         [&](const auto& samples) {
             using T = typename std::decay_t<decltype(samples)>::value_type;
             auto scan = [&](std::size_t begin, std::size_t end) {
+                auto row_start = [&](std::size_t row) {
+                    const std::size_t y = row % r.dims[1], z = row / r.dims[1];
+                    return &samples[((r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] + r.origin[0]];
+                };
                 for (std::size_t c = begin / kRows; c * kRows < end; ++c) {
                     float lo = part[c].first, hi = part[c].second;
-                    for (std::size_t row = std::max(begin, c * kRows); row < std::min(end, (c + 1) * kRows); ++row) {
-                        const std::size_t y = row % r.dims[1], z = row / r.dims[1];
-                        const T* p = &samples[((r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] + r.origin[0]];
+                    const std::size_t last = std::min(end, (c + 1) * kRows);
+                    for (std::size_t row = std::max(begin, c * kRows); row < last; ++row) {
+                        const T* p = row_start(row);
                         if constexpr (std::is_integral_v<T>) {
-                            // Integers are finite: extremes in the stored type, which vectorises.
+                            // Integers are finite: extremes in the stored type. Rows that
+                            // follow each other in memory (a region as wide as the volume)
+                            // are one run.
+                            std::size_t n = r.dims[0];
+                            while (row + 1 < last && row_start(row + 1) == p + n) n += r.dims[0], ++row;
                             T l = p[0], h = p[0];
-                            for (uint32_t x = 0; x < r.dims[0]; ++x) l = std::min(l, p[x]), h = std::max(h, p[x]);
+                            fold_extremes(p, n, l, h);
                             lo = std::min(lo, float(l)), hi = std::max(hi, float(h));
                         } else {
                             for (uint32_t x = 0; x < r.dims[0]; ++x) {
