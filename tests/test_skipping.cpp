@@ -168,8 +168,8 @@ TEST(Occupancy, PartsTileEveryPlaneAndShareOneDraw) {
 // is drawn by the one box that owns its texture coordinate, so T-junctions between merged
 // boxes leave no cracks; a fragment interpolated across another box's polygon may differ in
 // its last bits. On the CT head at spacings 1 and 0.5: at most 0.5% of pixels differ, none by
-// more than 2/255, PSNR at least 70 dB (measured at 160x160: 42 to 59 pixels, max 1 and 2/255,
-// 78.5 to 80.5 dB; before ownership, at 512x512, 0.1-0.2% of pixels, max 5/255 at spacing 0.5
+// more than 2/255, PSNR at least 70 dB (measured at 160x160: 42 to 69 pixels, max 1 and 2/255,
+// 77.8 to 80.5 dB; before ownership, at 512x512, 0.1-0.2% of pixels, max 5/255 at spacing 0.5
 // and 16/255 at spacing 1). The boxes drawn hold less
 // than the volume (90%; measured 81% and 83%: the ct-bone TF shows the skin, so little of
 // the head's box is empty).
@@ -214,7 +214,7 @@ TEST(Occupancy, SkippingKeepsThePictureOfLongSlabs) {
         ImageDiff d = compare_images(whole, cells);
         std::cout << "spacing " << spacing << ", " << steps << " steps a slice: skipping 16^3 cells: "
                   << d.pixels_over_tolerance << " px differ, max " << d.max_abs << ", PSNR " << d.psnr << " dB\n";
-        // Measured: max 2 and 5 (PSNR 79.6, 75.0 dB); before ownership, 4 at both (75.2, 73.5
+        // Measured: max 2 and 3 (PSNR 78.2, 77.3 dB); before ownership, 4 at both (75.2, 73.5
         // dB); with the fixed apron of 6 voxels, 19 and 12 (67.0, 70.5 dB).
         EXPECT_LE(d.max_abs, 8.0) << spacing;
         EXPECT_LE(double(d.pixels_over_tolerance), 0.01 * whole.width * whole.height) << spacing;

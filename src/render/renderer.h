@@ -61,7 +61,7 @@ struct RenderModes {
     // in its shader (shaders/slice.frag, STEPS), where every volume pre-integrates. The
     // planes are `steps` apart; the slabs, and so the image inside the volume, are those of
     // one step a slice.
-    uint32_t steps_per_slice = 4;
+    uint32_t steps_per_slice = 8;
 };
 
 struct FrameInfo {

@@ -8,7 +8,7 @@
 // away (trilinear filtering), a BC block reaches three voxels beyond a voxel that shows (the
 // decoded alpha of a transparent texel sharing a block with an opaque one may not be 0), and
 // a pre-integrated slice's slab ends half a slice along the ray (draw_boxes in gpu_scene.h
-// sizes it for the view and its drafts: 1.1 voxels at the default spacing and steps). So
+// sizes it for the view and its drafts: 2.2 voxels at the default spacing and steps). So
 // skipping a cell never drops a sample that could show.
 #pragma once
 #include <array>
