@@ -169,8 +169,8 @@ TEST(Occupancy, PartsTileEveryPlaneAndShareOneDraw) {
 // boxes leave no cracks; a fragment interpolated across another box's polygon may differ in
 // its last bits. On the CT head at spacings 1 and 0.5: at most 0.5% of pixels differ, none by
 // more than 2/255, PSNR at least 70 dB (measured at 160x160: 42 to 69 pixels, max 1 and 2/255,
-// 77.8 to 80.5 dB; before ownership, at 512x512, 0.1-0.2% of pixels, max 5/255 at spacing 0.5
-// and 16/255 at spacing 1). The boxes drawn hold less
+// 77.8 to 80.5 dB; before ownership, at this size, max 5 (rgba8) and 4/255 (bc4) at spacing
+// 1, which these bounds fail, and at 512x512 max 5/255 at spacing 0.5 and 16/255 at 1). The boxes drawn hold less
 // than the volume (90%; measured 81% and 83%: the ct-bone TF shows the skin, so little of
 // the head's box is empty).
 TEST(Occupancy, SkippingEmptyCellsKeepsThePicture) {
