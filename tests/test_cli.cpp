@@ -78,14 +78,8 @@ TEST(Cli, SceneOverBudgetIsRefusedWithTheBytes) {
 // Under AddressSanitizer (the sanitizer build) the volume is an eighth of the size and the
 // memory bound is not checked: the sanitizer's shadow memory and slowness (188 s for the full
 // size) would measure the sanitizer, not voltex.
-#if defined(__SANITIZE_ADDRESS__)
+#ifdef VOLTEX_ASAN
 constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
 #else
 constexpr bool kSanitized = false;
 #endif

@@ -9,25 +9,18 @@
 
 #include <unistd.h>
 
-// The leak test below leaks a buffer on purpose; LeakSanitizer (the sanitizer build) is told
-// not to count what the driver allocates for it.
-#if defined(__SANITIZE_ADDRESS__)
-#define VOLTEX_LSAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define VOLTEX_LSAN 1
-#endif
-#endif
-#ifdef VOLTEX_LSAN
-#include <sanitizer/lsan_interface.h>
-#endif
-
 #include <gtest/gtest.h>
 
 #include "gpu/gpu_resources.h"
 #include "scene/gpu_scene.h"
 #include "scene_support.h"
 #include "test_support.h"
+
+// The leak test below leaks a buffer on purpose; LeakSanitizer (the sanitizer build) is told
+// not to count what the driver allocates for it.
+#ifdef VOLTEX_ASAN
+#include <sanitizer/lsan_interface.h>
+#endif
 #include "util/png_io.h"
 #include "volume/phantoms.h"
 
@@ -104,11 +97,11 @@ TEST(Faults, ObjectLeftAliveIsReportedAtDeviceDestruction) {
         bi.size = 256;
         bi.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
         VkBuffer leaked = VK_NULL_HANDLE;
-#ifdef VOLTEX_LSAN
+#ifdef VOLTEX_ASAN
         __lsan_disable();
 #endif
         const VkResult made = vkCreateBuffer(ctx.device(), &bi, nullptr, &leaked);
-#ifdef VOLTEX_LSAN
+#ifdef VOLTEX_ASAN
         __lsan_enable();
 #endif
         ASSERT_EQ(made, VK_SUCCESS);

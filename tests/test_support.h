@@ -19,6 +19,16 @@
 #include "util/error.h"
 #include "volume/read_volume.h"
 
+// VOLTEX_ASAN: this build runs under AddressSanitizer (CI's sanitizer build). GCC says so
+// with __SANITIZE_ADDRESS__, clang with __has_feature.
+#if defined(__SANITIZE_ADDRESS__)
+#define VOLTEX_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VOLTEX_ASAN 1
+#endif
+#endif
+
 namespace voltex::test {
 
 inline std::string source_dir() { return VOLTEX_SOURCE_DIR; }
