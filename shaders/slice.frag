@@ -23,6 +23,10 @@ layout(constant_id = 3) const int BLEND = 0;
 // composited here front to back: neighbouring slabs share their end sample, and the
 // rasteriser and the blend unit work once per STEPS steps (render/renderer.h).
 layout(constant_id = 4) const int STEPS = 1;
+// Composite: each slice stands for the slab from half a slice nearer to half a slice further,
+// cut to its box and into STEPS slabs of one step; without pre-integration each of them is
+// the sample at its middle. Off: one sample at the slice, a whole step (sections, projections).
+layout(constant_id = 5) const bool SLABS = false;
 
 layout(set = 0, binding = 0) uniform sampler3D volume;
 layout(set = 0, binding = 1) uniform sampler1D tf_table;
@@ -37,7 +41,7 @@ layout(push_constant) uniform Push {
     mat4 view_proj;
     vec4 eye_exponent;
     vec4 forward_ortho;
-    vec4 texel;
+    vec4 texel;          // xyz: one texel of the brick's image (texture units); w: half a slice (world, view axis)
     vec4 window;         // caps: window low, 1 / width (texture units), z: 1 = grayscale
 } pc;
 
@@ -97,6 +101,27 @@ vec4 preintegrated_slab(vec4 f, vec4 b, vec3 centre, vec3 to_eye, float exponent
     return c;
 }
 
+// One sample's share of a ray that is not pre-integrated, premultiplied and opacity-corrected
+// for `exponent` (its length over Δ0); shaded at the sample.
+vec4 point_sample(vec3 t, vec3 to_eye, float exponent) {
+    vec4 s = texture(volume, t);
+    if (SOURCE == 0 || SOURCE == 1) {
+        if (s.a <= 0.0) return vec4(0.0);
+        float a = 1.0 - pow(max(1.0 - s.a, 0.0), exponent);
+        // Premultiplied: filtering bytes keeps rgb <= a; the clamp guards the rounding.
+        // Straight: the colour is premultiplied after filtering.
+        return SOURCE == 0 ? vec4(min(s.rgb, vec3(s.a)) * (a / s.a), a) : vec4(s.rgb * a, a);
+    }
+    float v = SOURCE == 3 ? s.a : s.r;
+    vec4 tv = texture(tf_table, table_coord(v, vol.tables.x));
+    if (tv.a <= 0.0) return vec4(0.0);
+    float a = 1.0 - pow(max(1.0 - tv.a, 0.0), exponent);
+    vec4 c = vec4(tv.rgb * a, a);
+    if (SHADING == 1) c.rgb = shade(c.rgb, c.a, (s.rgb - kGradientZero) * (255.0 / 127.0), to_eye);
+    if (SHADING == 2) c.rgb = shade(c.rgb, c.a, computed_gradient(t), to_eye);
+    return c;
+}
+
 void main() {
     // Boxes overlap a little where they meet; each fragment is drawn by the one box that owns
     // its texture coordinate (half-open, so exactly one of two neighbours), not by whichever
@@ -122,50 +147,50 @@ void main() {
     float cos_theta = ortho ? 1.0 : max(dot(-to_eye, pc.forward_ortho.xyz), 1e-3);
     float exponent = pc.eye_exponent.w / cos_theta;
 
-    if (SOURCE == 0 || SOURCE == 1) {
-        vec4 s = texture(volume, in_tex);
-        if (s.a <= 0.0) discard;
-        float a = 1.0 - pow(max(1.0 - s.a, 0.0), exponent);
-        // Premultiplied: filtering bytes keeps rgb <= a; the clamp guards the rounding.
-        // Straight: the colour is premultiplied after filtering.
-        out_color = SOURCE == 0 ? vec4(min(s.rgb, vec3(s.a)) * (a / s.a), a) : vec4(s.rgb * a, a);
+    if (!SLABS) {
+        vec4 c = point_sample(in_tex, to_eye, exponent);
+        if (c.a <= 0.0) discard;
+        out_color = c;
         return;
     }
-    vec4 c;
+    // The slice's slab is in_tex + u in_half_slab, u in [-1, 1] (the nearer end at -1), cut
+    // to the part [u0, u1] inside the box: neighbouring boxes' slabs meet at their faces,
+    // and none passes a face of the volume.
+    vec3 h = mix(vec3(1e-30), in_half_slab, greaterThan(abs(in_half_slab), vec3(1e-30)));
+    vec3 ua = (in_box_lo - in_tex) / h, ub = (in_box_hi - in_tex) / h;
+    vec3 un = min(ua, ub), uf = max(ua, ub);
+    float u0 = max(-1.0, max(un.x, max(un.y, un.z))), u1 = min(1.0, min(uf.x, min(uf.y, uf.z)));
+    // A perspective ray starts at the eye: the slab of a plane nearer than half a slice
+    // starts there too (the eye inside a volume).
+    if (!ortho) u0 = max(u0, -dot(in_world - pc.eye_exponent.xyz, pc.forward_ortho.xyz) / pc.texel.w);
+    if (u0 >= u1) discard;
+    // STEPS slabs of one step, their ends at u = 2i / STEPS - 1 kept within [u0, u1]; a slab
+    // cut short keeps its optical depth per length (its share of a whole step).
+    vec4 c = vec4(0.0);
+    float e0 = clamp(-1.0, u0, u1);
     if (PREINTEGRATED) {
-        // The slice's slab is in_tex + u in_half_slab, u in [-1, 1] (the nearer end at -1), cut
-        // to the part [u0, u1] inside the box: neighbouring boxes' slabs meet at their faces,
-        // and none passes a face of the volume.
-        vec3 h = mix(vec3(1e-30), in_half_slab, greaterThan(abs(in_half_slab), vec3(1e-30)));
-        vec3 ua = (in_box_lo - in_tex) / h, ub = (in_box_hi - in_tex) / h;
-        vec3 un = min(ua, ub), uf = max(ua, ub);
-        float u0 = max(-1.0, max(un.x, max(un.y, un.z))), u1 = min(1.0, min(uf.x, min(uf.y, uf.z)));
-        if (u0 >= u1) discard;
-        // STEPS slabs of one step, their ends at u = 2i / STEPS - 1 kept within [u0, u1]; a slab
-        // cut short keeps its table entry with the optical depth of its length.
-        float e0 = clamp(-1.0, u0, u1);
         vec4 f = texture(volume, in_tex + in_half_slab * e0);
-        c = vec4(0.0);
         for (int i = 1; i <= STEPS; ++i) {
             float e1 = clamp(float(2 * i - STEPS) / float(STEPS), u0, u1);
             vec4 b = texture(volume, in_tex + in_half_slab * e1);
-            float share = (e1 - e0) * (0.5 * float(STEPS));  // of a whole step
+            float share = (e1 - e0) * (0.5 * float(STEPS));
             if (share > 0.0)
                 c += (1.0 - c.a) * preintegrated_slab(f, b, in_tex + in_half_slab * (0.5 * (e0 + e1)), to_eye,
                                                       exponent * share);
             f = b;
             e0 = e1;
         }
-        if (c.a <= 0.0) discard;
     } else {
-        vec4 s = texture(volume, in_tex);
-        float v = SOURCE == 3 ? s.a : s.r;
-        vec4 t = texture(tf_table, table_coord(v, vol.tables.x));
-        if (t.a <= 0.0) discard;
-        float a = 1.0 - pow(max(1.0 - t.a, 0.0), exponent);
-        c = vec4(t.rgb * a, a);
-        if (SHADING == 1) c.rgb = shade(c.rgb, c.a, (s.rgb - kGradientZero) * (255.0 / 127.0), to_eye);
-        if (SHADING == 2) c.rgb = shade(c.rgb, c.a, computed_gradient(in_tex), to_eye);
+        // The sample in the middle of each (midpoint rule): one step a slab, as if every
+        // step were a slice of its own, composited here instead of in the blend unit.
+        for (int i = 1; i <= STEPS; ++i) {
+            float e1 = clamp(float(2 * i - STEPS) / float(STEPS), u0, u1);
+            float share = (e1 - e0) * (0.5 * float(STEPS));
+            if (share > 0.0)
+                c += (1.0 - c.a) * point_sample(in_tex + in_half_slab * (0.5 * (e0 + e1)), to_eye, exponent * share);
+            e0 = e1;
+        }
     }
+    if (c.a <= 0.0) discard;
     out_color = c;
 }

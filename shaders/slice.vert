@@ -15,7 +15,7 @@ layout(push_constant) uniform Push {
     mat4 view_proj;
     vec4 eye_exponent;    // xyz: eye (world); w: slice step / Δ0 along the view axis
     vec4 forward_ortho;   // xyz: view direction; w: 1 for orthographic projection
-    vec4 texel;           // xyz: one texel of the brick's image in texture coordinates
+    vec4 texel;           // xyz: one texel of the brick's image in texture coordinates; w: half a slice (world, along the view axis)
     vec4 window;         // caps: window low, 1 / width (texture units), z: 1 = grayscale
 } pc;
 

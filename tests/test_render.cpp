@@ -90,7 +90,10 @@ TEST(Render, OpacityCorrectionMatchesAnalyticAtEverySpacing) {
                 EXPECT_EQ(target_format(*ctx, s).format, FramebufferFormat::Rgba32f) << name;
             }
             HeadlessResult res = render_headless(*ctx, s, pool);
-            EXPECT_EQ(res.frame.planes, uint32_t(std::lround(n / spacing)));
+            // n / spacing steps, in slices of several (and one slab cut at each end).
+            const uint32_t steps = uint32_t(std::lround(n / spacing));
+            EXPECT_GE(res.frame.planes * res.frame.steps_per_slice, steps) << name;
+            EXPECT_LE(res.frame.planes, steps / res.frame.steps_per_slice + 2) << name;
             const uint8_t* centre = &res.picture.rgba[4 * (16 * 33 + 16)];
             for (int ch = 0; ch < 3; ++ch)
                 EXPECT_NEAR(centre[ch] / 255.0, expected, c.tolerance / 255) << name << ", channel " << ch;

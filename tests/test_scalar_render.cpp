@@ -350,7 +350,7 @@ TEST(ScalarRender, PreintegrationAtSpacingTwoMatchesSpacingHalf) {
         planes[pre] = m.result.frame.planes;
     }
     EXPECT_GE(psnr[1], psnr[0] - 1.0);
-    EXPECT_LE(4 * planes[1], planes[0] + 4);
+    EXPECT_LE(4 * planes[1], planes[0] + 8);  // a quarter of the slices, but for a cut slab at each end
     expect_no_validation_messages(*ctx);
 }
 
@@ -422,6 +422,42 @@ TEST(ScalarRender, TwoStepsASliceDrawTheImageOfOne) {
         std::cout << "steps 2 against 1" << (shading ? ", shaded" : "") << ": RMSE " << d.rmse << ", max " << d.max_abs
                   << "\n";
         EXPECT_LT(d.rmse, 0.1) << "shading " << shading;
+    }
+    expect_no_validation_messages(*ctx);
+}
+
+// Point-sampled slices stand for several steps too: each composites the samples in the middle
+// of its STEPS slabs in its shader, and draws the image of one step a slice with an eighth of
+// the slices. Pre-classified rgba8 and bc3 and point-sampled bc4 on the engine crop, oblique
+// and in perspective, eight steps against one: equally far from the reference (within 0.3 dB)
+// and within 0.1/255 RMS of each other. Measured: rgba8 49.41 and 49.41 dB, bc3 47.72 and
+// 47.72, bc4 53.39 and 53.39; 0.009-0.010/255 RMS apart, at most 1/255; 27 slices against 206.
+TEST(ScalarRender, PointSampledStepsASliceDrawTheImageOfOne) {
+    VOLTEX_REQUIRE_FILE(shared_data("engine.nii.gz"));
+    auto ctx = make_context();
+    WorkerPool pool;
+    for (Encoding e : {Encoding::Rgba8, Encoding::Bc3, Encoding::Bc4}) {
+        Measured m[2];
+        for (int k = 0; k < 2; ++k) {
+            VolumeSpec spec;
+            spec.tf = "grayscale";
+            spec.encoding = e;
+            RenderSpec r;
+            r.width = r.height = 96;
+            r.spacing = 0.5;
+            r.preintegrated = false;
+            r.steps_per_slice = k == 0 ? 1 : 8;
+            PreparedScene s = scene_of(spec, engine_crop(), oblique(), r, pool);
+            m[k] = against_reference(*ctx, s, 0.05, pool,
+                                     std::string("point_steps_") + encoding_name(e) + "_" + std::to_string(r.steps_per_slice));
+            EXPECT_EQ(m[k].result.frame.steps_per_slice, r.steps_per_slice) << encoding_name(e);
+        }
+        EXPECT_NEAR(m[1].diff.psnr, m[0].diff.psnr, 0.3) << encoding_name(e);
+        EXPECT_LE(m[1].result.frame.planes, m[0].result.frame.planes / 8 + 2) << encoding_name(e);
+        ImageDiff d = compare_images(rgb_from_rgba8(m[1].result.picture), rgb_from_rgba8(m[0].result.picture), 96, 96);
+        std::cout << encoding_name(e) << " point-sampled, 8 steps against 1: RMSE " << d.rmse << ", max " << d.max_abs
+                  << ", planes " << m[1].result.frame.planes << " against " << m[0].result.frame.planes << "\n";
+        EXPECT_LT(d.rmse, 0.1) << encoding_name(e);
     }
     expect_no_validation_messages(*ctx);
 }

@@ -264,6 +264,7 @@ TEST(EarlyTermination, MaskStopsRaysAtTheThreshold) {
     RenderSpec r;
     r.width = r.height = 24;
     r.spacing = 1;
+    r.steps_per_slice = 1;  // the mask after every slice, one sample each
     r.framebuffer = FramebufferFormat::Rgba32f;
     CameraParams cam;
     cam.azimuth_deg = 0;
@@ -290,7 +291,7 @@ TEST(EarlyTermination, MaskStopsRaysAtTheThreshold) {
                   << " (" << info.mask_refreshes << " refreshes)\n";
         ASSERT_GE(n, 15u);
         if (eps == 0) {
-            EXPECT_NEAR(centre, 1 - std::pow(1 - a, n), 1e-4);
+            EXPECT_NEAR(centre, 1 - std::pow(1 - a, 16.0), 1e-4);  // the slabs cut to the cube: its depth
         } else {
             EXPECT_GE(centre, 0.5 - 1e-4);
             EXPECT_LE(centre, 0.5 + a + 1e-4);

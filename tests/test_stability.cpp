@@ -278,26 +278,30 @@ Volume two_halves(VoxelType type, float lo, float hi, uint32_t n = 8) {
 
 // ---- slice counts --------------------------------------------------------------------------
 
-// One plane cuts an 8^3 constant cube (spacing 6 voxels, planes anchored so that one passes
-// through the centre): the image is exactly one sample, a' = 1 - (1 - a)^6, composited over
-// the background; pixels off the box are the background. Bounds: RGBA32F 1e-5 (float pow and
-// one blend; measured 1.1e-7); RGBA16F 1e-3 (one half-float store rounded toward zero:
-// < 1 ulp = 4.9e-4 in [0.5, 1); measured 4.0e-4 inside, 2.0e-4 on the background).
-TEST(Stability, OneSliceIsTheSingleSampleComposite) {
+// A spacing of 6 voxels through an 8^3 constant cube (planes anchored so that one passes
+// through the centre): slices stand for slabs cut to the box, so the centre plane's slab is 6
+// voxels and the two planes whose slabs reach in hold the last voxel at each end. The image
+// is the whole depth, a' = 1 - (1 - a)^8, composited over the background, not the one
+// sample's 1 - (1 - a)^6 of plain slicing; pixels off the box are the background. Bounds:
+// RGBA32F 1e-5 (float pow and three blends; measured 1.1e-7); RGBA16F 2e-3 (three
+// half-float stores rounded toward zero: < 1 ulp = 4.9e-4 each in [0.5, 1); measured
+// 5.3e-4 inside, 2.0e-4 on the background).
+TEST(Stability, CoarseSlicesCompositeTheWholeDepth) {
     auto ctx = make_context();
     WorkerPool pool(2);
     VolumeSpec spec;
     spec.tf = constant_tf("one_slice", 1.0, 0.6, 0.2, 0.2);
     spec.encoding = Encoding::Rgba8;
-    for (auto [fb, bound] : {std::pair{FramebufferFormat::Rgba32f, 1e-5}, std::pair{FramebufferFormat::Rgba16f, 1e-3}}) {
+    for (auto [fb, bound] : {std::pair{FramebufferFormat::Rgba32f, 1e-5}, std::pair{FramebufferFormat::Rgba16f, 2e-3}}) {
         RenderSpec r;
         r.width = r.height = 32;
         r.spacing = 6;
+        r.steps_per_slice = 1;  // one sample a plane: the blend unit's composite
         r.framebuffer = fb;
         r.background = {0.1f, 0.3f, 0.5f};
         PreparedScene s = scene_of(make_constant_cube({8, 8, 8}, 1.0f), spec, axis_ortho(), r, pool);
         GpuFrame f = render_gpu(*ctx, s, {0.5, std::nullopt});
-        EXPECT_EQ(f.frame.planes, 1u);
+        EXPECT_EQ(f.frame.planes, 3u);
         ASSERT_TRUE(f.all_finite());
         const uint8_t* t = s.volumes[0].textures.rgba.texel(0, 0, 0);
         const glm::dvec3 bg(r.background);
@@ -305,11 +309,11 @@ TEST(Stability, OneSliceIsTheSingleSampleComposite) {
         int inside = 0, outside = 0;
         double err_in = max_error(
             f, [&](uint32_t x, uint32_t y) { return entry_unit(f.camera, x, y, box, 0.02).has_value(); },
-            [&](uint32_t, uint32_t) { return constant_medium(t, 6.0, bg); }, &inside);
+            [&](uint32_t, uint32_t) { return constant_medium(t, 8.0, bg); }, &inside);
         double err_out = max_error(
             f, [&](uint32_t x, uint32_t y) { return !entry_unit(f.camera, x, y, box, -0.02).has_value(); },
             [&](uint32_t, uint32_t) { return bg; }, &outside);
-        std::cout << framebuffer_name(fb) << " one slice: max error " << err_in << " inside (" << inside
+        std::cout << framebuffer_name(fb) << " spacing 6: max error " << err_in << " inside (" << inside
                   << " px), " << err_out << " outside (" << outside << " px)\n";
         EXPECT_GT(inside, 100);
         EXPECT_GT(outside, 100);
@@ -339,11 +343,13 @@ TEST(Stability, TenThousandSlicesMatchAnalytic) {
         RenderSpec r;
         r.width = r.height = 16;
         r.spacing = 0.01;
+        r.steps_per_slice = 1;  // 10,000 blends, not 10,000 / 8
         r.framebuffer = fb;
         PreparedScene s = scene_of(make_constant_cube({8, 100, 8}, 1.0f), spec, axis_ortho(), r, pool);
         fit_ortho(s, 5.5);
         GpuFrame f = render_gpu(*ctx, s);
-        EXPECT_EQ(f.frame.planes, 10000u);
+        // 10,000 slabs, the last two planes' cut at the box's far face.
+        EXPECT_NEAR(f.frame.planes, 10000u, 1);
         // One box: all planes in one draw between two refreshes of the termination mask.
         EXPECT_EQ(f.frame.draw_calls, f.frame.mask_refreshes + 1);
         ASSERT_TRUE(f.all_finite());
@@ -401,11 +407,12 @@ TEST(Stability, NearZeroOpacityDriftsInRgba8ButNotInFloatTargets) {
         RenderSpec r;
         r.width = r.height = 16;
         r.spacing = 0.025;
+        r.steps_per_slice = 1;  // each sample its own blend: what drifts in RGBA8
         r.framebuffer = fb;
         PreparedScene s = scene_of(make_constant_cube({8, 32, 8}, 1.0f), spec, axis_ortho(), r, pool);
         fit_ortho(s, 5.5);
         GpuFrame f = render_gpu(*ctx, s);
-        EXPECT_EQ(f.frame.planes, 1280u);
+        EXPECT_NEAR(f.frame.planes, 1280u, 1);
         ASSERT_TRUE(f.all_finite());
         const uint8_t* t = s.volumes[0].textures.rgba.texel(0, 0, 0);
         ASSERT_EQ(t[3], 1);
@@ -503,13 +510,15 @@ TEST(Stability, OpaqueTransferFunctionFirstSampleWins) {
 }
 
 // Opacity correction a' = 1 - (1 - a)^(step/D0) at extreme exponents, in the shader itself:
-// one plane (spacing 6, anchored through the centre of an 8^3 cube) with the exponent set
-// from 1e-6 to 1e6 through D0; white TF with a = 77/255, black background, so the image is
-// a'. Asserted: finite, non-decreasing in the exponent, a' > 0 for every exponent, 1 at the
-// top, and within 2e-6 + 1e-4 a' of the analytic value (float pow near 1: 1 - pow(x, 1e-6)
-// keeps only ~3 significant digits; measured worst 1.1e-7 absolute).
-// Then the real thing at spacing 1e-3 (8,000 planes) and 50 (one plane): finite and equal to
-// 1 - (1 - a)^(planes * spacing) within 1/255 (measured 0.007/255 at 1e-3, 4e-6/255 at 50).
+// spacing 6 through an 8^3 cube (the centre plane's slab of 6 voxels and two slabs of one
+// voxel at the ends, as above) with the exponent e of a step set from 1e-6 to 1e6 through
+// D0; white TF with a = 77/255, black background, so the image is 1 - (1 - a)^(8 e / 6).
+// Asserted: finite, non-decreasing in the exponent, > 0 for every exponent, 1 at the top,
+// and within 2e-6 + 1e-4 a' of the analytic value (float pow near 1: 1 - pow(x, 1e-6)
+// keeps only ~3 significant digits; measured worst 1.6e-7 absolute).
+// Then the real thing at spacing 1e-3 (8,000 planes) and 50 (one slab cut to the box): finite
+// and equal to 1 - (1 - a)^8, the box's depth, within 1/255 (measured 0.007/255 at 1e-3,
+// 1.6e-5/255 at 50).
 TEST(Stability, OpacityCorrectionAtExtremeSpacingsIsFiniteAndMonotone) {
     auto ctx = make_context();
     WorkerPool pool(2);
@@ -519,6 +528,7 @@ TEST(Stability, OpacityCorrectionAtExtremeSpacingsIsFiniteAndMonotone) {
     RenderSpec r;
     r.width = r.height = 16;
     r.spacing = 6;
+    r.steps_per_slice = 1;  // one sample a plane, its exponent the whole spacing
     r.framebuffer = FramebufferFormat::Rgba32f;
     PreparedScene s = scene_of(make_constant_cube({8, 8, 8}, 1.0f), spec, axis_ortho(), r, pool);
     const uint8_t* t = s.volumes[0].textures.rgba.texel(0, 0, 0);
@@ -527,9 +537,9 @@ TEST(Stability, OpacityCorrectionAtExtremeSpacingsIsFiniteAndMonotone) {
     double previous = -1, worst = 0;
     for (double e : {1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.5, 1.0, 2.0, 10.0, 50.0, 1e3, 1e6}) {
         GpuFrame f = render_gpu(*ctx, s, {0.5, e});
-        ASSERT_EQ(f.frame.planes, 1u);
+        ASSERT_EQ(f.frame.planes, 3u);
         ASSERT_TRUE(f.all_finite()) << "exponent " << e;
-        const double got = f.at(8, 8).x, expected = 1 - std::pow(1 - a, e);
+        const double got = f.at(8, 8).x, expected = 1 - std::pow(1 - a, e * 8.0 / 6.0);
         worst = std::max(worst, std::abs(got - expected));
         EXPECT_NEAR(got, expected, 2e-6 + 1e-4 * expected) << "exponent " << e;
         EXPECT_GT(got, 0.0) << "exponent " << e;
@@ -545,8 +555,9 @@ TEST(Stability, OpacityCorrectionAtExtremeSpacingsIsFiniteAndMonotone) {
         PreparedScene sc = scene_of(make_constant_cube({8, 8, 8}, 1.0f), spec, axis_ortho(), rs, pool);
         GpuFrame f = render_gpu(*ctx, sc, {shift, std::nullopt});
         ASSERT_TRUE(f.all_finite()) << "spacing " << spacing;
-        EXPECT_EQ(f.frame.planes, spacing < 1 ? 8000u : 1u);
-        const double path = f.frame.planes * spacing;
+        if (spacing < 1) EXPECT_NEAR(f.frame.planes, 8000u, 1);
+        else EXPECT_EQ(f.frame.planes, 1u);
+        const double path = 8.0;  // the slabs cut to the box
         int n = 0;
         double err = max_error(
             f, [&](uint32_t x, uint32_t y) { return entry_unit(f.camera, x, y, sc.volumes[0].box, 0.05).has_value(); },
@@ -880,8 +891,9 @@ TEST(Stability, ExtremeViewsMatchReference) {
             EXPECT_FALSE(eye_inside);
             EXPECT_LT(nearest, cam.near_plane) << "the near plane does not cut the box";
         }
-        if (vw.axis) {
-            EXPECT_EQ(f.frame.planes, 96u) << vw.name;
+        if (vw.axis) {  // 24 voxels at 0.25: 96 steps, in slices of steps_per_slice (and one slab cut at each end)
+            EXPECT_GE(f.frame.planes * f.frame.steps_per_slice, 96u) << vw.name;
+            EXPECT_LE(f.frame.planes, 96u / f.frame.steps_per_slice + 2) << vw.name;
         }
         ReferenceImage ref = reference_of(s, cam, 0.02, pool);
         ImageDiff d = compare_images(f.rgb(), to_float(ref), r.width, r.height);

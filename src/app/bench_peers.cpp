@@ -1,5 +1,5 @@
-// voltex bench render --peers: the scene's first volume rendered by voltex (rgba8, the scalar
-// bc4, bc3) and by VTK's fixed-point CPU ray caster and GPU ray caster (scripts/vtk_peer.py),
+// voltex bench render --peers: the scene's first volume rendered by voltex (rgba8, the scalars
+// r8 and bc4, bc3) and by VTK's fixed-point CPU ray caster and GPU ray caster (scripts/vtk_peer.py),
 // same TF (opacity per the same unit distance), camera, image size and sample distance, every
 // renderer's frames interleaved in one orbit; each first frame's PSNR against voltex's CPU
 // reference says the views match. Once with the TF as given, once with its opacity x0.1,
@@ -71,12 +71,13 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
     const RenderSpec& r = base.scene.render;
     const double step = r.spacing * base.delta0;
     for (double scale : {1.0, 0.1}) {
-        // voltex's three encodings of the volume with this TF.
+        // voltex's encodings of the volume with this TF: pre-classified rgba8 and bc3, the
+        // scalar r8 and bc4 (the default without shading).
         std::vector<Contender> who;
-        who.reserve(5);  // `s` below refers into it
+        who.reserve(6);  // `s` below refers into it
         TransferFunction tf = v0.textures.tf;
         for (auto& o : tf.opacity) o[1] = float(o[1] * scale);
-        for (Encoding e : {Encoding::Rgba8, Encoding::Bc4, Encoding::Bc3}) {
+        for (Encoding e : {Encoding::Rgba8, Encoding::R8, Encoding::Bc4, Encoding::Bc3}) {
             Contender c;
             c.name = std::string("voltex ") + encoding_name(e);
             c.post = is_scalar(e);
@@ -127,7 +128,7 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
 
         const std::string label = scale == 1.0 ? "" : " x0.1";
         // Two truths: pre-classified textures (rgba8, bc3) against the TF at the voxels,
-        // interpolated; the scalar bc4 and VTK (both classify each sample) against the TF at
+        // interpolated; the scalar r8 and bc4 and VTK (all classify each sample) against the TF at
         // each interpolated sample.
         ReferenceImage pre, post;
         for (uint32_t f = 0; f <= frames; ++f) {
@@ -159,7 +160,12 @@ std::string bench_peers(VulkanContext& ctx, const PreparedScene& base, WorkerPoo
                 csv << c.name << label << "," << f << "," << cp.azimuth_deg << "," << ms << ",,,\n";
             }
         }
-        const double vtk_fixed = median(who[3].ms), vtk_gpu = median(who[4].ms);
+        auto vtk_median = [&who](const char* name) {
+            for (const Contender& c : who)
+                if (c.vtk == name) return median(c.ms);
+            return 0.0;
+        };
+        const double vtk_fixed = vtk_median("fixed-point"), vtk_gpu = vtk_median("gpu");
         std::cout << "  renderer            median ms   / VTK GPU   / VTK fixed-point   PSNR vs reference (dB)  reference\n";
         for (const Contender& c : who) {
             char line[200];

@@ -232,8 +232,8 @@ std::string shared_options_help() {
                           blending, rays stop once opaque; back-to-front: over, every slice)
   --termination EPS       front to back: a ray stops at opacity 1 - EPS (default 1/256; 0: never)
   --termination-every N   steps between updates of the termination mask (default 32)
-  --steps-per-slice N     pre-integrated: slabs of one step that each slice samples and
-                          composites in its shader, sharing their ends (default 8; 1 to 16)
+  --steps-per-slice N     composite: steps of the spacing that each slice samples and
+                          composites in its shader (default 8; 1 to 16)
   --occupancy-cell N      empty-space skipping: slice only cells of N^3 voxels the TF shows
                           (default 16, a multiple of 4; 0: whole bricks)
   --window C,W            MIP/MinIP/average, sections and caps: grayscale window centre

@@ -22,7 +22,7 @@ struct TradeoffConfig {
     FramebufferFormat framebuffer = FramebufferFormat::Rgba16f;
     bool preintegrated = false;  // scalar encodings
     bool shading = false;        // scalar encodings
-    uint32_t steps = RenderSpec{}.steps_per_slice;  // pre-integrated: steps a slice stands for
+    uint32_t steps = RenderSpec{}.steps_per_slice;  // composite: steps a slice stands for
     bool operator==(const TradeoffConfig&) const = default;
 };
 

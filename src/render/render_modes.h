@@ -34,7 +34,7 @@ inline bool uses_termination_mask(BlendMode blend, bool section, const Compositi
     return blend == BlendMode::Composite && !section && c.front_to_back;
 }
 
-// Most steps of the spacing one pre-integrated slice may stand for (RenderModes::steps_per_slice).
+// Most steps of the spacing one slice may stand for (RenderModes::steps_per_slice).
 inline constexpr uint32_t kMaxStepsPerSlice = 16;
 
 // Blinn-Phong with a headlight: colour * (ambient + diffuse |n.l|) + specular |n.h|^shininess,

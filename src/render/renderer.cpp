@@ -57,7 +57,7 @@ struct Renderer::Impl {
     SlicePushConstants push{};
     uint32_t parts = 0, next_part = 0;
     uint32_t steps = 1;  // steps a slice stands for (update_modes)
-    bool slabs = false;  // every volume pre-integrates: slabs cut to their boxes
+    bool slabs = false;  // composite: slices stand for slabs cut to their boxes
 
     void ensure_queries(uint32_t n) {
         if (queries && query_capacity >= n) return;
@@ -108,12 +108,10 @@ struct Renderer::Impl {
         volume_modes.clear();
         for (const DrawVolume& v : volumes)
             volume_modes.push_back(slice_mode(v.encoding, modes.blend, modes.shading, modes.preintegrated));
-        // Several steps a slice where every volume pre-integrates: the planes are the scene's,
-        // so one volume sampled at each plane keeps them all at one step a slice.
-        slabs = !modes.section && !volume_modes.empty() &&
-                std::all_of(volume_modes.begin(), volume_modes.end(), [](const SliceMode& v) { return v.preintegrated; });
-        steps = slabs ? std::max<uint32_t>(modes.steps_per_slice, 1) : 1;
-        for (SliceMode& v : volume_modes) v.steps = int(steps);
+        // Composite slices stand for slabs of several steps, pre-integrated or point-sampled
+        // alike; the planes are the scene's, so every volume takes the same steps a slice.
+        slabs = !modes.section && !volume_modes.empty() && modes.blend == BlendMode::Composite;
+        update_steps();
         if (modes.blend == BlendMode::Composite || volumes.empty()) return;
         for (const DrawVolume& v : volumes)
             if (v.tf != volumes.front().tf || !(v.window == volumes.front().window))
@@ -125,6 +123,17 @@ struct Renderer::Impl {
             resolve.emplace(ctx, *accumulation, target.pass);
         }
         resolve->set_table(tables_of(volumes.front()));
+    }
+
+    // Clip planes cut the polygons, not the slabs: a slab runs past a plane by up to half a
+    // slice. Pre-integrated slabs have always done so; point-sampled ones take one step a
+    // slice while a plane cuts, their one sample on the polygon, as the reference clips.
+    void update_steps() {
+        const bool all_preintegrated =
+            std::all_of(volume_modes.begin(), volume_modes.end(), [](const SliceMode& v) { return v.preintegrated; });
+        const bool several = slabs && (modes.clip_planes.empty() || all_preintegrated);
+        steps = several ? std::max<uint32_t>(modes.steps_per_slice, 1) : 1;
+        for (SliceMode& v : volume_modes) v.steps = int(steps), v.slabs = slabs;
     }
 
     void write_sets() {
@@ -227,7 +236,8 @@ struct Renderer::Impl {
                 vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.layout(), 0, 1,
                                         &sets[box_set[d.box]], 0, nullptr);
                 const VkExtent3D e = boxes[d.box].texture->desc.extent;
-                const float texel[4] = {1.0f / float(e.width), 1.0f / float(e.height), 1.0f / float(e.depth), 0};
+                const float texel[4] = {1.0f / float(e.width), 1.0f / float(e.height), 1.0f / float(e.depth),
+                                        base.texel[3]};
                 vkCmdPushConstants(cb, pipelines.layout(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
                                    offsetof(SlicePushConstants, texel), sizeof(texel), texel);
                 if (as_caps) {
@@ -305,6 +315,7 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
     for (auto& b : m.boxes) slice_boxes.push_back(b.box);
     const bool f2b = m.front_to_back();
     if (f2b && !m.early) m.early.emplace(m.ctx, m.target);
+    m.update_steps();  // the clip planes may have changed (set_clip_planes)
     // Segments between mask refreshes fall on plane numbers (multiples of `every`), not on
     // counts of planes drawn, so that leaving out boxes (empty cells, bricks) moves none and
     // changes no pixel.
@@ -358,6 +369,7 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
     pc.eye_exponent[3] = float(step / delta0);
     pc.forward_ortho[0] = float(cam.forward.x), pc.forward_ortho[1] = float(cam.forward.y);
     pc.forward_ortho[2] = float(cam.forward.z), pc.forward_ortho[3] = cam.orthographic ? 1.0f : 0.0f;
+    pc.texel[3] = float(0.5 * step * m.steps);  // half a slice, world units along the view axis
 
     m.queries_used = 0;
     m.next_part = 0;

@@ -57,10 +57,11 @@ struct RenderModes {
     bool cap_clip_planes = false;
     std::optional<ClipPlane> section;         // a section view: only this plane, drawn as a projection
     Compositing compositing;                  // composite blending only
-    // Pre-integrated: the steps of `step` that one slice stands for, sampled and composited
-    // in its shader (shaders/slice.frag, STEPS), where every volume pre-integrates. The
-    // planes are `steps` apart; the slabs, and so the image inside the volume, are those of
-    // one step a slice.
+    // Composite: the steps of `step` that one slice stands for, sampled and composited in
+    // its shader (shaders/slice.frag, STEPS and SLABS), pre-integrated slabs or point samples
+    // alike. The planes are `steps` apart; the slabs, and so the image inside the volume,
+    // are those of one step a slice. While a clip plane cuts a scene with a point-sampled
+    // volume, one step (render/renderer.cpp, update_steps).
     uint32_t steps_per_slice = 8;
 };
 

@@ -191,13 +191,16 @@ VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass, bool fr
         int32_t source;
         VkBool32 preintegrated;
         int32_t shading, blend, steps;
-    } values{mode.source, mode.preintegrated ? VK_TRUE : VK_FALSE, mode.shading, mode.blend, mode.steps};
-    const VkSpecializationMapEntry entries[5] = {{0, offsetof(Constants, source), 4},
+        VkBool32 slabs;
+    } values{mode.source, mode.preintegrated ? VK_TRUE : VK_FALSE, mode.shading, mode.blend, mode.steps,
+             mode.slabs ? VK_TRUE : VK_FALSE};
+    const VkSpecializationMapEntry entries[6] = {{0, offsetof(Constants, source), 4},
                                                  {1, offsetof(Constants, preintegrated), 4},
                                                  {2, offsetof(Constants, shading), 4},
                                                  {3, offsetof(Constants, blend), 4},
-                                                 {4, offsetof(Constants, steps), 4}};
-    VkSpecializationInfo spec{5, entries, sizeof(values), &values};
+                                                 {4, offsetof(Constants, steps), 4},
+                                                 {5, offsetof(Constants, slabs), 4}};
+    VkSpecializationInfo spec{6, entries, sizeof(values), &values};
 
     VkVertexInputBindingDescription vb{0, sizeof(SliceVertex), VK_VERTEX_INPUT_RATE_VERTEX};
     VkVertexInputAttributeDescription attrs[7] = {

@@ -19,7 +19,7 @@ struct SlicePushConstants {
     float view_proj[16];
     float eye_exponent[4];   // eye; slice step / Δ0
     float forward_ortho[4];  // view direction; 1 for orthographic
-    float texel[4];          // one texel of the brick's image in texture coordinates
+    float texel[4];          // one texel of the brick's image in texture coordinates; half a slice (world)
     float window[4];         // caps: window low, 1 / width (texture units), 1 = grayscale
 };
 static_assert(sizeof(SlicePushConstants) <= 128, "the push constants every device offers");
@@ -30,7 +30,8 @@ struct SliceMode {
     bool preintegrated = false;
     int shading = 0;            // 0 none, 1 stored gradient, 2 central differences
     int blend = 0;              // 0 composite, 1 max, 2 max of 1 - s, 3 sum, 4 a clip plane's cap
-    int steps = 1;              // pre-integrated: slabs of one step each that a slice stands for
+    int steps = 1;              // composite: slabs of one step each that a slice stands for
+    bool slabs = false;         // composite: slices stand for slabs cut to their boxes (SLABS)
     auto operator<=>(const SliceMode&) const = default;
 };
 
