@@ -224,20 +224,23 @@ def plot_render(args):
     series = {}
     for r in t.rows:
         series.setdefault(r["encoding"], []).append((t.num(r, "frame"), t.num(r, "frame_ms")))
-    fig, (ax,) = figure(args, t, "Frame time per orbit frame", (9, 6))
+    fig, (ax,) = figure(args, t, "Frame time per orbit frame", (12, 6))
+    # More series than the ten default colours (the peers' run has 14): tab20 keeps them apart.
+    colours = plt.get_cmap("tab20").colors if len(series) > 10 else [f"C{i}" for i in range(10)]
     for i, (encoding, points) in enumerate(series.items()):
         points.sort()
         ms = sorted(y for _, y in points)
         median = (ms[(len(ms) - 1) // 2] + ms[len(ms) // 2]) / 2
-        ax.plot([x for x, _ in points], [y for _, y in points], marker=MARKERS[i % len(MARKERS)], color=f"C{i}",
-                label=encoding)
-        ax.axhline(median, color=f"C{i}", linestyle="--", linewidth=1, label=f"{encoding} median {median:.1f} ms")
+        colour = colours[i % len(colours)]
+        ax.plot([x for x, _ in points], [y for _, y in points], marker=MARKERS[i % len(MARKERS)], color=colour,
+                label=f"{encoding} (median {median:.1f} ms)")
+        ax.axhline(median, color=colour, linestyle="--", linewidth=1)
     ax.set_ylim(0, ax.get_ylim()[1] * 1.05)  # from zero, so ratios between the lines read true
     ax.xaxis.get_major_locator().set_params(integer=True)
     ax.set_xlabel("orbit frame (after one warm-up frame)")
-    ax.set_ylabel("frame time (ms, geometry + GPU)")
+    ax.set_ylabel("frame time (ms, geometry + GPU; dashed: median)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=9, loc="lower right")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
     save(fig, args.out)
 
 
