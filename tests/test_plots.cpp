@@ -148,7 +148,7 @@ TEST(PlotScript, DrawsEveryKindFromACsv) {
     expect_plot(dir + "/memory.png", 1000, 650);
     expect_plot(dir + "/compress.png", 1000, 650);
     expect_plot(dir + "/compress-psnr.png", 1000, 650);
-    expect_plot(dir + "/render.png", 900, 600);
+    expect_plot(dir + "/render.png", 1200, 600);
     expect_plot(dir + "/tradeoff.png", 950, 700);  // one dataset: one panel
     expect_plot(dir + "/tradeoff-memory.png", 950, 700);
     expect_plot(dir + "/prepare.png", 1000, 650);
@@ -207,7 +207,7 @@ TEST(PlotCommands, BenchRenderPlot) {
     CommandRun r = run_cli("bench render " + source_dir() + "/assets/scenes/default.json --width 48 --height 48 "
                            "--frames 2 -o " + dir + "/frame.png --plot " + dir + "/frames.png");
     ASSERT_EQ(r.status, 0) << r.out;
-    expect_plot(dir + "/frames.png", 900, 600);
+    expect_plot(dir + "/frames.png", 1200, 600);
 }
 
 TEST(PlotCommands, TradeoffPlots) {
