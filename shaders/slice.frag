@@ -37,6 +37,13 @@ layout(set = 0, binding = 3) uniform VolumeUniforms {
     vec4 tables;         // 1-D table size, 2-D table size, step / Δ0 of the 2-D table, fade per gradient length
 } vol;
 
+// The clip planes (render/slice_pipelines.h, SliceFrameUniforms): world points with
+// n.p + d >= 0 are kept.
+layout(set = 0, binding = 4) uniform FrameUniforms {
+    vec4 clip_planes[6];
+    ivec4 clip_count;
+} frame;
+
 layout(push_constant) uniform Push {
     mat4 view_proj;
     vec4 eye_exponent;
@@ -160,9 +167,21 @@ void main() {
     vec3 ua = (in_box_lo - in_tex) / h, ub = (in_box_hi - in_tex) / h;
     vec3 un = min(ua, ub), uf = max(ua, ub);
     float u0 = max(-1.0, max(un.x, max(un.y, un.z))), u1 = min(1.0, min(uf.x, min(uf.y, uf.z)));
-    // A perspective ray starts at the eye: the slab of a plane nearer than half a slice
-    // starts there too (the eye inside a volume).
-    if (!ortho) u0 = max(u0, -dot(in_world - pc.eye_exponent.xyz, pc.forward_ortho.xyz) / pc.texel.w);
+    // The slab in world space, in_world + u w: a perspective ray starts at the eye, so the
+    // slab of a plane nearer than half a slice starts there too (the eye inside a volume).
+    vec3 w = pc.forward_ortho.xyz * pc.texel.w;
+    if (!ortho) {
+        float depth = dot(in_world - pc.eye_exponent.xyz, pc.forward_ortho.xyz);
+        w = (in_world - pc.eye_exponent.xyz) * (pc.texel.w / depth);
+        u0 = max(u0, -depth / pc.texel.w);
+    }
+    // The clip planes cut the slab where they cut the ray (the polygon is cut already).
+    for (int i = 0; i < frame.clip_count.x; ++i) {
+        float c0 = dot(frame.clip_planes[i].xyz, in_world) + frame.clip_planes[i].w;
+        float c1 = dot(frame.clip_planes[i].xyz, w);
+        if (c1 > 0.0) u0 = max(u0, -c0 / c1);
+        else if (c1 < 0.0) u1 = min(u1, -c0 / c1);
+    }
     if (u0 >= u1) discard;
     // STEPS slabs of one step, their ends at u = 2i / STEPS - 1 kept within [u0, u1]; a slab
     // cut short keeps its optical depth per length (its share of a whole step).

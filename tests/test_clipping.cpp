@@ -167,9 +167,10 @@ TEST(Clipping, CropBoxEqualsTheSubVolumePlacedWhereItLay) {
     expect_no_validation_messages(*ctx);
 }
 
-// Two clip planes, one oblique, cut a bricked bc3 volume and a scalar one; the render equals
-// the CPU reference clipped the same way (measured 51.8 dB; bound 45, where the slabs cut at
-// the planes would show), and is far from the unclipped reference (the planes do cut).
+// Two clip planes, one oblique, cut a bricked rgba8 volume and a scalar one; the render equals
+// the CPU reference clipped the same way, and is far from the unclipped reference (the planes
+// do cut). At eight steps a slice the shader cuts each slab at the planes: measured 55.1 dB,
+// bound 50 (slabs that ran up to half a slice past the planes measured 39.4 dB).
 TEST(Clipping, ClipPlanesMatchTheReference) {
     auto ctx = make_context();
     WorkerPool pool(2);
@@ -194,7 +195,7 @@ TEST(Clipping, ClipPlanesMatchTheReference) {
     std::cout << "clip planes: PSNR " << d.psnr << " dB against the clipped reference, " << far.psnr
               << " dB against the unclipped one\n";
     write_png_rgba8(output_dir() + "/clipped_gpu.png", res.picture);
-    EXPECT_GT(d.psnr, 45.0);
+    EXPECT_GT(d.psnr, 50.0);
     EXPECT_LT(far.psnr, d.psnr - 10.0);
     expect_no_validation_messages(*ctx);
 }

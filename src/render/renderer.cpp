@@ -44,6 +44,7 @@ struct Renderer::Impl {
     std::vector<uint32_t> box_set;          // per box: its texture's set (its draw group)
     std::vector<SliceBox> set_hulls;        // per set: what holds its boxes
     GpuBuffer vertices;
+    GpuBuffer frame_uniforms;  // SliceFrameUniforms, host visible, written by begin_frame
     std::optional<RenderTarget> accumulation;  // projection modes
     std::optional<ProjectionResolve> resolve;
     std::optional<EarlyTermination> early;     // composite, front to back
@@ -86,7 +87,11 @@ struct Renderer::Impl {
         : ctx(c),
           target(create_render_target(c, t.width, t.height, vk_format(t.format), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                                       std::string("render target ") + framebuffer_name(t.format))),
-          pipelines(c) {}
+          pipelines(c),
+          frame_uniforms(create_buffer(c, sizeof(SliceFrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true,
+                                       "slice clip planes", MemoryKind::Geometry)) {
+        std::memset(frame_uniforms.mapped(), 0, sizeof(SliceFrameUniforms));
+    }
 
     void ensure_vertex_capacity(VkDeviceSize bytes) {
         if (vertices.size >= bytes && vertices.buffer) return;
@@ -111,7 +116,8 @@ struct Renderer::Impl {
         // Composite slices stand for slabs of several steps, pre-integrated or point-sampled
         // alike; the planes are the scene's, so every volume takes the same steps a slice.
         slabs = !modes.section && !volume_modes.empty() && modes.blend == BlendMode::Composite;
-        update_steps();
+        steps = slabs ? std::max<uint32_t>(modes.steps_per_slice, 1) : 1;
+        for (SliceMode& v : volume_modes) v.steps = int(steps), v.slabs = slabs;
         if (modes.blend == BlendMode::Composite || volumes.empty()) return;
         for (const DrawVolume& v : volumes)
             if (v.tf != volumes.front().tf || !(v.window == volumes.front().window))
@@ -125,16 +131,6 @@ struct Renderer::Impl {
         resolve->set_table(tables_of(volumes.front()));
     }
 
-    // Clip planes cut the polygons, not the slabs: a slab runs past a plane by up to half a
-    // slice. Pre-integrated slabs have always done so; point-sampled ones take one step a
-    // slice while a plane cuts, their one sample on the polygon, as the reference clips.
-    void update_steps() {
-        const bool all_preintegrated =
-            std::all_of(volume_modes.begin(), volume_modes.end(), [](const SliceMode& v) { return v.preintegrated; });
-        const bool several = slabs && (modes.clip_planes.empty() || all_preintegrated);
-        steps = several ? std::max<uint32_t>(modes.steps_per_slice, 1) : 1;
-        for (SliceMode& v : volume_modes) v.steps = int(steps), v.slabs = slabs;
-    }
 
     void write_sets() {
         sets.clear();
@@ -154,7 +150,7 @@ struct Renderer::Impl {
         set_hulls.clear();
         for (uint32_t i : owner) set_hulls.push_back(boxes[i].hull.value_or(boxes[i].box));
         VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * n},
-                                         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, n}};
+                                         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * n}};
         VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
         pi.maxSets = n;
         pi.poolSizeCount = 2;
@@ -176,16 +172,17 @@ struct Renderer::Impl {
                 {pipelines.sampler(), box.texture->view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
                 {pipelines.sampler(), tf.table.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
                 {pipelines.sampler(), tf.preint.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}};
-            VkDescriptorBufferInfo ubo{tf.uniforms.buffer, 0, sizeof(VolumeUniforms)};
-            std::array<VkWriteDescriptorSet, 4> w{};
-            for (uint32_t b = 0; b < 4; ++b) {
+            VkDescriptorBufferInfo ubos[2] = {{tf.uniforms.buffer, 0, sizeof(VolumeUniforms)},
+                                              {frame_uniforms.buffer, 0, sizeof(SliceFrameUniforms)}};
+            std::array<VkWriteDescriptorSet, 5> w{};
+            for (uint32_t b = 0; b < 5; ++b) {
                 w[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
                 w[b].dstSet = sets[i];
                 w[b].dstBinding = b;
                 w[b].descriptorCount = 1;
-                w[b].descriptorType = b == 3 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+                w[b].descriptorType = b >= 3 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
                 if (b < 3) w[b].pImageInfo = &images[b];
-                else w[b].pBufferInfo = &ubo;
+                else w[b].pBufferInfo = &ubos[b - 3];
             }
             vkUpdateDescriptorSets(ctx.device(), uint32_t(w.size()), w.data(), 0, nullptr);
         }
@@ -315,7 +312,12 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
     for (auto& b : m.boxes) slice_boxes.push_back(b.box);
     const bool f2b = m.front_to_back();
     if (f2b && !m.early) m.early.emplace(m.ctx, m.target);
-    m.update_steps();  // the clip planes may have changed (set_clip_planes)
+    // The clip planes cut each slab in the shader, where the geometry cuts the polygons.
+    auto* fu = static_cast<SliceFrameUniforms*>(m.frame_uniforms.mapped());
+    std::memset(fu, 0, sizeof(SliceFrameUniforms));
+    fu->clip_count[0] = int32_t(std::min<std::size_t>(m.modes.clip_planes.size(), kMaxClipPlanes));
+    for (int i = 0; i < fu->clip_count[0]; ++i)
+        for (int c = 0; c < 4; ++c) fu->clip_planes[i][c] = float(m.modes.clip_planes[std::size_t(i)][c]);
     // Segments between mask refreshes fall on plane numbers (multiples of `every`), not on
     // counts of planes drawn, so that leaving out boxes (empty cells, bricks) moves none and
     // changes no pixel.

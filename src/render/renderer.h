@@ -60,8 +60,7 @@ struct RenderModes {
     // Composite: the steps of `step` that one slice stands for, sampled and composited in
     // its shader (shaders/slice.frag, STEPS and SLABS), pre-integrated slabs or point samples
     // alike. The planes are `steps` apart; the slabs, and so the image inside the volume,
-    // are those of one step a slice. While a clip plane cuts a scene with a point-sampled
-    // volume, one step (render/renderer.cpp, update_steps).
+    // are those of one step a slice.
     uint32_t steps_per_slice = 8;
 };
 

@@ -158,6 +158,29 @@ SlicePolygon cut_box(const SliceBox& box, glm::dvec3 normal, double d) {
     return cut_corners(box, world, dist, normal);
 }
 
+namespace {
+
+// `plane` moved back by the furthest a slab of this polygon reaches across it: a slab keeps
+// its part on the kept side (the shader cuts it at the plane), so the polygon keeps every
+// point whose slab reaches the kept side. The slab at p runs p + u w, u in [-1, 1], with w
+// half a slice along the ray (`depth` the plane's distance from the eye along the view axis);
+// n.w is affine in p on the plane, so its largest magnitude is at a vertex.
+ClipPlane slab_reach(const ClipPlane& plane, const SlicePolygon& poly, const Camera& cam, double depth,
+                     double half_step) {
+    const glm::dvec3 n(plane);
+    double reach = cam.orthographic ? std::abs(glm::dot(n, cam.forward)) * half_step : 0.0;
+    if (!cam.orthographic)
+        for (uint32_t i = 0; i < poly.count; ++i) {
+            const glm::dvec3 p(poly.v[i].pos[0], poly.v[i].pos[1], poly.v[i].pos[2]);
+            reach = std::max(reach, std::abs(glm::dot(n, p - cam.eye)) * half_step / depth);
+        }
+    ClipPlane grown = plane;
+    grown.w += reach;
+    return grown;
+}
+
+}  // namespace
+
 void clip_polygon(SlicePolygon& poly, const ClipPlane& plane) {
     if (poly.count == 0) return;
     auto dist = [&](const SliceVertex& v) {
@@ -565,7 +588,8 @@ void build_slice_geometry(SliceGeometry& g, const std::vector<SliceBox>& boxes, 
             std::array<double, 8> dist;
             for (int i = 0; i < 8; ++i) dist[i] = corners[b].depth[i] - d;
             SlicePolygon poly = cut_corners(sliced[b], corners[b].world, dist, n);
-            for (const ClipPlane& c : clip_planes) clip_polygon(poly, c);
+            for (const ClipPlane& c : clip_planes)
+                clip_polygon(poly, grouping.slabs ? slab_reach(c, poly, cam, d - eye_d, step / 2) : c);
             if (poly.count == 0) continue;
             if (!cut && segment_of(k) != segment) {
                 flush();

@@ -160,10 +160,12 @@ UniquePipeline make_pipeline(VkDevice dev, const PipelineDesc& d) {
 
 SlicePipelines::SlicePipelines(VulkanContext& ctx) : ctx_(ctx) {
     VkDevice dev = ctx.device();
-    std::array<VkDescriptorSetLayoutBinding, 4> bindings{};
-    for (uint32_t i = 0; i < 4; ++i) {
+    // 0-2: the volume texture and the TF tables; 3: the volume's uniforms; 4: the frame's
+    // (SliceFrameUniforms).
+    std::array<VkDescriptorSetLayoutBinding, 5> bindings{};
+    for (uint32_t i = 0; i < 5; ++i) {
         bindings[i].binding = i;
-        bindings[i].descriptorType = i == 3 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        bindings[i].descriptorType = i >= 3 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         bindings[i].descriptorCount = 1;
         bindings[i].stageFlags = VK_SHADER_STAGE_FRAGMENT_BIT;
     }
