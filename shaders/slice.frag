@@ -27,6 +27,10 @@ layout(constant_id = 4) const int STEPS = 1;
 // cut to its box and into STEPS slabs of one step; without pre-integration each of them is
 // the sample at its middle. Off: one sample at the slice, a whole step (sections, projections).
 layout(constant_id = 5) const bool SLABS = false;
+// Composite with slabs: the clip planes that cut them (frame.clip_planes[0 .. CLIPS - 1]). A
+// constant, not the uniform count: a loop bounded by a uniform doubled llvmpipe's frame time
+// (MRI brain bc4 231 -> 434 ms) even with no plane.
+layout(constant_id = 6) const int CLIPS = 0;
 
 layout(set = 0, binding = 0) uniform sampler3D volume;
 layout(set = 0, binding = 1) uniform sampler1D tf_table;
@@ -176,7 +180,7 @@ void main() {
         u0 = max(u0, -depth / pc.texel.w);
     }
     // The clip planes cut the slab where they cut the ray (the polygon is cut already).
-    for (int i = 0; i < frame.clip_count.x; ++i) {
+    for (int i = 0; i < CLIPS; ++i) {
         float c0 = dot(frame.clip_planes[i].xyz, in_world) + frame.clip_planes[i].w;
         float c1 = dot(frame.clip_planes[i].xyz, w);
         if (c1 > 0.0) u0 = max(u0, -c0 / c1);

@@ -318,6 +318,7 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
     fu->clip_count[0] = int32_t(std::min<std::size_t>(m.modes.clip_planes.size(), kMaxClipPlanes));
     for (int i = 0; i < fu->clip_count[0]; ++i)
         for (int c = 0; c < 4; ++c) fu->clip_planes[i][c] = float(m.modes.clip_planes[std::size_t(i)][c]);
+    for (SliceMode& v : m.volume_modes) v.clips = m.slabs ? fu->clip_count[0] : 0;  // the pipelines' CLIPS
     // Segments between mask refreshes fall on plane numbers (multiples of `every`), not on
     // counts of planes drawn, so that leaving out boxes (empty cells, bricks) moves none and
     // changes no pixel.

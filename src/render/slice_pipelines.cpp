@@ -194,15 +194,17 @@ VkPipeline SlicePipelines::get(const SliceMode& mode, VkRenderPass pass, bool fr
         VkBool32 preintegrated;
         int32_t shading, blend, steps;
         VkBool32 slabs;
+        int32_t clips;
     } values{mode.source, mode.preintegrated ? VK_TRUE : VK_FALSE, mode.shading, mode.blend, mode.steps,
-             mode.slabs ? VK_TRUE : VK_FALSE};
-    const VkSpecializationMapEntry entries[6] = {{0, offsetof(Constants, source), 4},
+             mode.slabs ? VK_TRUE : VK_FALSE, mode.clips};
+    const VkSpecializationMapEntry entries[7] = {{0, offsetof(Constants, source), 4},
                                                  {1, offsetof(Constants, preintegrated), 4},
                                                  {2, offsetof(Constants, shading), 4},
                                                  {3, offsetof(Constants, blend), 4},
                                                  {4, offsetof(Constants, steps), 4},
-                                                 {5, offsetof(Constants, slabs), 4}};
-    VkSpecializationInfo spec{6, entries, sizeof(values), &values};
+                                                 {5, offsetof(Constants, slabs), 4},
+                                                 {6, offsetof(Constants, clips), 4}};
+    VkSpecializationInfo spec{7, entries, sizeof(values), &values};
 
     VkVertexInputBindingDescription vb{0, sizeof(SliceVertex), VK_VERTEX_INPUT_RATE_VERTEX};
     VkVertexInputAttributeDescription attrs[7] = {

@@ -39,6 +39,7 @@ struct SliceMode {
     int blend = 0;              // 0 composite, 1 max, 2 max of 1 - s, 3 sum, 4 a clip plane's cap
     int steps = 1;              // composite: slabs of one step each that a slice stands for
     bool slabs = false;         // composite: slices stand for slabs cut to their boxes (SLABS)
+    int clips = 0;              // slabs: the clip planes that cut them (CLIPS)
     auto operator<=>(const SliceMode&) const = default;
 };
 
