@@ -3,6 +3,7 @@
 // with the values measured on lavapipe (Mesa 22.3, RGBA32F target: --framebuffer auto).
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <iostream>
 
@@ -56,6 +57,19 @@ CameraParams oblique() {
     return cam;
 }
 
+// The engine crop as `e` through the grayscale TF, seen obliquely at 96x96 and spacing 0.5,
+// with the test's own settings on top.
+PreparedScene engine_scene(Encoding e, const std::function<void(RenderSpec&)>& settings, WorkerPool& pool) {
+    VolumeSpec spec;
+    spec.tf = "grayscale";
+    spec.encoding = e;
+    RenderSpec r;
+    r.width = r.height = 96;
+    r.spacing = 0.5;
+    settings(r);
+    return scene_of(spec, engine_crop(), oblique(), r, pool);
+}
+
 }  // namespace
 
 // Every scalar encoding, post-classified and pre-integrated, unshaded and shaded, on a crop of
@@ -81,15 +95,10 @@ TEST(ScalarRender, EveryScalarEncodingMatchesItsReference) {
         {Encoding::R16, true, true, 57},   {Encoding::Bc4, true, true, 45},  {Encoding::Bc3Gradient, true, true, 37.5},
     };
     for (const Case& c : cases) {
-        VolumeSpec spec;
-        spec.tf = "grayscale";
-        spec.encoding = c.e;
-        RenderSpec r;
-        r.width = r.height = 96;
-        r.spacing = 0.5;
-        r.preintegrated = c.preint;
-        r.shading.enabled = c.shading;
-        PreparedScene s = scene_of(spec, engine_crop(), oblique(), r, pool);
+        PreparedScene s = engine_scene(c.e, [&](RenderSpec& r) {
+            r.preintegrated = c.preint;
+            r.shading.enabled = c.shading;
+        }, pool);
         const std::string name = std::string(encoding_name(c.e)) + (c.preint ? "_preint" : "_post") +
                                  (c.shading ? "_shaded" : "");
         Measured m = against_reference(*ctx, s, 0.05, pool, name);
@@ -296,18 +305,14 @@ TEST(ScalarRender, MipAndMinIpOfARealVolumeMatchTheReference) {
     WorkerPool pool;
     for (BlendMode b : {BlendMode::Mip, BlendMode::MinIp, BlendMode::Average})
         for (Encoding e : {Encoding::R16, Encoding::Bc4}) {
-            VolumeSpec spec;
-            spec.tf = "grayscale";
-            spec.encoding = e;
-            RenderSpec r;
-            r.width = r.height = 96;
-            r.spacing = 0.5;
-            r.blend = b;
-            r.window_level = WindowLevel{128, 256};
-            PreparedScene s = scene_of(spec, engine_crop(), oblique(), r, pool);
+            PreparedScene s = engine_scene(e, [&](RenderSpec& r) {
+                r.blend = b;
+                r.window_level = WindowLevel{128, 256};
+            }, pool);
             const std::string name = std::string(blend_name(b)) + "_" + encoding_name(e);
             Measured m = against_reference(*ctx, s, 0.1, pool, name);
             ReferenceImage ref = render_scene_reference(s, m.result.camera, 0.1, pool);
+            const RenderSpec& r = s.scene.render;
             ImageDiff d = compare_images(rgb_from_rgba8(m.result.picture), std::vector<float>(ref.rgb.begin(), ref.rgb.end()),
                                          r.width, r.height, 4.0);
             const double share = double(d.pixels_over_tolerance) / (r.width * r.height);
@@ -404,15 +409,10 @@ TEST(ScalarRender, TwoStepsASliceDrawTheImageOfOne) {
     for (bool shading : {false, true}) {
         Measured m[2];
         for (uint32_t steps : {1u, 2u}) {
-            VolumeSpec spec;
-            spec.tf = "grayscale";
-            spec.encoding = Encoding::Bc3Gradient;
-            RenderSpec r;
-            r.width = r.height = 96;
-            r.spacing = 0.5;
-            r.steps_per_slice = steps;
-            r.shading.enabled = shading;
-            PreparedScene s = scene_of(spec, engine_crop(), oblique(), r, pool);
+            PreparedScene s = engine_scene(Encoding::Bc3Gradient, [&](RenderSpec& r) {
+                r.steps_per_slice = steps;
+                r.shading.enabled = shading;
+            }, pool);
             m[steps - 1] = against_reference(*ctx, s, 0.05, pool,
                                              "steps_" + std::to_string(steps) + (shading ? "_shaded" : ""));
         }
@@ -439,18 +439,14 @@ TEST(ScalarRender, PointSampledStepsASliceDrawTheImageOfOne) {
     for (Encoding e : {Encoding::Rgba8, Encoding::Bc3, Encoding::Bc4}) {
         Measured m[2];
         for (int k = 0; k < 2; ++k) {
-            VolumeSpec spec;
-            spec.tf = "grayscale";
-            spec.encoding = e;
-            RenderSpec r;
-            r.width = r.height = 96;
-            r.spacing = 0.5;
-            r.preintegrated = false;
-            r.steps_per_slice = k == 0 ? 1 : 8;
-            PreparedScene s = scene_of(spec, engine_crop(), oblique(), r, pool);
+            const uint32_t steps = k == 0 ? 1 : 8;
+            PreparedScene s = engine_scene(e, [&](RenderSpec& r) {
+                r.preintegrated = false;
+                r.steps_per_slice = steps;
+            }, pool);
             m[k] = against_reference(*ctx, s, 0.05, pool,
-                                     std::string("point_steps_") + encoding_name(e) + "_" + std::to_string(r.steps_per_slice));
-            EXPECT_EQ(m[k].result.frame.steps_per_slice, r.steps_per_slice) << encoding_name(e);
+                                     std::string("point_steps_") + encoding_name(e) + "_" + std::to_string(steps));
+            EXPECT_EQ(m[k].result.frame.steps_per_slice, steps) << encoding_name(e);
         }
         EXPECT_NEAR(m[1].diff.psnr, m[0].diff.psnr, 0.3) << encoding_name(e);
         EXPECT_LE(m[1].result.frame.planes, m[0].result.frame.planes / 8 + 2) << encoding_name(e);
