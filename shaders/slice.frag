@@ -45,7 +45,6 @@ layout(set = 0, binding = 3) uniform VolumeUniforms {
 // n.p + d >= 0 are kept.
 layout(set = 0, binding = 4) uniform FrameUniforms {
     vec4 clip_planes[6];
-    ivec4 clip_count;
 } frame;
 
 layout(push_constant) uniform Push {
@@ -69,6 +68,9 @@ layout(location = 0) out vec4 out_color;
 const vec3 kGradientZero = vec3(132.0, 130.0, 132.0) / 255.0;
 
 float scalar_at(vec3 t) { return SOURCE == 3 ? texture(volume, t).a : texture(volume, t).r; }
+
+// Opacity a of a unit path (Δ0, or the 2-D table's step) over a path `exponent` times as long.
+float corrected(float a, float exponent) { return 1.0 - pow(max(1.0 - a, 0.0), exponent); }
 
 // Table coordinate of a value in [0, 1]: entry centres at (i + 0.5) / n.
 float table_coord(float v, float n) { return (v * (n - 1.0) + 0.5) / n; }
@@ -104,7 +106,7 @@ vec4 preintegrated_slab(vec4 f, vec4 b, vec3 centre, vec3 to_eye, float exponent
     if (slab.a <= 0.0) return vec4(0.0);
     // The table holds slabs of its own step; a longer path (oblique ray, or a table of
     // another spacing) scales the optical depth.
-    float a = 1.0 - pow(max(1.0 - slab.a, 0.0), exponent / vol.tables.z);
+    float a = corrected(slab.a, exponent / vol.tables.z);
     vec4 c = vec4(slab.rgb * (a / slab.a), a);
     // The stored gradient: the mean of the slab's two ends.
     if (SHADING == 1) c.rgb = shade(c.rgb, c.a, (0.5 * (f.rgb + b.rgb) - kGradientZero) * (255.0 / 127.0), to_eye);
@@ -118,7 +120,7 @@ vec4 point_sample(vec3 t, vec3 to_eye, float exponent) {
     vec4 s = texture(volume, t);
     if (SOURCE == 0 || SOURCE == 1) {
         if (s.a <= 0.0) return vec4(0.0);
-        float a = 1.0 - pow(max(1.0 - s.a, 0.0), exponent);
+        float a = corrected(s.a, exponent);
         // Premultiplied: filtering bytes keeps rgb <= a; the clamp guards the rounding.
         // Straight: the colour is premultiplied after filtering.
         return SOURCE == 0 ? vec4(min(s.rgb, vec3(s.a)) * (a / s.a), a) : vec4(s.rgb * a, a);
@@ -126,7 +128,7 @@ vec4 point_sample(vec3 t, vec3 to_eye, float exponent) {
     float v = SOURCE == 3 ? s.a : s.r;
     vec4 tv = texture(tf_table, table_coord(v, vol.tables.x));
     if (tv.a <= 0.0) return vec4(0.0);
-    float a = 1.0 - pow(max(1.0 - tv.a, 0.0), exponent);
+    float a = corrected(tv.a, exponent);
     vec4 c = vec4(tv.rgb * a, a);
     if (SHADING == 1) c.rgb = shade(c.rgb, c.a, (s.rgb - kGradientZero) * (255.0 / 127.0), to_eye);
     if (SHADING == 2) c.rgb = shade(c.rgb, c.a, computed_gradient(t), to_eye);

@@ -315,10 +315,10 @@ FrameInfo Renderer::begin_frame(const Camera& cam, glm::dvec3 scene_centre, doub
     // The clip planes cut each slab in the shader, where the geometry cuts the polygons.
     auto* fu = static_cast<SliceFrameUniforms*>(m.frame_uniforms.mapped());
     std::memset(fu, 0, sizeof(SliceFrameUniforms));
-    fu->clip_count[0] = int32_t(std::min<std::size_t>(m.modes.clip_planes.size(), kMaxClipPlanes));
-    for (int i = 0; i < fu->clip_count[0]; ++i)
+    const int clips = int(std::min<std::size_t>(m.modes.clip_planes.size(), kMaxClipPlanes));
+    for (int i = 0; i < clips; ++i)
         for (int c = 0; c < 4; ++c) fu->clip_planes[i][c] = float(m.modes.clip_planes[std::size_t(i)][c]);
-    for (SliceMode& v : m.volume_modes) v.clips = m.slabs ? fu->clip_count[0] : 0;  // the pipelines' CLIPS
+    for (SliceMode& v : m.volume_modes) v.clips = m.slabs ? clips : 0;  // the pipelines' CLIPS
     // Segments between mask refreshes fall on plane numbers (multiples of `every`), not on
     // counts of planes drawn, so that leaving out boxes (empty cells, bricks) moves none and
     // changes no pixel.

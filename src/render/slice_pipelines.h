@@ -25,10 +25,10 @@ struct SlicePushConstants {
 static_assert(sizeof(SlicePushConstants) <= 128, "the push constants every device offers");
 
 // The frame's uniform block of shaders/slice.frag (std140): the clip planes, which cut each
-// slab where they cut the polygons (world space, kept where n.p + d >= 0).
+// slab where they cut the polygons (world space, kept where n.p + d >= 0); how many are in
+// use is the pipelines' CLIPS (SliceMode::clips).
 struct SliceFrameUniforms {
     float clip_planes[kMaxClipPlanes][4];
-    int32_t clip_count[4];  // x: planes in use
 };
 
 // The specialization constants of shaders/slice.frag: what a slice samples and how it blends.
