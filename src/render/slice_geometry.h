@@ -20,7 +20,7 @@ namespace voltex {
 // A box to slice: the unit cube [0,1]^3 mapped into the world, and the texture coordinates
 // its corners take (a brick with a border samples only the inside of its image).
 // `slab_min`..`slab_max`: where the data the box samples ends, in the same texture
-// coordinates (the brick's interior, cut by a crop): pre-integrated slabs stop there, and
+// coordinates (the brick's interior, cut by a crop): composite slabs stop there, and
 // the box's faces that lie on it are grown for them (SliceGrouping::slabs). Other faces
 // border more of the same texture, which the slabs may pass into as samples do.
 struct SliceBox {
@@ -37,7 +37,7 @@ struct SliceVertex {
     // and back samples). Half a slice nearer is the same offset backwards, for perspective
     // rays too (both scale the ray about the eye by the same amount).
     float half_slab[3];
-    // Pre-integrated slabs: the texture box the shader keeps of each slab (the box's
+    // Slabs: the texture box the shader keeps of each slab (the box's
     // slab_min..slab_max), so that no slab passes where its data ends and the slabs of
     // bricks meet exactly at their faces (SliceGrouping::slabs). The same for a whole polygon.
     float box_lo[3], box_hi[3];
@@ -105,8 +105,8 @@ enum class SliceOrder { BackToFront, FrontToBack };
 // among themselves and as one unit in the order. With one cluster, or no hulls, the planes
 // are drawn in order across all groups (plane_starts and plane_numbers are filled then).
 // `segment_planes`: planes per segment (0: one segment).
-// `slabs`: the slices stand for slabs that the shader cuts to each vertex's box (pre-
-// integration): a box is then sliced grown by half a slab along every ray at the faces where
+// `slabs`: the slices stand for slabs that the shader cuts to each vertex's box (every
+// composite render) and at the clip planes: a box is then sliced grown by half a slab along every ray at the faces where
 // its data ends, so that its planes reach every ray whose slab meets it, not only those whose
 // plane does; those faces need no ownership test (own_lo, own_hi), the slab cut decides.
 // Every other face of every box is grown by the same margin and tested for ownership.

@@ -137,7 +137,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
     // projection counts every sample inside the volume, a section shows every value).
     const bool composite = r.blend == BlendMode::Composite && !section;
     const bool fine = r.occupancy_cell > 0 && composite;
-    // A pre-integrated slice's slab reaches half a slice each way, in voxels of the finest
+    // A composite slice's slab reaches half a slice each way, in voxels of the finest
     // volume, so at most as many of any other's: the view's slices (steps_per_slice steps),
     // or its drafts' at one step (steps_for_spacing keeps theirs no further apart than
     // that); a tenth more covers the longer path of oblique perspective rays.

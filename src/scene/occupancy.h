@@ -7,7 +7,7 @@
 // occupancy_apron() voxels of it is: a sample drawn in the cell reads texels up to one voxel
 // away (trilinear filtering), a BC block reaches three voxels beyond a voxel that shows (the
 // decoded alpha of a transparent texel sharing a block with an opaque one may not be 0), and
-// a pre-integrated slice's slab ends half a slice along the ray (draw_boxes in gpu_scene.h
+// a composite slice's slab ends half a slice along the ray (draw_boxes in gpu_scene.h
 // sizes it for the view and its drafts: 2.2 voxels at the default spacing and steps). So
 // skipping a cell never drops a sample that could show.
 #pragma once
