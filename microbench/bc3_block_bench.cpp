@@ -36,9 +36,25 @@ std::vector<Block> general_blocks() {
     return blocks;
 }
 
-void BM_EncodeBc3Block(benchmark::State& state) {
+// Gray blocks as a grayscale TF makes them (straight colour): a gray ramp with a little
+// noise, opacity rising with the gray level. They take the gray fit (bc3_gray_endpoints.h).
+std::vector<Block> gray_blocks() {
+    std::mt19937 rng(9);
+    std::vector<Block> blocks(256);
+    for (Block& b : blocks) {
+        const int lo = int(rng() % 200), span = 4 + int(rng() % 52);
+        for (int t = 0; t < 16; ++t) {
+            const int w = (t % 4 + t / 4) * span / 6;
+            const int v = std::clamp(lo + w + int(rng() % 5) - 2, 0, 255);
+            for (int c = 0; c < 3; ++c) b[std::size_t(t * 4 + c)] = uint8_t(v);
+            b[std::size_t(t * 4 + 3)] = uint8_t(1 + v / 16);
+        }
+    }
+    return blocks;
+}
+
+void encode_blocks(benchmark::State& state, const std::vector<Block>& blocks) {
     const auto q = static_cast<voltex::Bc3Quality>(state.range(0));
-    const std::vector<Block> blocks = general_blocks();
     uint8_t out[16];
     std::size_t i = 0;
     for (auto _ : state) {
@@ -48,7 +64,15 @@ void BM_EncodeBc3Block(benchmark::State& state) {
     state.SetItemsProcessed(int64_t(state.iterations()));
     state.SetLabel(voltex::quality_name(q));
 }
+
+void BM_EncodeBc3Block(benchmark::State& state) { encode_blocks(state, general_blocks()); }
 BENCHMARK(BM_EncodeBc3Block)
+    ->Arg(int(voltex::Bc3Quality::Fast))
+    ->Arg(int(voltex::Bc3Quality::Balanced))
+    ->Arg(int(voltex::Bc3Quality::Best));
+
+void BM_EncodeBc3GrayBlock(benchmark::State& state) { encode_blocks(state, gray_blocks()); }
+BENCHMARK(BM_EncodeBc3GrayBlock)
     ->Arg(int(voltex::Bc3Quality::Fast))
     ->Arg(int(voltex::Bc3Quality::Balanced))
     ->Arg(int(voltex::Bc3Quality::Best));

@@ -12,6 +12,7 @@
 
 #include "classify/classify.h"
 #include "codec/bc3_block.h"
+#include "codec/bc3_gray_endpoints.h"
 #include "scene/gpu_scene.h"
 #include "scene/scene_reference.h"
 #include "scene_support.h"
@@ -78,9 +79,10 @@ double block_mean(const Block& b, int c) {
 }  // namespace
 
 // Gray in, gray out: red and blue decode alike texel by texel (they share 5 bits), and each
-// block's mean green is within 1.75 levels of its mean red (measured 1.63 at worst: the
-// 6-bit grid does not hold every 5-bit value) and within 0.05 over the zoo (measured 0.03 at
-// most). Before this, the squared-error fit put each block's green on its own 6-bit grid.
+// block's mean green is within 1.6 levels of its mean red (measured 1.5 at worst: the 6-bit
+// grid does not hold every 5-bit value; 1.63 with the general fit and the gray correction
+// before gray blocks had a fit of their own) and within 0.05 over the zoo (measured 0.023 at
+// most). Before any of this, the squared-error fit put each block's green on its own grid.
 TEST(Bc3Fidelity, GrayBlocksDecodeGray) {
     const std::vector<Block> zoo = gray_zoo();
     for (Bc3Quality q : kQualities)
@@ -96,9 +98,69 @@ TEST(Bc3Fidelity, GrayBlocksDecodeGray) {
             const double mean = sum / double(zoo.size());
             std::cout << quality_name(q) << ", " << rounding_name(r) << ": mean G - R per block at most " << worst
                       << ", over the zoo " << mean << "\n";
-            EXPECT_LE(worst, 1.75) << quality_name(q) << ", " << rounding_name(r);
+            EXPECT_LE(worst, 1.6) << quality_name(q) << ", " << rounding_name(r);
             EXPECT_LE(std::abs(mean), 0.05) << quality_name(q) << ", " << rounding_name(r);
         }
+}
+
+namespace {
+
+// The squared RGB error of a colour half on a gray block, decoded by rounding to nearest.
+int half_error(const Block& in, const uint8_t colour[8]) {
+    const uint16_t c0 = uint16_t(colour[0] | colour[1] << 8), c1 = uint16_t(colour[2] | colour[3] << 8);
+    const bc::ColourPalette p = bc::colour_palette(c0, c1);
+    const uint32_t idx = uint32_t(colour[4] | colour[5] << 8 | colour[6] << 16 | uint32_t(colour[7]) << 24);
+    int e = 0;
+    for (int i = 0; i < 16; ++i) {
+        const int k = (idx >> (2 * i)) & 3;
+        const int dr = in[4 * i] - p.r[k], dg = in[4 * i + 1] - p.g[k], db = in[4 * i + 2] - p.b[k];
+        e += dr * dr + dg * dg + db * db;
+    }
+    return e;
+}
+
+}  // namespace
+
+// Gray blocks have a fit of their own (bc3_gray_endpoints.h): the red codes searched in a
+// window, each pair scored exactly from thresholds, the greens then picked to keep the mean.
+// On the gray zoo (ramps of up to 24 levels a texel, clamped at 0 and 255, and edges: harder
+// than real blocks), against the same pipeline tried on every one of the 528 red code pairs,
+// the summed squared error is at most 15% above that optimum for best (measured 10.9%), 30%
+// for balanced (25.2%) and 85% for fast (77.4%), and every level is below the general fit
+// followed by keep_gray, what gray blocks had before (measured 0.85x best, 0.91x balanced,
+// 0.97x fast).
+TEST(Bc3Fidelity, GrayFitComesNearItsOptimum) {
+    double total[3] = {0, 0, 0}, general[3] = {0, 0, 0}, optimum = 0;
+    for (const Block& b : gray_zoo()) {
+        bc::Block blk;
+        bc::scalar::load_block(b.data(), blk);
+        if (blk.lo[0] == blk.hi[0]) continue;  // constant colour: the single-colour tables
+        uint8_t out[8];
+        bc::encode_colour_gray<Bc3Quality::Fast>(blk, out), total[0] += half_error(b, out);
+        bc::encode_colour_gray<Bc3Quality::Balanced>(blk, out), total[1] += half_error(b, out);
+        bc::encode_colour_gray<Bc3Quality::Best>(blk, out), total[2] += half_error(b, out);
+        bc::encode_colour<Bc3Quality::Fast>(blk, out), bc::keep_gray(out), general[0] += half_error(b, out);
+        bc::encode_colour<Bc3Quality::Balanced>(blk, out), bc::keep_gray(out), general[1] += half_error(b, out);
+        bc::encode_colour<Bc3Quality::Best>(blk, out), bc::keep_gray(out), general[2] += half_error(b, out);
+        int least = 1 << 30;
+        for (int r0 = 0; r0 < 32; ++r0)
+            for (int r1 = 0; r1 <= r0; ++r1) {
+                bc::GrayIndices gi;
+                bc::gray_fit(blk, r0, r1, gi);
+                int g0, g1;
+                bc::gray_green_codes(r0, r1, gi.count, g0, g1);
+                bc::write_colour(out, bc::pack565(r0, g0, r0), bc::pack565(r1, g1, r1), bc::scalar::pack2(gi.ix));
+                least = std::min(least, half_error(b, out));
+            }
+        optimum += least;
+    }
+    for (int q = 0; q < 3; ++q)
+        std::cout << quality_name(kQualities[q]) << ": " << total[q] / optimum << " x the optimum, "
+                  << total[q] / general[q] << " x the general fit\n";
+    EXPECT_LE(total[2], 1.15 * optimum);
+    EXPECT_LE(total[1], 1.30 * optimum);
+    EXPECT_LE(total[0], 1.85 * optimum);
+    for (int q = 0; q < 3; ++q) EXPECT_LT(total[q], general[q]) << quality_name(kQualities[q]);
 }
 
 // A block's mean colour is what a ray crossing it sums. Classified blocks hold colours of a

@@ -42,7 +42,7 @@ void expect_same_as_scalar(const RgbaVolume& v, const std::string& what) {
 
 // One 4x4 block of each kind in turn: random bytes, narrow boxes, alpha with exact 0 and
 // 255, constant alpha, constant colour, constant blocks, anti-correlated channels,
-// premultiplied ramps, transparent runs. Width 4 * 37 + 2: groups of four, a remainder
+// premultiplied ramps, transparent runs, gray blocks wide and narrow (the gray fit). Width 4 * 37 + 2: groups of four, a remainder
 // and a partial block in every row.
 RgbaVolume block_zoo() {
     RgbaVolume v;
@@ -53,8 +53,8 @@ RgbaVolume block_zoo() {
     for (uint32_t z = 0; z < v.dims[2]; ++z) {
         for (uint32_t by = 0; 4 * by < v.dims[1]; ++by) {
             for (uint32_t bx = 0; 4 * bx < v.dims[0]; ++bx) {
-                const int kind = u(11);
-                int base[4], spread = 1 + u(kind == 1 ? 9 : kind == 9 ? 33 : 256);
+                const int kind = u(13);
+                int base[4], spread = 1 + u(kind == 1 || kind == 12 ? 9 : kind == 9 ? 33 : 256);
                 for (int& b : base) b = u(256);
                 for (uint32_t i = 0; i < 16; ++i) {
                     const uint32_t x = 4 * bx + i % 4, y = 4 * by + i / 4;
@@ -71,6 +71,7 @@ RgbaVolume block_zoo() {
                     case 7: t[1] = 255 - t[0], t[2] = t[0] / 2; break;
                     case 8: t[3] = int(16 * i); for (int c = 0; c < 3; ++c) t[c] = t[3] * base[c] / 255; break;
                     case 10: for (int& c : t) c = 0; break;
+                    case 11: case 12: t[1] = t[2] = t[0]; break;
                     default: break;
                     }
                     uint8_t* p = &v.rgba[4 * ((std::size_t(z) * v.dims[1] + y) * v.dims[0] + x)];

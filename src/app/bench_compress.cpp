@@ -210,10 +210,13 @@ int bench_compress(const CommandArgs& all) {
     for (unsigned t : {1u, 2u, 4u, 6u, 8u, 10u})
         if (t <= std::max(1u, std::thread::hardware_concurrency())) threads.push_back(t);
     std::vector<Bc3Quality> qualities = {Bc3Quality::Fast, Bc3Quality::Balanced, Bc3Quality::Best};
+    std::string only;  // keep the default volumes whose label contains this
     CommandArgs argv;
     for (std::size_t i = 0; i < all.size(); ++i) {
         if (all[i] == "--threads" && i + 1 < all.size()) {
             threads = parse_threads(all[++i]);
+        } else if (all[i] == "--only" && i + 1 < all.size()) {
+            only = all[++i];
         } else if (all[i] == "--quality" && i + 1 < all.size()) {
             qualities.clear();
             for (auto& q : split_list(all[++i])) {
@@ -237,6 +240,8 @@ int bench_compress(const CommandArgs& all) {
     } else {
         Scene ignored = scene_from_args(args);  // still validates and consumes shared options
         volumes = default_volumes();
+        std::erase_if(volumes, [&](const BenchVolume& b) { return b.label.find(only) == std::string::npos; });
+        if (volumes.empty()) throw Error("--only: no benchmark volume's label contains '" + only + "'");
         if (auto tf = args.value("--tf"))
             for (auto& v : volumes) v.spec.tf = *tf;
     }

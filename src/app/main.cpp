@@ -37,7 +37,7 @@ Usage:
   voltex memory [SCENE.json] [--volume ...] [--encoding rgba8,bc3,bc4,r8,r16] [--budget 768MiB]
                 [--json] [--csv F] [--plot F.png] [--images]
                                                       device memory per image, volume, total
-  voltex bench compress [--volume ...] [--threads 1,2,4] [--quality fast,balanced,best] [--peers]
+  voltex bench compress [--volume ... | --only LABEL] [--threads 1,2,4] [--quality fast,balanced,best] [--peers]
                         [--repeats N] [--csv F] [--plot F.png]
                                                       BC3 encoder speed and error, against peers
   voltex bench render [SCENE.json] [--frames 10] [-o F.png] [--csv F] [--plot F.png] [--skipping] [--peers]

@@ -62,13 +62,6 @@ inline void single_colour_endpoints(const ColourSums& m, uint16_t& c0, uint16_t&
 // outliers), its diagonal picked by the signs of the covariance (diagonal_flips),
 // indices by projection. Boxes narrower than two 565 steps take the single-colour
 // endpoints of their centre instead, with the 1/3 interpolant for every texel.
-// Is every texel gray (r = g = b)?
-inline bool is_gray(const Block& blk) {
-    int diff = 0;
-    for (int i = 0; i < 16; ++i) diff |= (blk.r[i] ^ blk.g[i]) | (blk.r[i] ^ blk.b[i]);
-    return diff == 0;
-}
-
 inline void encode_colour_fast(const Block& blk, uint8_t out[8]) {
     int extent = std::max({blk.hi[0] - blk.lo[0], blk.hi[1] - blk.lo[1], blk.hi[2] - blk.lo[2]});
     uint16_t c0, c1;
@@ -285,52 +278,6 @@ inline void encode_colour(const Block& blk, uint8_t out[8]) {
     if constexpr (Q == Bc3Quality::Fast) encode_colour_fast(blk, out);
     else if constexpr (Q == Bc3Quality::Balanced) encode_colour_balanced(blk, out);
     else encode_colour_best(blk, out);
-}
-
-// Gray in, gray out. 565 gives green a sixth bit, so a fit of a gray block by squared error
-// decodes green on its own grid and red and blue on theirs: each block is a little green or
-// magenta, and where the rounding leans one way over a region the picture takes a cast. This
-// keeps the fit's red codes and indices, gives blue the red codes (a fit may leave them a
-// code apart, a tint of its own), and picks each endpoint's green code among the three
-// nearest red's expansion: the pair whose decoded green sums over the block closest to the
-// decoded red (then the closest texel by texel). The block's mean green then equals its mean
-// red to within about a level (the 6-bit grid does not hold every 5-bit value), and over
-// many blocks the differences cancel. BC3 decodes four colours whatever the endpoint order,
-// so changing one channel's codes changes nothing else.
-inline void keep_gray(uint8_t colour[8]) {
-    const uint64_t half = get64(colour);
-    const uint16_t c0 = uint16_t(half), c1 = uint16_t(half >> 16);
-    const uint32_t idx = uint32_t(half >> 32);
-    int count[4] = {0, 0, 0, 0};
-    for (int i = 0; i < 16; ++i) ++count[(idx >> (2 * i)) & 3];
-    const int r0 = code_of(c0, 0), r1 = code_of(c1, 0);
-    const int er0 = expand5(r0), er1 = expand5(r1);
-    const int red[4] = {er0, er1, third(er0, er1), third(er1, er0)};
-    // The green code nearest a red code's expansion: round(expand5(r) * 63 / 255).
-    auto green_for = [](int r5) { return (expand5(r5) * 63 + 127) / 255; };
-    const int g0 = green_for(r0), g1 = green_for(r1);
-    int best_x = g0, best_y = g1;
-    int best_sum = -1, best_abs = 0;
-    // Only green changes, so only green's palette is computed (9 candidate pairs a block).
-    for (int d0 = -1; d0 <= 1; ++d0)
-        for (int d1 = -1; d1 <= 1; ++d1) {
-            const int x = g0 + d0, y = g1 + d1;
-            if (x < 0 || x > 63 || y < 0 || y > 63) continue;
-            const int ex = expand6(x), ey = expand6(y);
-            const int green[4] = {ex, ey, third(ex, ey), third(ey, ex)};
-            int sum = 0, abs_sum = 0;
-            for (int k = 0; k < 4; ++k) {
-                const int d = green[k] - red[k];
-                sum += count[k] * d;
-                abs_sum += count[k] * (d < 0 ? -d : d);
-            }
-            sum = sum < 0 ? -sum : sum;
-            if (best_sum < 0 || sum < best_sum || (sum == best_sum && abs_sum < best_abs))
-                best_sum = sum, best_abs = abs_sum, best_x = x, best_y = y;
-        }
-    const uint16_t n0 = with_code(with_code(c0, 1, best_x), 2, r0);
-    const uint16_t n1 = with_code(with_code(c1, 1, best_y), 2, r1);
-    write_colour(colour, n0, n1, idx);
 }
 
 // A block of one colour: the single-colour tables, index 2 everywhere.

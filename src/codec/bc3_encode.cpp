@@ -11,6 +11,7 @@
 #include "codec/bc3_alpha_endpoints.h"
 #include "codec/bc3_block.h"
 #include "codec/bc3_colour_endpoints.h"
+#include "codec/bc3_gray_endpoints.h"
 
 namespace voltex {
 namespace {
@@ -31,9 +32,14 @@ Bc3BlockKind encode_loaded_block(const Block& blk, uint8_t out[16]) {
     const bool flat_alpha = blk.lo[3] == blk.hi[3];
     if (flat_alpha) bc::write_alpha(out, blk.lo[3], blk.lo[3], 0);  // a0 = a1: 6-value mode, entry 0 exact
     else bc::encode_alpha<Q>(blk.a, blk.lo[3], blk.hi[3], out);
-    if (flat_colour) bc::encode_colour_single(blk.lo[0], blk.lo[1], blk.lo[2], out + 8);
-    else bc::encode_colour<Q>(blk, out + 8);
-    if (bc::is_gray(blk)) bc::keep_gray(out + 8);
+    if (flat_colour) {
+        bc::encode_colour_single(blk.lo[0], blk.lo[1], blk.lo[2], out + 8);
+        if (blk.lo[0] == blk.lo[1] && blk.lo[0] == blk.lo[2]) bc::keep_gray(out + 8);
+    } else if (bc::is_gray(blk)) {
+        bc::encode_colour_gray<Q>(blk, out + 8);
+    } else {
+        bc::encode_colour<Q>(blk, out + 8);
+    }
     return flat_colour && flat_alpha ? Bc3BlockKind::Constant : Bc3BlockKind::General;
 }
 
