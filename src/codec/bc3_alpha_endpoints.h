@@ -85,12 +85,27 @@ inline void descend_alpha(const uint8_t a[16], AlphaFit& best) {
     }
 }
 
-// Squared error of the indices `ix` for endpoints a0, a1 under both roundings of the
-// interpolants (bc_format.h): the error a block has on the decoders users have.
-inline uint32_t alpha_error_both_roundings(const uint8_t a[16], int a0, int a1, const Indices& ix) {
+// The palettes of an endpoint pair under both roundings of the interpolants (bc_format.h),
+// computed again only when the pair changes: the steps after the fit below read them up to
+// nine times a block (2.4% of balanced's instructions on the MRI brain, callgrind).
+struct AlphaPalettes {
+    int a0 = -1, a1 = -1;
     uint8_t pn[8], pt[8];
-    alpha_palette(a0, a1, pn, Rounding::Nearest);
-    alpha_palette(a0, a1, pt, Rounding::Truncate);
+    const AlphaPalettes& of(int x0, int x1) {
+        if (x0 != a0 || x1 != a1) {
+            a0 = x0, a1 = x1;
+            alpha_palette(x0, x1, pn, Rounding::Nearest);
+            alpha_palette(x0, x1, pt, Rounding::Truncate);
+        }
+        return *this;
+    }
+};
+
+// Squared error of the indices `ix` for endpoints a0, a1 under both roundings of the
+// interpolants: the error a block has on the decoders users have.
+inline uint32_t alpha_error_both_roundings(const uint8_t a[16], int a0, int a1, const Indices& ix,
+                                           AlphaPalettes& pal) {
+    const uint8_t *pn = pal.of(a0, a1).pn, *pt = pal.pt;
     uint32_t e = 0;
     for (int i = 0; i < 16; ++i) {
         const int dn = pn[ix.k[i]] - a[i], dt = pt[ix.k[i]] - a[i];
@@ -100,9 +115,8 @@ inline uint32_t alpha_error_both_roundings(const uint8_t a[16], int a0, int a1, 
 }
 
 // Signed error sum of `fit` (a decoder rounding to nearest).
-inline int alpha_error_sum(const uint8_t a[16], const AlphaFit& fit) {
-    uint8_t p[8];
-    alpha_palette(fit.a0, fit.a1, p);
+inline int alpha_error_sum(const uint8_t a[16], const AlphaFit& fit, AlphaPalettes& pal) {
+    const uint8_t* p = pal.of(fit.a0, fit.a1).pn;
     int sum = 0;
     for (int i = 0; i < 16; ++i) sum += p[fit.ix.k[i]] - a[i];
     return sum;
@@ -114,8 +128,8 @@ inline int alpha_error_sum(const uint8_t a[16], const AlphaFit& fit) {
 // lower entry and round down, and the picture comes out dark. Shifting both endpoints by the
 // mean error (a least-squares intercept) removes that at no cost in squared error when it
 // fits; it is kept where the squared error under both roundings does not grow.
-inline void centre_alpha(const uint8_t a[16], AlphaFit& best) {
-    const int sum = alpha_error_sum(a, best);
+inline void centre_alpha(const uint8_t a[16], AlphaFit& best, AlphaPalettes& pal) {
+    const int sum = alpha_error_sum(a, best, pal);
     if (sum > -8 && sum < 8) return;  // mean within half a level
     const int shift = -(sum >= 0 ? (sum + 8) / 16 : -((-sum + 8) / 16));
     const bool six = best.a0 <= best.a1;
@@ -123,9 +137,8 @@ inline void centre_alpha(const uint8_t a[16], AlphaFit& best) {
     if (lo < 0 || hi > 255 || (!six && lo == hi)) return;
     AlphaFit moved;
     try_alpha(a, lo, hi, six, moved);
-    if (alpha_error_both_roundings(a, moved.a0, moved.a1, moved.ix) <=
-        alpha_error_both_roundings(a, best.a0, best.a1, best.ix))
-        best = moved;
+    const uint32_t before = alpha_error_both_roundings(a, best.a0, best.a1, best.ix, pal);
+    if (alpha_error_both_roundings(a, moved.a0, moved.a1, moved.ix, pal) <= before) best = moved;
 }
 
 // An 8-value range that is a multiple of 7 has whole-number interpolants, which every decoder
@@ -135,11 +148,11 @@ inline void centre_alpha(const uint8_t a[16], AlphaFit& best) {
 // (7k and 7k + 7 for a range of 7k + r, centred on the fit) compete with the fit, all scored
 // under both roundings together. Only ranges under 36 are tried: above, a level is a small
 // part of a step, and the search cost balanced 17% of its time on the MRI brain.
-inline void prefer_whole_steps(const uint8_t a[16], AlphaFit& best) {
+inline void prefer_whole_steps(const uint8_t a[16], AlphaFit& best, AlphaPalettes& pal) {
     if (best.a0 <= best.a1) return;  // 6-value mode: its 0 and 255 are exact already
     const int lo = best.a1, d = best.a0 - best.a1;
     if (d % 7 == 0 || d >= 36) return;
-    uint32_t err = alpha_error_both_roundings(a, best.a0, best.a1, best.ix);
+    uint32_t err = alpha_error_both_roundings(a, best.a0, best.a1, best.ix, pal);
     for (int k = std::max(d / 7, 1); k <= d / 7 + 1 && 7 * k <= 255; ++k) {
         const int w = 7 * k;
         const int l = std::clamp(lo + (d - w) / 2, 0, 255 - w);
@@ -171,21 +184,22 @@ inline bool encode_alpha_small_range(const uint8_t a[16], int lo, int hi, uint8_
 // far more faint texels than dense ones), a small negative bias per block that hundreds of
 // samples a ray turn into a darker picture (VolPack MRI head, balanced: picture 52.6 -> 53.6 dB
 // on a rounding decoder, 51.2 -> 52.2 on a truncating one; texel PSNR unchanged).
-inline void balance_alpha(const uint8_t a[16], AlphaFit& best) {
+inline void balance_alpha(const uint8_t a[16], AlphaFit& best, AlphaPalettes& pal) {
     // Only blocks whose palette steps are at most 8 levels (faint and soft tissue, where the
     // bias adds up over hundreds of samples): in wider ones a moved texel costs a wide step.
     const int span = std::abs(best.a0 - best.a1);
     if (span > (best.a0 > best.a1 ? 56 : 40)) return;
-    uint8_t pn[8], pt[8];
-    alpha_palette(best.a0, best.a1, pn, Rounding::Nearest);
-    alpha_palette(best.a0, best.a1, pt, Rounding::Truncate);
+    const uint8_t *pn = pal.of(best.a0, best.a1).pn, *pt = pal.pt;
     int mid[8];  // twice the decoders' mean value of each entry
     for (int k = 0; k < 8; ++k) mid[k] = pn[k] + pt[k];
-    // Entries in order of value, and each entry's place in that order.
-    int order[8], place[8];
-    for (int k = 0; k < 8; ++k) order[k] = k;
-    std::sort(order, order + 8, [&](int x, int y) { return mid[x] < mid[y]; });
-    for (int r = 0; r < 8; ++r) place[order[r]] = r;
+    // Entries in order of value, and each entry's place in that order: fixed by the mode,
+    // as the interpolants run from a0 to a1 (8 values: a1, the interpolants from a1's side,
+    // a0; 6 values: 0, a0, the interpolants, a1, 255). Sorting the values instead was 6% of
+    // balanced's instructions on the MRI brain (callgrind), for the same bytes.
+    static constexpr int kOrder[2][8] = {{1, 7, 6, 5, 4, 3, 2, 0}, {6, 0, 2, 3, 4, 5, 1, 7}};
+    static constexpr int kPlace[2][8] = {{7, 0, 6, 5, 4, 3, 2, 1}, {1, 6, 2, 3, 4, 5, 0, 7}};
+    const int* order = kOrder[best.a0 <= best.a1];
+    const int* place = kPlace[best.a0 <= best.a1];
     int sum = 0;  // in half levels
     for (int i = 0; i < 16; ++i) sum += mid[best.ix.k[i]] - 2 * a[i];
     for (int round = 0; round < 16 && (sum > 4 || sum < -4); ++round) {
@@ -242,9 +256,10 @@ inline void encode_alpha(const uint8_t a[16], int lo, int hi, uint8_t out[8]) {
         refine_alpha(a, best, 3);
         descend_alpha(a, best);
     }
-    centre_alpha(a, best);
-    prefer_whole_steps(a, best);
-    balance_alpha(a, best);
+    AlphaPalettes pal;
+    centre_alpha(a, best, pal);
+    prefer_whole_steps(a, best, pal);
+    balance_alpha(a, best, pal);
     write_alpha(out, best.a0, best.a1, simd::pack3(best.ix));
 }
 
