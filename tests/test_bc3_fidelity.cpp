@@ -336,17 +336,20 @@ CameraParams side_view() {
 void expect_no_cast(const Fidelity& f, const std::string& name) {
     EXPECT_LE(f.vs_rgba8.chroma_gr, 0.5) << name;
     EXPECT_LE(f.vs_rgba8.chroma_gb, 0.5) << name;
-    for (double b : f.vs_rgba8.bias) EXPECT_LE(std::abs(b), 1.25) << name;
+    for (double b : f.vs_rgba8.bias) EXPECT_LE(std::abs(b), 1.0) << name;
     for (double b : f.bc3_bias.bias) EXPECT_LE(std::abs(b), 1.0) << name;
 }
 
 }  // namespace
 
 // A grayscale TF on 16-bit CT and on MRI at the defaults: bc3 against rgba8 at most 0.5/255
-// mean chroma (|G-R|, |G-B|), and bc3 within 1/255 of the reference in every channel's mean.
-// Measured on lavapipe: CT head crop chroma 0.26 / 0.26 against rgba8, bias -0.53 / -0.59 /
-// -0.53 against the reference; MRI brain crop chroma 0.46, bias -0.21 / -0.25 / -0.21
-// (before: a green cast of 5/255 over the foreground, red and blue 6.9/255 dark).
+// mean chroma (|G-R|, |G-B|) and 1/255 of mean bias in every channel, and bc3 within 1/255
+// of the reference in every channel's mean. Measured on lavapipe (2026-12-18, with the gray
+// fit): CT head crop chroma 0.28 against rgba8, bias -0.84 / -0.85 / -0.84 against rgba8 and
+// -0.50 / -0.51 / -0.50 against the reference; MRI brain crop chroma 0.41, bias -0.56 / -0.53
+// / -0.56 and -0.68 / -0.65 / -0.68; InVesalius cranium crop chroma 0.25, bias -0.78 / -0.82
+// / -0.78 and -0.59 / -0.63 / -0.59 (before any of this work: a green cast of 5/255 over the
+// foreground, red and blue 6.9/255 dark).
 TEST(Bc3Fidelity, GrayscaleCtAndMriHaveNoCast) {
     VOLTEX_REQUIRE(std::filesystem::exists(shared_data("CThead_256x256x113_int16be.raw.gz")), "../shared/data/CThead");
     auto ctx = make_context();

@@ -113,8 +113,8 @@ constexpr bool gray_thresholds(const GrayLines& l, int t[3]) {
     return t[0] < t[1] && t[1] < t[2];
 }
 
-// The thresholds of every red code pair r0 >= r1, built at compile time: three divisions
-// a pair are most of an evaluation's time otherwise. t[3] = 1 where they are valid.
+// The thresholds of every red code pair r0 >= r1, built at compile time, so that an
+// evaluation does no division. t[3] = 1 where they are valid.
 struct GrayThresholdTable {
     int16_t t[32][32][4];
 };

@@ -6,7 +6,6 @@
 
 namespace voltex::bc {
 
-
 // Indices with the number of texels on each palette entry.
 struct GrayIndices {
     Indices ix;
@@ -43,7 +42,6 @@ inline void gray_indices(const int16_t v[16], const int t[3], GrayIndices& gi) {
         ++gi.count[k];
     }
 }
-
 }  // namespace scalar
 
 #if VOLTEX_BC_SSE2
