@@ -67,6 +67,27 @@ TEST(Bc3Gpu, DeviceDecodesWhatWeDecode) {
     expect_no_validation_messages(*ctx);
 }
 
+// Textures uploaded together through a staging ring whose slots hold two or three z slices
+// (many slabs, each slot reused while the device may still copy the other) read back exactly
+// what each gives uploaded alone in one slab: no slab lost, overwritten or out of place.
+TEST(Bc3Gpu, StagingRingSlabsLandWhereTheyBelong) {
+    auto ctx = make_context();
+    WorkerPool pool;
+    const RgbaVolume a = test_texels({37, 29, 11}), b = test_texels({20, 12, 7});
+    const EncodedTexture ta = *encode_texture(a, Encoding::Bc3, Bc3Quality::Fast, pool);
+    const EncodedTexture tb = *encode_texture(b, Encoding::Rgba8, Bc3Quality::Fast, pool);
+    const VkDeviceSize slice_a = encoded_size(Encoding::Bc3, {37, 29, 1});
+    const std::vector<GpuImage> ring = upload_volume_textures(*ctx, {{&ta, "ring a"}, {&tb, "ring b"}}, 5 * slice_a, 2);
+    ASSERT_EQ(ring.size(), 2u);
+    const GpuImage alone_a = upload_volume_texture(*ctx, ta, "alone a"), alone_b = upload_volume_texture(*ctx, tb, "alone b");
+    EXPECT_EQ(fetch_texels(*ctx, ring[0]), fetch_texels(*ctx, alone_a));
+    EXPECT_EQ(fetch_texels(*ctx, ring[1]), fetch_texels(*ctx, alone_b));
+    const std::vector<float> rgba = fetch_texels(*ctx, ring[1]);
+    ASSERT_EQ(rgba.size(), b.rgba.size());
+    for (std::size_t i = 0; i < rgba.size(); ++i) ASSERT_EQ(std::lround(rgba[i] * 255.0f), b.rgba[i]) << "texel value " << i;
+    expect_no_validation_messages(*ctx);
+}
+
 // The default scene in BC3 against the same scene in RGBA8. Bound: PSNR >= 27 dB and a mean
 // signed difference no darker than -8/255 per channel (measured 29.0 dB, -5.7/255 on red with
 // the balanced encoder). The error is mostly a bias, not noise: the skin is classified with

@@ -21,14 +21,19 @@ void VulkanContext::submit_and_wait(const std::string& what, const std::function
     vk_check(vkEndCommandBuffer(cb), "vkEndCommandBuffer");
     UniqueFence fence = make_fence(device_);
     VkFence fence_raw = fence;
+    submit(what, cb, fence_raw);
+    const VkResult r = vkWaitForFences(device_, 1, &fence_raw, VK_TRUE, UINT64_MAX);
+    if (r != VK_SUCCESS) throw Error("Vulkan: submitting " + what + " failed: " + vk_result_name(r));
+}
+
+void VulkanContext::submit(const std::string& what, VkCommandBuffer cb, VkFence fence) {
     VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cb;
     // An injected loss stands in for the driver's before anything reaches the queue, so the
     // recorded work is dropped the way a lost device drops it.
     const bool injected = faults_.should_fail(FaultPoint::Submission);
-    VkResult r = injected ? VK_ERROR_DEVICE_LOST : vkQueueSubmit(queue_, 1, &si, fence);
-    if (r == VK_SUCCESS) r = vkWaitForFences(device_, 1, &fence_raw, VK_TRUE, UINT64_MAX);
+    const VkResult r = injected ? VK_ERROR_DEVICE_LOST : vkQueueSubmit(queue_, 1, &si, fence);
     if (r != VK_SUCCESS)
         throw Error("Vulkan: submitting " + what + " failed: " + vk_result_name(r) +
                     (injected ? " (injected fault)" : ""));

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "gpu/staging_ring.h"
+
 namespace voltex {
 
 VkFormat vk_format(Encoding e) {
@@ -39,13 +41,16 @@ void check_uploadable(VulkanContext& ctx, const EncodedTexture& tex, const Image
                     " bytes, expected " + std::to_string(encoded_size(tex.encoding, tex.dims)));
 }
 
-// The copy of z slices [z0, z0 + nz) from the start of `staging` into `img`, with the
-// transitions around it (from UNDEFINED for the first slab).
+// The copy of z slices [z0, z0 + nz) from the start of `staging` into `img`: the first slab
+// takes the image from UNDEFINED to TRANSFER_DST_OPTIMAL, the last to SHADER_READ_ONLY_OPTIMAL.
+// The slabs between stay in TRANSFER_DST_OPTIMAL: their copies write disjoint slices, so
+// copies queued one after another need no barrier between them.
 void record_slab_copy(VkCommandBuffer cb, VkBuffer staging, VkImage img, const std::array<uint32_t, 3>& dims,
                       uint32_t z0, uint32_t nz) {
-    VkImageLayout from = z0 == 0 ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    transition_image(cb, img, from, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0,
-                     VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+    if (z0 == 0)
+        transition_image(cb, img, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                         VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_ACCESS_TRANSFER_WRITE_BIT);
     VkBufferImageCopy region{};
     region.bufferOffset = 0;
     region.bufferRowLength = 0;  // tightly packed: rows of whole blocks for BC3
@@ -54,31 +59,54 @@ void record_slab_copy(VkCommandBuffer cb, VkBuffer staging, VkImage img, const s
     region.imageOffset = {0, 0, int32_t(z0)};
     region.imageExtent = {dims[0], dims[1], nz};
     vkCmdCopyBufferToImage(cb, staging, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    transition_image(cb, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                     VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
-                     VK_ACCESS_SHADER_READ_BIT);
+    if (z0 + nz == dims[2])
+        transition_image(cb, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                         VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
 }
 
 }  // namespace
 
+std::vector<GpuImage> upload_volume_textures(VulkanContext& ctx, const std::vector<TextureUpload>& uploads,
+                                             VkDeviceSize staging_limit, uint32_t staging_slots) {
+    std::vector<GpuImage> images;  // before the ring: on an error the ring waits, then these go
+    if (uploads.empty()) return images;
+    // Slots of the staging limit shared out, but no larger than the largest texture needs,
+    // and never smaller than one z slice of any.
+    VkDeviceSize slot = 0, slice_max = 0;
+    for (const TextureUpload& u : uploads) {
+        slot = std::max<VkDeviceSize>(slot, u.texture->bytes.size());
+        slice_max = std::max(slice_max, encoded_size(u.texture->encoding, {u.texture->dims[0], u.texture->dims[1], 1}));
+    }
+    slot = std::max(std::min(slot, staging_limit / staging_slots), slice_max);
+    const std::string ring_purpose =
+        uploads[0].purpose + (uploads.size() > 1 ? " and " + std::to_string(uploads.size() - 1) + " more" : "");
+    StagingRing ring(ctx, slot, staging_slots, ring_purpose);
+    images.reserve(uploads.size());
+    for (const TextureUpload& u : uploads) {
+        const EncodedTexture& tex = *u.texture;
+        const ImageDesc desc = volume_image_desc(tex.encoding, tex.dims);
+        check_uploadable(ctx, tex, desc, u.purpose);
+        images.push_back(create_image(ctx, desc, u.purpose, MemoryKind::VolumeTexture));
+        const VkImage img = images.back().image;
+        const VkDeviceSize slice_bytes = encoded_size(tex.encoding, {tex.dims[0], tex.dims[1], 1});
+        const uint32_t slab = uint32_t(std::clamp<VkDeviceSize>(slot / slice_bytes, 1, tex.dims[2]));
+        for (uint32_t z0 = 0; z0 < tex.dims[2]; z0 += slab) {
+            const uint32_t nz = std::min(slab, tex.dims[2] - z0);
+            const StagingRing::Slot s = ring.acquire(slice_bytes * nz, u.purpose);
+            std::memcpy(s.mapped, tex.bytes.data() + slice_bytes * z0, slice_bytes * nz);
+            ring.submit(s, "the upload to " + u.purpose,
+                        [&](VkCommandBuffer cb) { record_slab_copy(cb, s.buffer, img, tex.dims, z0, nz); });
+        }
+    }
+    ring.finish("the upload to " + ring_purpose);
+    return images;
+}
+
 GpuImage upload_volume_texture(VulkanContext& ctx, const EncodedTexture& tex, std::string purpose,
                                VkDeviceSize staging_limit) {
-    const ImageDesc desc = volume_image_desc(tex.encoding, tex.dims);
-    check_uploadable(ctx, tex, desc, purpose);
-    GpuImage img = create_image(ctx, desc, purpose, MemoryKind::VolumeTexture);
-    const VkDeviceSize slice_bytes = encoded_size(tex.encoding, {tex.dims[0], tex.dims[1], 1});
-    const uint32_t slab = uint32_t(std::clamp<VkDeviceSize>(staging_limit / slice_bytes, 1, tex.dims[2]));
-    GpuBuffer staging = create_buffer(ctx, slice_bytes * slab, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                                      true, "staging for " + purpose, MemoryKind::Staging);
-
-    for (uint32_t z0 = 0; z0 < tex.dims[2]; z0 += slab) {
-        const uint32_t nz = std::min(slab, tex.dims[2] - z0);
-        ctx.begin_upload(slice_bytes * nz, purpose);
-        std::memcpy(staging.mapped(), tex.bytes.data() + slice_bytes * z0, slice_bytes * nz);
-        ctx.submit_and_wait("the upload to " + purpose,
-                            [&](VkCommandBuffer cb) { record_slab_copy(cb, staging.buffer, img.image, tex.dims, z0, nz); });
-    }
-    return img;
+    std::vector<GpuImage> images = upload_volume_textures(ctx, {{&tex, std::move(purpose)}}, staging_limit);
+    return std::move(images[0]);
 }
 
 PendingTextureUpload::PendingTextureUpload(VulkanContext& ctx, const EncodedTexture& tex, std::string purpose)

@@ -1,6 +1,7 @@
 // Uploading encoded volume textures into sampled 3D images through a staging buffer.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "codec/texture_encoding.h"
 #include "gpu/gpu_resources.h"
@@ -11,10 +12,22 @@ VkFormat vk_format(Encoding e);  // R8G8B8A8_UNORM, BC3_UNORM_BLOCK, R8_UNORM, R
 
 ImageDesc volume_image_desc(Encoding e, const std::array<uint32_t, 3>& dims);
 
-// Creates the image and fills it, in z slabs of at most `staging_limit` bytes so the staging
-// buffer stays small next to the texture. BC3 copy regions are block-aligned; the last block
-// row/column may overhang the image edge as Vulkan allows. Leaves the image in
-// SHADER_READ_ONLY_OPTIMAL. Throws voltex::Error if the device cannot sample the format in 3D.
+// A texture to upload and what it is for (in errors and the memory ledger).
+struct TextureUpload {
+    const EncodedTexture* texture;
+    std::string purpose;
+};
+
+// Creates the images and fills them, in z slabs through a ring of `staging_slots` staging
+// buffers that share `staging_limit` bytes (gpu/staging_ring.h): the next slab is copied on
+// the host while the device copies the last, the textures one after another through the one
+// ring. BC3 copy regions are block-aligned; the last block row/column may overhang the image
+// edge as Vulkan allows. Leaves the images in SHADER_READ_ONLY_OPTIMAL, every copy finished.
+// Throws voltex::Error if the device cannot sample a format in 3D.
+std::vector<GpuImage> upload_volume_textures(VulkanContext& ctx, const std::vector<TextureUpload>& uploads,
+                                             VkDeviceSize staging_limit = VkDeviceSize(64) << 20,
+                                             uint32_t staging_slots = 2);
+// One texture the same way.
 GpuImage upload_volume_texture(VulkanContext& ctx, const EncodedTexture& tex, std::string purpose,
                                VkDeviceSize staging_limit = VkDeviceSize(64) << 20);
 

@@ -72,6 +72,9 @@ public:
     // Records commands into a one-time command buffer, submits it and waits. `what` names the
     // work in errors ("the upload to volume 0 brick 2 ...").
     void submit_and_wait(const std::string& what, const std::function<void(VkCommandBuffer)>& record);
+    // Submits the recorded `cb` to signal `fence`, without waiting (a staging ring's copies).
+    // Throws voltex::Error naming `what` if the submission fails; then nothing was queued.
+    void submit(const std::string& what, VkCommandBuffer cb, VkFence fence);
     // Called before each staging copy of `bytes` to `purpose`: where fault injection fails
     // an upload. Throws voltex::Error naming both.
     void begin_upload(VkDeviceSize bytes, const std::string& purpose);

@@ -51,14 +51,13 @@ uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene) {
 
 std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolume& v, std::size_t index) {
     const VolumeTextures& t = v.textures;
-    std::vector<GpuImage> images;
-    images.reserve(t.bricks.size());
-    for (std::size_t k = 0; k < t.bricks.size(); ++k) {
-        std::string purpose = "volume " + std::to_string(index) + " brick " + std::to_string(k) + " '" + v.spec.path +
-                              "' (" + encoding_name(t.bricks[k].texture.encoding) + ")";
-        images.push_back(upload_volume_texture(ctx, t.bricks[k].texture, purpose));
-    }
-    return images;
+    std::vector<TextureUpload> uploads;
+    uploads.reserve(t.bricks.size());
+    for (std::size_t k = 0; k < t.bricks.size(); ++k)
+        uploads.push_back({&t.bricks[k].texture, "volume " + std::to_string(index) + " brick " + std::to_string(k) +
+                                                     " '" + v.spec.path + "' (" +
+                                                     encoding_name(t.bricks[k].texture.encoding) + ")"});
+    return upload_volume_textures(ctx, uploads);
 }
 
 GpuVolume upload_volume(VulkanContext& ctx, const PreparedVolume& v, std::size_t index, const Shading& shading) {
