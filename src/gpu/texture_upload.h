@@ -1,4 +1,4 @@
-// Uploading encoded volume textures into sampled 3D images through a staging buffer.
+// Uploading encoded volume textures into sampled 3D images through staging buffers.
 #pragma once
 #include <string>
 #include <vector>
