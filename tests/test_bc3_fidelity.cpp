@@ -126,7 +126,7 @@ int half_error(const Block& in, const uint8_t colour[8]) {
 // On the gray zoo (ramps of up to 24 levels a texel, clamped at 0 and 255, and edges: harder
 // than real blocks), against the same pipeline tried on every one of the 528 red code pairs,
 // the summed squared error is at most 15% above that optimum for best (measured 10.9%), 30%
-// for balanced (25.2%) and 85% for fast (77.4%), and every level is below the general fit
+// for balanced (25.2%) and 85% for fast (78.4%), and every level is below the general fit
 // followed by keep_gray, what gray blocks had before (measured 0.85x best, 0.91x balanced,
 // 0.97x fast).
 TEST(Bc3Fidelity, GrayFitComesNearItsOptimum) {

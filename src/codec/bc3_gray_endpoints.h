@@ -12,7 +12,7 @@
 // enough to search a window of red code pairs exactly.
 //   fast      the inset box of the values (as bc3_colour_endpoints.h), nearest codes;
 //             boxes narrower than two 5-bit steps take the single-colour endpoints of
-//             their centre.
+//             their centre; the greens by the linear rule (gray_green_codes_fast).
 //   balanced  fast's pair and the single-colour pair of the mean, then the +-1 window of
 //             red code pairs around the better one.
 //   best      balanced's two, five pairs whose interpolated entries fall on the block's
@@ -68,6 +68,39 @@ inline int gray_green_codes(int r0, int r1, const int count[4], int& g0, int& g1
                 best_sum = sum, best_abs = abs_sum, g0 = x, g1 = y;
         }
     return best_sum;
+}
+
+// Fast's green codes: gray_green_codes with the interpolants' rounding left out, so that the
+// block's green minus red sum is linear in the two endpoints' offsets: 3 x the sum is
+// A dx + B dy, A = 3 n0 + 2 n2 + n3 and B = 3 n1 + n2 + 2 n3 texel thirds on each endpoint,
+// dx and dy the endpoints' decoded green minus red. The same nine candidates, in the same
+// order.
+struct GrayGreenOffsets {
+    int8_t d[32][3];  // expand6(code) - expand5(r) for code gray_green(r) - 1 .. + 1, clamped
+};
+
+constexpr GrayGreenOffsets make_gray_green_offsets() {
+    GrayGreenOffsets t{};
+    for (int r = 0; r < 32; ++r)
+        for (int k = 0; k < 3; ++k)
+            t.d[r][k] = int8_t(expand6(std::clamp(gray_green(r) + k - 1, 0, 63)) - expand5(r));
+    return t;
+}
+
+inline constexpr GrayGreenOffsets kGrayGreenOffsets = make_gray_green_offsets();
+
+inline void gray_green_codes_fast(int r0, int r1, const int count[4], int& g0, int& g1) {
+    const int a = 3 * count[0] + 2 * count[2] + count[3], b = 3 * count[1] + count[2] + 2 * count[3];
+    const int8_t* dx = kGrayGreenOffsets.d[r0];
+    const int8_t* dy = kGrayGreenOffsets.d[r1];
+    int best = -1, best_key = 0;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            const int sum = a * dx[i] + b * dy[j], abs_sum = a * std::abs(dx[i]) + b * std::abs(dy[j]);
+            const int key = std::abs(sum) * 1024 + abs_sum;  // abs_sum < 48 * 7 < 1024
+            if (best < 0 || key < best_key) best = 3 * i + j, best_key = key;
+        }
+    g0 = std::clamp(gray_green(r0) + best / 3 - 1, 0, 63), g1 = std::clamp(gray_green(r1) + best % 3 - 1, 0, 63);
 }
 
 // Gray in, gray out, for a colour half already encoded (the constant blocks' single-colour
@@ -273,8 +306,11 @@ inline void encode_colour_gray(const Block& blk, uint8_t out[8]) {
     GrayIndices gi;
     gray_fit(blk, best.r0, best.r1, gi);
     int g0, g1;
-    const int off = gray_green_codes(best.r0, best.r1, gi.count, g0, g1);
-    if (Q != Bc3Quality::Fast && off > 16) keep_gray_mean(blk, best, gi, g0, g1);
+    if constexpr (Q == Bc3Quality::Fast) {
+        gray_green_codes_fast(best.r0, best.r1, gi.count, g0, g1);
+    } else {
+        if (gray_green_codes(best.r0, best.r1, gi.count, g0, g1) > 16) keep_gray_mean(blk, best, gi, g0, g1);
+    }
     write_colour(out, pack565(best.r0, g0, best.r0), pack565(best.r1, g1, best.r1), simd::pack2(gi.ix));
 }
 
