@@ -130,8 +130,8 @@ TEST(Faults, EveryAllocationUploadAndSubmissionOfABrickedRenderEndsCleanly) {
     ASSERT_TRUE(clean.error.empty()) << clean.error;
     EXPECT_TRUE(clean.messages.empty()) << first(clean.messages);
     EXPECT_EQ(clean.ledger_entries_after, 0u);
-    // At least a texture per brick drawn, two staging slots per volume (its upload's ring),
-    // and the TF tables of each volume.
+    // At least a texture per brick drawn, a staging slot per volume (its upload's ring: two
+    // where its bricks take more than one slab), and the TF tables of each volume.
     const std::size_t bricks = scene.volumes[0].textures.bricks.size() + scene.volumes[1].textures.bricks.size();
     EXPECT_GE(clean.calls[0], bricks + 2 * scene.volumes.size() + 8);
     EXPECT_GE(clean.calls[1], bricks + 2);

@@ -71,26 +71,36 @@ std::vector<GpuImage> upload_volume_textures(VulkanContext& ctx, const std::vect
                                              VkDeviceSize staging_limit, uint32_t staging_slots) {
     std::vector<GpuImage> images;  // before the ring: on an error the ring waits, then these go
     if (uploads.empty()) return images;
+    // Every texture is checked before anything is allocated or copied.
+    for (const TextureUpload& u : uploads)
+        check_uploadable(ctx, *u.texture, volume_image_desc(u.texture->encoding, u.texture->dims), u.purpose);
     // Slots of the staging limit shared out, but no larger than the largest texture needs,
-    // and never smaller than one z slice of any.
+    // and never smaller than one z slice of any; no more slots than there are slabs.
+    auto slice_bytes_of = [](const EncodedTexture& t) { return encoded_size(t.encoding, {t.dims[0], t.dims[1], 1}); };
+    auto slab_of = [&](const EncodedTexture& t, VkDeviceSize slot) {
+        return uint32_t(std::clamp<VkDeviceSize>(slot / slice_bytes_of(t), 1, t.dims[2]));
+    };
     VkDeviceSize slot = 0, slice_max = 0;
     for (const TextureUpload& u : uploads) {
         slot = std::max<VkDeviceSize>(slot, u.texture->bytes.size());
-        slice_max = std::max(slice_max, encoded_size(u.texture->encoding, {u.texture->dims[0], u.texture->dims[1], 1}));
+        slice_max = std::max(slice_max, slice_bytes_of(*u.texture));
     }
     slot = std::max(std::min(slot, staging_limit / staging_slots), slice_max);
+    uint64_t slabs = 0;
+    for (const TextureUpload& u : uploads) {
+        const uint32_t slab = slab_of(*u.texture, slot);
+        slabs += (u.texture->dims[2] + slab - 1) / slab;
+    }
     const std::string ring_purpose =
         uploads[0].purpose + (uploads.size() > 1 ? " and " + std::to_string(uploads.size() - 1) + " more" : "");
-    StagingRing ring(ctx, slot, staging_slots, ring_purpose);
+    StagingRing ring(ctx, slot, uint32_t(std::min<uint64_t>(staging_slots, slabs)), ring_purpose);
     images.reserve(uploads.size());
     for (const TextureUpload& u : uploads) {
         const EncodedTexture& tex = *u.texture;
-        const ImageDesc desc = volume_image_desc(tex.encoding, tex.dims);
-        check_uploadable(ctx, tex, desc, u.purpose);
-        images.push_back(create_image(ctx, desc, u.purpose, MemoryKind::VolumeTexture));
+        images.push_back(create_image(ctx, volume_image_desc(tex.encoding, tex.dims), u.purpose, MemoryKind::VolumeTexture));
         const VkImage img = images.back().image;
-        const VkDeviceSize slice_bytes = encoded_size(tex.encoding, {tex.dims[0], tex.dims[1], 1});
-        const uint32_t slab = uint32_t(std::clamp<VkDeviceSize>(slot / slice_bytes, 1, tex.dims[2]));
+        const VkDeviceSize slice_bytes = slice_bytes_of(tex);
+        const uint32_t slab = slab_of(tex, slot);
         for (uint32_t z0 = 0; z0 < tex.dims[2]; z0 += slab) {
             const uint32_t nz = std::min(slab, tex.dims[2] - z0);
             const StagingRing::Slot s = ring.acquire(slice_bytes * nz, u.purpose);

@@ -19,9 +19,10 @@ struct TextureUpload {
 };
 
 // Creates the images and fills them, in z slabs through a ring of `staging_slots` staging
-// buffers that share `staging_limit` bytes (gpu/staging_ring.h): the next slab is copied on
-// the host while the device copies the last, the textures one after another through the one
-// ring. BC3 copy regions are block-aligned; the last block row/column may overhang the image
+// buffers (no more than there are slabs) that share `staging_limit` bytes
+// (gpu/staging_ring.h): the next slab is copied on the host while the device copies the
+// last, the textures one after another through the one ring. Every texture is checked
+// before anything is allocated. BC3 copy regions are block-aligned; the last block row/column may overhang the image
 // edge as Vulkan allows. Leaves the images in SHADER_READ_ONLY_OPTIMAL, every copy finished.
 // Throws voltex::Error if the device cannot sample a format in 3D.
 std::vector<GpuImage> upload_volume_textures(VulkanContext& ctx, const std::vector<TextureUpload>& uploads,
