@@ -81,6 +81,63 @@ TEST(Classify, PremultipliedAndIdenticalForEveryThreadCount) {
     }
 }
 
+// classify_straight's colour, summed the slow way: each voxel the opacity-weighted mean colour
+// of its 3x3x3 neighbourhood (neighbours outside the volume count nothing), its own colour
+// weighted 48 times a neighbour's; opacity its own. Voxels with nothing visible near are the
+// unseen-colour fill's: zero in a 4x4 tile with nothing seen, else the tile's mean seen colour.
+TEST(Classify, StraightColourIsTheWeightedNeighbourhoodMean) {
+    const std::array<uint32_t, 3> dims{23, 18, 7};  // not whole tiles: edge columns and rows
+    std::vector<float> values(std::size_t{dims[0]} * dims[1] * dims[2]);
+    // Bone-like values in blobs within air, so that every case occurs: seen, unseen beside
+    // seen, and whole tiles unseen.
+    for (uint32_t z = 0; z < dims[2]; ++z)
+        for (uint32_t y = 0; y < dims[1]; ++y)
+            for (uint32_t x = 0; x < dims[0]; ++x) {
+                const std::size_t i = (std::size_t(z) * dims[1] + y) * dims[0] + x;
+                const bool blob = (x / 5 + y / 6 + z / 3) % 3 == 0;
+                values[i] = blob ? float(150 + int(i * 7919 % 1500)) : float(-1000 + int(i % 50));
+            }
+    Volume v = volume_of(dims, VoxelType::I16, values);
+    TransferFunction tf = load_transfer_function("ct-bone");
+    WorkerPool one(1), three(3);
+    const RgbaVolume s = classify_straight(v, tf, three);
+    ASSERT_EQ(s.rgba, classify_straight(v, tf, one).rgba);
+    ASSERT_EQ(tf.space, TransferFunction::Space::Data);  // the TF takes the values as they are
+    auto exact = [&](int x, int y, int z) {
+        const Rgba c = evaluate(tf, values[(std::size_t(z) * dims[1] + y) * dims[0] + x]);
+        auto byte = [](float f) { return uint32_t(std::lround(std::clamp(f, 0.f, 1.f) * 255.f)); };
+        return std::array<uint32_t, 4>{byte(c.r), byte(c.g), byte(c.b), byte(c.a)};
+    };
+    std::size_t seen = 0, unseen = 0;
+    for (int z = 0; z < int(dims[2]); ++z)
+        for (int y = 0; y < int(dims[1]); ++y)
+            for (int x = 0; x < int(dims[0]); ++x) {
+                uint64_t sum[3] = {0, 0, 0}, weight = 0;
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            const int nx = x + dx, ny = y + dy, nz = z + dz;
+                            if (nx < 0 || ny < 0 || nz < 0 || nx >= int(dims[0]) || ny >= int(dims[1]) || nz >= int(dims[2]))
+                                continue;
+                            const auto n = exact(nx, ny, nz);
+                            const uint64_t wgt = n[3] * ((dx | dy | dz) ? 1u : 48u);
+                            for (int c = 0; c < 3; ++c) sum[c] += n[c] * wgt;
+                            weight += wgt;
+                        }
+                const uint8_t* t = s.texel(uint32_t(x), uint32_t(y), uint32_t(z));
+                ASSERT_EQ(t[3], exact(x, y, z)[3]) << x << "," << y << "," << z;
+                if (weight == 0) {
+                    ++unseen;
+                    continue;
+                }
+                ++seen;
+                for (int c = 0; c < 3; ++c)
+                    ASSERT_EQ(t[c], (sum[c] + weight / 2) / weight) << x << "," << y << "," << z << " channel " << c;
+            }
+    EXPECT_GT(seen, 200u);
+    EXPECT_GT(unseen, 200u);
+}
+
 TEST(Classify, NormalizedSpaceUsesTheValueRange) {
     Volume v;
     v.dims = {3, 1, 1};

@@ -7,6 +7,10 @@
 
 #include "util/huge_pages.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace voltex {
 namespace {
 
@@ -46,10 +50,11 @@ namespace {
 // the region has at least four voxels an entry), the TF for the rest; `range` is what a
 // normalized TF spans (the whole volume's), `entry` turns a TF sample (straight colour) into
 // the stored bytes. The same bytes for a voxel whatever region it is classified in.
+// `out` keeps its storage where it is large enough: fresh pages cost a slab more than its
+// classification on a VM.
 template <typename Entry>
-RgbaVolume classify_with(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
-                         WorkerPool& pool, Entry entry) {
-    RgbaVolume out;
+void classify_into(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range, WorkerPool& pool,
+                   Entry entry, RgbaVolume& out) {
     out.dims = r.dims;
     resize_huge(out.rgba, 4 * out.voxel_count());
     auto at = [&](float value) { return entry(evaluate(tf, tf_coordinate(tf, value, range))); };
@@ -89,6 +94,13 @@ RgbaVolume classify_with(const Volume& v, const Region& r, const TransferFunctio
             pool.parallel_for(rows, rows_per_chunk, classify_rows);
         },
         v.samples);
+}
+
+template <typename Entry>
+RgbaVolume classify_with(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                         WorkerPool& pool, Entry entry) {
+    RgbaVolume out;
+    classify_into(v, r, tf, range, pool, entry, out);
     return out;
 }
 
@@ -136,10 +148,39 @@ void fill_unseen_colour(RgbaVolume& out, const std::vector<uint8_t>& unseen, Wor
     });
 }
 
+// Adds a row of RGBA8 texels to column sums: for each texel, colour x opacity in the first
+// three of its four sums and opacity in the fourth. SSE2 where there is SSE2 (GCC 12 left
+// the plain loop scalar: strided bytes, widening products); the plain loop is its twin.
+void add_weighted_row(const uint8_t* n, uint32_t count, uint32_t* sums) {
+    uint32_t i = 0;
+#if defined(__SSE2__)
+    const __m128i zero = _mm_setzero_si128();
+    // Multiplier lanes: opacity for r, g, b and 1 for a itself.
+    const __m128i rgb_mask = _mm_set_epi16(0, -1, -1, -1, 0, -1, -1, -1);
+    const __m128i alpha_one = _mm_set_epi16(1, 0, 0, 0, 1, 0, 0, 0);
+    for (; i + 4 <= count; i += 4) {
+        const __m128i texels = _mm_loadu_si128(reinterpret_cast<const __m128i*>(n + 4 * std::size_t(i)));
+        for (int half = 0; half < 2; ++half) {
+            const __m128i t = half ? _mm_unpackhi_epi8(texels, zero) : _mm_unpacklo_epi8(texels, zero);
+            const __m128i alpha = _mm_shufflehi_epi16(_mm_shufflelo_epi16(t, 0xFF), 0xFF);
+            const __m128i products = _mm_mullo_epi16(t, _mm_or_si128(_mm_and_si128(alpha, rgb_mask), alpha_one));
+            __m128i* s0 = reinterpret_cast<__m128i*>(sums + 4 * (std::size_t(i) + 2 * half));
+            _mm_storeu_si128(s0, _mm_add_epi32(_mm_loadu_si128(s0), _mm_unpacklo_epi16(products, zero)));
+            _mm_storeu_si128(s0 + 1, _mm_add_epi32(_mm_loadu_si128(s0 + 1), _mm_unpackhi_epi16(products, zero)));
+        }
+    }
+#endif
+    for (; i < count; ++i) {
+        const uint32_t alpha = n[4 * i + 3];
+        for (int c = 0; c < 3; ++c) sums[4 * i + c] += uint32_t(n[4 * i + c]) * alpha;
+        sums[4 * i + 3] += alpha;
+    }
+}
+
 }  // namespace
 
-RgbaVolume classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
-                                    WorkerPool& pool) {
+const RgbaVolume& classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf,
+                                           ValueRange range, WorkerPool& pool, StraightScratch& scratch) {
     // The texels of `r` depend on a wider box: the 3x3x3 neighbourhood (one voxel around, within
     // the volume) and the 4x4 tiles of the unseen-colour fill, which lie on the volume's grid.
     // So the work is done over `tiles` (r widened to whole tiles in x and y) from classified
@@ -154,9 +195,10 @@ RgbaVolume classify_straight_region(const Volume& v, const Region& r, const Tran
         const uint32_t hi = std::min(tiles.origin[a] + tiles.dims[a] + 1, v.dims[a]);
         apron.origin[a] = lo, apron.dims[a] = hi - lo;
     }
-    const RgbaVolume exact = classify_with(v, apron, tf, range, pool, [](Rgba c) {
+    classify_into(v, apron, tf, range, pool, [](Rgba c) {
         return std::array<uint8_t, 4>{to_byte(c.r), to_byte(c.g), to_byte(c.b), to_byte(c.a)};
-    });
+    }, scratch.exact);
+    const RgbaVolume& exact = scratch.exact;
     // The GPU filters colour and opacity apart and multiplies them, where the truth filters
     // their product: between skin at opacity 3/255 and bone at 200/255 the filtered straight
     // colour is half skin's, the truth's almost all bone's. So each voxel stores the
@@ -167,43 +209,61 @@ RgbaVolume classify_straight_region(const Volume& v, const Region& r, const Tran
     // in double precision, CPU reference): ct-bone 36.5 -> 48.7 dB, grayscale 45.8 -> 51.0,
     // ct-soft-tissue 34.1 -> 43.8; the weight peaks between 48 and 64 on all three.
     constexpr uint32_t kSelfWeight = 48;
-    RgbaVolume out;
+    RgbaVolume& out = scratch.tiles;
     out.dims = tiles.dims;
     resize_huge(out.rgba, 4 * out.voxel_count());
-    std::vector<uint8_t> unseen(out.voxel_count());  // transparent with nothing visible near
-    const uint32_t w = tiles.dims[0], h = tiles.dims[1];
-    const int W = int(v.dims[0]), H = int(v.dims[1]), D = int(v.dims[2]);
+    std::vector<uint8_t>& unseen = scratch.unseen;  // transparent with nothing visible near
+    resize_huge(unseen, out.voxel_count());  // every entry written below
+    const uint32_t w = tiles.dims[0], h = tiles.dims[1], aw = apron.dims[0];
+    const int H = int(v.dims[1]), D = int(v.dims[2]);
+    // The 3x3x3 sums are a box filter plus the extra self weight: per output row, the nine
+    // neighbour rows' colour x opacity and opacity are summed column by column (four
+    // sums), then three columns per texel. Neighbours outside the
+    // volume count nothing, as the apron holds every voxel inside it. The same integers as
+    // summing the 27 neighbours one by one, so the same bytes, at a fifth of the time.
     pool.parallel_for(std::size_t(h) * tiles.dims[2], 16, [&](std::size_t begin, std::size_t end) {
+        std::vector<uint32_t> columns(4 * std::size_t(aw));  // per apron column: r, g, b (x opacity), opacity
         for (std::size_t row = begin; row < end; ++row) {
             const uint32_t ty = uint32_t(row % h), tz = uint32_t(row / h);
             const int y = int(tiles.origin[1] + ty), z = int(tiles.origin[2] + tz);  // in the volume
+            std::fill(columns.begin(), columns.end(), 0u);
+            for (int nz = std::max(z - 1, 0); nz <= std::min(z + 1, D - 1); ++nz)
+                for (int ny = std::max(y - 1, 0); ny <= std::min(y + 1, H - 1); ++ny) {
+                    add_weighted_row(exact.texel(0, uint32_t(ny) - apron.origin[1], uint32_t(nz) - apron.origin[2]), aw,
+                                     columns.data());
+                }
+            const uint8_t* self_row = exact.texel(0, uint32_t(y) - apron.origin[1], uint32_t(z) - apron.origin[2]);
             for (uint32_t tx = 0; tx < w; ++tx) {
-                const int x = int(tiles.origin[0] + tx);
-                uint64_t sum[3] = {0, 0, 0}, weight = 0;
-                for (int dz = -1; dz <= 1; ++dz)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dx = -1; dx <= 1; ++dx) {
-                            const int nx = x + dx, ny = y + dy, nz = z + dz;
-                            if (nx < 0 || ny < 0 || nz < 0 || nx >= W || ny >= H || nz >= D) continue;
-                            const uint8_t* n = exact.texel(uint32_t(nx) - apron.origin[0], uint32_t(ny) - apron.origin[1],
-                                                           uint32_t(nz) - apron.origin[2]);
-                            const uint32_t wgt = n[3] * ((dx | dy | dz) ? 1u : kSelfWeight);
-                            for (int c = 0; c < 3; ++c) sum[c] += uint64_t(n[c]) * wgt;
-                            weight += wgt;
-                        }
-                const std::size_t i = (std::size_t(tz) * h + ty) * w + tx;
-                uint8_t* t = &out.rgba[4 * i];
-                const uint8_t* self = exact.texel(uint32_t(x) - apron.origin[0], uint32_t(y) - apron.origin[1],
-                                                  uint32_t(z) - apron.origin[2]);
+                // The texel's column in the apron and its neighbours' (the apron's first and
+                // last columns are the volume's edges or one voxel beyond the tiles).
+                const uint32_t xa = tiles.origin[0] + tx - apron.origin[0];
+                const uint32_t lo = xa > 0 ? xa - 1 : 0, hi = std::min(xa + 1, aw - 1);
+                const uint8_t* self = self_row + 4 * std::size_t(xa);
+                const uint32_t extra = self[3] * (kSelfWeight - 1);
+                uint32_t weight = extra, sum[3] = {self[0] * extra, self[1] * extra, self[2] * extra};
+                for (uint32_t i = lo; i <= hi; ++i) {
+                    for (int c = 0; c < 3; ++c) sum[c] += columns[4 * i + c];
+                    weight += columns[4 * i + 3];
+                }
+                const std::size_t k = (std::size_t(tz) * h + ty) * w + tx;
+                uint8_t* t = &out.rgba[4 * k];
                 for (int c = 0; c < 3; ++c) t[c] = weight ? uint8_t((sum[c] + weight / 2) / weight) : 0;
                 t[3] = self[3];
-                unseen[i] = weight == 0;
+                unseen[k] = weight == 0;
             }
         }
     });
     fill_unseen_colour(out, unseen, pool);
     if (tiles.origin == r.origin && tiles.dims == r.dims) return out;
-    return cut_box(out, {r.origin[0] - tiles.origin[0], r.origin[1] - tiles.origin[1], 0}, r.dims);
+    cut_box_into(out, {r.origin[0] - tiles.origin[0], r.origin[1] - tiles.origin[1], 0}, r.dims, scratch.cut);
+    return scratch.cut;
+}
+
+RgbaVolume classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                                    WorkerPool& pool) {
+    StraightScratch scratch;
+    const RgbaVolume& out = classify_straight_region(v, r, tf, range, pool, scratch);
+    return &out == &scratch.tiles ? std::move(scratch.tiles) : std::move(scratch.cut);
 }
 
 RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
@@ -214,6 +274,11 @@ RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, Worker
 RgbaVolume classify_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
                            WorkerPool& pool) {
     return classify_with(v, r, tf, range, pool, premultiplied_bytes);
+}
+
+void classify_region_into(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                          WorkerPool& pool, RgbaVolume& out) {
+    classify_into(v, r, tf, range, pool, premultiplied_bytes, out);
 }
 
 RgbaVolume premultiply(const RgbaVolume& straight) {

@@ -29,6 +29,10 @@ RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& poo
 // volume's normalization_range (a normalized TF spans it, not the region's).
 RgbaVolume classify_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
                            WorkerPool& pool);
+// The same into `out`, whose storage is kept where it is large enough: a caller classifying
+// slab after slab reuses one buffer (fresh pages cost a VM more than the classification).
+void classify_region_into(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
+                          WorkerPool& pool, RgbaVolume& out);
 
 // Straight colour, opacity-weighted over each voxel's neighbourhood, and opacity (the byte
 // classify() stores).
@@ -38,6 +42,14 @@ RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, Worker
 // little around it they depend on (one voxel, and the 4x4 tiles of the unseen-colour fill).
 RgbaVolume classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf, ValueRange range,
                                     WorkerPool& pool);
+// Buffers of classify_straight_region kept from slab to slab.
+struct StraightScratch {
+    RgbaVolume exact, tiles, cut;
+    std::vector<uint8_t> unseen;
+};
+// The same texels in one of `scratch`'s buffers (valid until its next use).
+const RgbaVolume& classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf,
+                                           ValueRange range, WorkerPool& pool, StraightScratch& scratch);
 
 // Premultiplied texels from straight ones (rgb * a, rounded): what a straight-colour texture
 // shows, for references of decoded textures.

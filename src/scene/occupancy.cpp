@@ -76,16 +76,24 @@ OccupancySummary summarise_classified(const Volume& v, const TransferFunction& t
     const std::size_t slice = std::size_t(v.dims[0]) * v.dims[1];
     const uint32_t rows = uint32_t(std::clamp<std::size_t>((std::size_t(1) << 22) / std::max<std::size_t>(1, slice) /
                                                                kOccupancyBlock, 1, s.blocks[2]));
+    RgbaVolume slab;  // one buffer for every slab
     for (uint32_t bz0 = 0; bz0 < s.blocks[2]; bz0 += rows) {
         const uint32_t z0 = bz0 * kOccupancyBlock, z1 = std::min((bz0 + rows) * kOccupancyBlock, v.dims[2]);
-        const RgbaVolume slab = classify_region(v, {{0, 0, z0}, {v.dims[0], v.dims[1], z1 - z0}}, tf, range, pool);
-        for (uint32_t z = z0; z < z1; ++z)
-            for (uint32_t y = 0; y < v.dims[1]; ++y) {
-                const uint8_t* row = slab.texel(0, y, z - z0);
-                uint8_t* m = &s.alpha_max[(std::size_t(z / kOccupancyBlock) * s.blocks[1] + y / kOccupancyBlock) * s.blocks[0]];
-                for (uint32_t x = 0; x < v.dims[0]; ++x)
-                    m[x / kOccupancyBlock] = std::max(m[x / kOccupancyBlock], row[4 * x + 3]);
+        classify_region_into(v, {{0, 0, z0}, {v.dims[0], v.dims[1], z1 - z0}}, tf, range, pool, slab);
+        // Block rows on the pool: each writes only its own blocks' maxima.
+        const uint32_t slab_blocks_z = (z1 - z0 + kOccupancyBlock - 1) / kOccupancyBlock;
+        pool.parallel_for(std::size_t(slab_blocks_z) * s.blocks[1], 8, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t b = begin; b < end; ++b) {
+                const uint32_t by = uint32_t(b % s.blocks[1]), bz = bz0 + uint32_t(b / s.blocks[1]);
+                uint8_t* m = &s.alpha_max[(std::size_t(bz) * s.blocks[1] + by) * s.blocks[0]];
+                for (uint32_t z = bz * kOccupancyBlock; z < std::min((bz + 1) * kOccupancyBlock, z1); ++z)
+                    for (uint32_t y = by * kOccupancyBlock; y < std::min((by + 1) * kOccupancyBlock, v.dims[1]); ++y) {
+                        const uint8_t* row = slab.texel(0, y, z - z0);
+                        for (uint32_t x = 0; x < v.dims[0]; ++x)
+                            m[x / kOccupancyBlock] = std::max(m[x / kOccupancyBlock], row[4 * x + 3]);
+                    }
             }
+        });
     }
     return s;
 }

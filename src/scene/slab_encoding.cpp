@@ -6,6 +6,7 @@
 #include <string>
 
 #include "classify/classify.h"
+#include "codec/bc3_block.h"
 #include "codec/bc4_block.h"
 #include "util/huge_pages.h"
 
@@ -83,9 +84,8 @@ std::optional<EncodedTexture> encode_gradient_region(const Volume& v, const Regi
                                                      const ProgressFn& progress, std::size_t slab_voxels) {
     return by_slabs(r, Encoding::Bc3Gradient, slab_voxels, pool, cancel, progress,
                     [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
-                        return place(encode_texture(gradient_texels(v, slab, w, range, gradient_scale, pool),
-                                                    Encoding::Bc3Gradient, q, pool, cancel, on_chunk),
-                                     dst);
+                        return encode_bc3_volume(gradient_texels(v, slab, w, range, gradient_scale, pool), q, pool,
+                                                 dst, nullptr, cancel, on_chunk);
                     });
 }
 
@@ -97,12 +97,21 @@ std::optional<EncodedTexture> encode_classified_region(const Volume& v, const Re
         throw std::invalid_argument(std::string("encode_classified_region: ") + encoding_name(e) +
                                     " is not pre-classified");
     bool any = false;
+    // One set of slab buffers for every slab.
+    StraightScratch scratch;
+    RgbaVolume premultiplied;
     std::optional<EncodedTexture> t =
         by_slabs(r, e, slab_voxels, pool, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
-            const RgbaVolume texels = e == Encoding::Bc3 ? classify_straight_region(v, slab, tf, range, pool)
-                                                         : classify_region(v, slab, tf, range, pool);
+            if (e == Encoding::Rgba8) classify_region_into(v, slab, tf, range, pool, premultiplied);
+            const RgbaVolume& texels =
+                e == Encoding::Bc3 ? classify_straight_region(v, slab, tf, range, pool, scratch) : premultiplied;
             for (std::size_t i = 3; i < texels.rgba.size() && !any; i += 4) any = texels.rgba[i] != 0;
-            return place(encode_texture(texels, e, q, pool, cancel, on_chunk), dst);
+            if (e == Encoding::Rgba8) {  // the texels are the texture's bytes
+                std::memcpy(dst, texels.rgba.data(), texels.rgba.size());
+                if (on_chunk) on_chunk(1, 1);
+                return !(cancel && cancel->is_cancelled());
+            }
+            return encode_bc3_volume(texels, q, pool, dst, nullptr, cancel, on_chunk);
         });
     if (shown) *shown = any;
     return t;
