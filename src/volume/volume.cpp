@@ -131,12 +131,12 @@ void fold_extremes(const T* p, std::size_t n, T& lo, T& hi) {
 
 }  // namespace
 
-ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
+std::optional<ValueRange> stored_range(const Volume& v, const Region& r, WorkerPool* pool) {
     // Rows in chunks of 64, each chunk's extremes in its own slot: the same result whatever
     // the thread count.
     constexpr std::size_t kRows = 64;
     const std::size_t rows = std::size_t(r.dims[1]) * r.dims[2];
-    if (rows == 0 || r.dims[0] == 0) return {};
+    if (rows == 0 || r.dims[0] == 0) return std::nullopt;
     std::vector<std::pair<float, float>> part((rows + kRows - 1) / kRows,
                                               {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()});
     // Extremes of the stored samples, rescaled at the end (a negative slope swaps them).
@@ -178,8 +178,14 @@ ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
         v.samples);
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
     for (const auto& [a, b] : part) lo = std::min(lo, a), hi = std::max(hi, b);
-    if (lo > hi) return {};
-    const float a = v.rescaled(lo), b = v.rescaled(hi);
+    if (lo > hi) return std::nullopt;
+    return ValueRange{lo, hi};
+}
+
+ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool) {
+    const std::optional<ValueRange> stored = stored_range(v, r, pool);
+    if (!stored) return {};
+    const float a = v.rescaled(stored->min), b = v.rescaled(stored->max);
     return {std::min(a, b), std::max(a, b)};
 }
 

@@ -7,12 +7,11 @@
 // reads them through `value`/`at` (any type) or visits the typed samples (hot loops, with
 // exact lookup tables for the integer types).
 #pragma once
-#include <optional>
-
 #include <glm/glm.hpp>
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <variant>
@@ -125,6 +124,9 @@ struct Region {
 // skipped; an empty region or one with no finite value gives {0, 0}). With a pool, rows are
 // shared among its threads; the result is the same whatever the thread count.
 ValueRange region_range(const Volume& v, const Region& r, WorkerPool* pool = nullptr);
+// The same of the stored samples, before the rescale; std::nullopt for an empty region or one
+// with no finite value.
+std::optional<ValueRange> stored_range(const Volume& v, const Region& r, WorkerPool* pool = nullptr);
 // The same over all voxels.
 ValueRange value_range(const Volume& v, WorkerPool* pool = nullptr);
 

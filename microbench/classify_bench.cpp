@@ -1,0 +1,70 @@
+// Classification of the MRI brain as the pre-classified encodings do it, slab by slab (about
+// 4 Mi voxels, whole slices) with one set of slab buffers: straight colour (bc3), premultiplied
+// (rgba8), and the occupancy summary from classified opacity.
+//   build/voltex_microbench --benchmark_filter=Classify
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "classify/classify.h"
+#include "scene/occupancy.h"
+#include "util/worker_pool.h"
+#include "volume/read_volume.h"
+
+namespace {
+
+const char* const kMri = "/usr/share/mricron/templates/ch2better.nii.gz";
+
+const voltex::Volume* mri() {
+    static const voltex::Volume v = std::filesystem::exists(kMri) ? voltex::read_volume(kMri, nullptr) : voltex::Volume{};
+    return v.voxel_count() > 1 ? &v : nullptr;
+}
+
+// Runs `slab(region)` over the volume in slabs of whole slices, as slab_encoding does.
+template <typename Slab>
+void by_slabs(const voltex::Volume& v, Slab slab) {
+    const uint32_t slices = std::max<uint32_t>(1, uint32_t((std::size_t(1) << 22) / (std::size_t(v.dims[0]) * v.dims[1])));
+    for (uint32_t z = 0; z < v.dims[2]; z += slices)
+        slab(voltex::Region{{0, 0, z}, {v.dims[0], v.dims[1], std::min(slices, v.dims[2] - z)}});
+}
+
+void BM_ClassifyStraight(benchmark::State& state) {
+    const voltex::Volume* v = mri();
+    if (!v) return state.SkipWithError("no MRI brain (apt-get install mricron-data)");
+    voltex::WorkerPool pool(unsigned(state.range(0)));
+    const voltex::TransferFunction tf = voltex::load_transfer_function("mri-brain");
+    const voltex::ValueRange range = voltex::value_range(*v);
+    voltex::StraightScratch scratch;
+    for (auto _ : state)
+        by_slabs(*v, [&](const voltex::Region& r) {
+            benchmark::DoNotOptimize(voltex::classify_straight_region(*v, r, tf, range, pool, scratch).rgba.data());
+        });
+}
+BENCHMARK(BM_ClassifyStraight)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ClassifyPremultiplied(benchmark::State& state) {
+    const voltex::Volume* v = mri();
+    if (!v) return state.SkipWithError("no MRI brain (apt-get install mricron-data)");
+    voltex::WorkerPool pool(unsigned(state.range(0)));
+    const voltex::TransferFunction tf = voltex::load_transfer_function("mri-brain");
+    const voltex::ValueRange range = voltex::value_range(*v);
+    voltex::RgbaVolume out;
+    for (auto _ : state)
+        by_slabs(*v, [&](const voltex::Region& r) {
+            voltex::classify_region_into(*v, r, tf, range, pool, out);
+            benchmark::DoNotOptimize(out.rgba.data());
+        });
+}
+BENCHMARK(BM_ClassifyPremultiplied)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ClassifyOccupancySummary(benchmark::State& state) {
+    const voltex::Volume* v = mri();
+    if (!v) return state.SkipWithError("no MRI brain (apt-get install mricron-data)");
+    voltex::WorkerPool pool(unsigned(state.range(0)));
+    const voltex::TransferFunction tf = voltex::load_transfer_function("mri-brain");
+    const voltex::ValueRange range = voltex::value_range(*v);
+    for (auto _ : state) benchmark::DoNotOptimize(voltex::summarise_classified(*v, tf, range, pool));
+}
+BENCHMARK(BM_ClassifyOccupancySummary)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
