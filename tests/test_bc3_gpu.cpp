@@ -9,10 +9,13 @@
 
 #include "codec/ktx2.h"
 #include "codec/texture_cache.h"
+#include "classify/scalar_fields.h"
+#include "gpu/streamed_upload.h"
 #include "gpu/texel_probe.h"
 #include "gpu/texture_upload.h"
 #include "scene/gpu_scene.h"
 #include "scene/prepared_scene.h"
+#include "scene/slab_encoding.h"
 #include "test_support.h"
 #include "util/image_compare.h"
 #include "volume/phantoms.h"
@@ -94,6 +97,50 @@ TEST(Bc3Gpu, StagingRingSlabsLandWhereTheyBelong) {
 // alpha 2/255 to 3/255, so its premultiplied colours are 0..3/255, where RGB565 endpoints
 // (red and blue steps of 8.2/255, interpolants at 2.7 and 5.5) round most of them down, and
 // the ~100 samples a ray composites add the bias up. See docs/tradeoff.md.
+// Textures streamed slab by slab as they are encoded (a headless render's path) read back
+// exactly what the same textures give encoded on the host and uploaded whole: six slabs of
+// two slices (one short) per texture, through a ring of two slots, for a scalar, a gradient
+// and a classified encoding; a dropped texture leaves no image behind.
+TEST(Bc3Gpu, StreamedSlabsLandWhereTheyBelong) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    const Volume v = make_shepp_logan_3d(30);
+    const Region r{{3, 1, 2}, {23, 26, 11}};
+    const std::size_t slab = std::size_t(23) * 26 * 2;
+    const ValueRange range = value_range(v);
+    const ScalarWindow w{range.min, range.max};
+    const TransferFunction tf = parse_transfer_function(
+        R"({"space": "normalized", "color": [[0, 1, 0.5, 0.2], [1, 0.2, 0.6, 1]], "opacity": [[0, 0], [0.1, 0], [1, 0.8]]})",
+        "streamed.json");
+    const double scale = gradient_scale(v, range);
+    StreamedUpload streamed(*ctx);
+    for (Encoding e : {Encoding::Bc4, Encoding::Bc3Gradient, Encoding::Bc3, Encoding::Rgba8}) {
+        SCOPED_TRACE(encoding_name(e));
+        auto encode = [&](TextureSink* sink, std::size_t slab_voxels) {
+            if (e == Encoding::Bc4)
+                return encode_scalar_region(v, r, w, e, Bc3Quality::Fast, pool, nullptr, {}, sink, "streamed", slab_voxels);
+            if (e == Encoding::Bc3Gradient)
+                return encode_gradient_region(v, r, w, range, scale, Bc3Quality::Fast, pool, nullptr, {}, sink,
+                                              "streamed", slab_voxels);
+            return encode_classified_region(v, r, tf, range, e, Bc3Quality::Fast, pool, nullptr, nullptr, {}, sink,
+                                            "streamed", slab_voxels);
+        };
+        const std::optional<EncodedTexture> host = encode(nullptr, kSlabVoxels);
+        ASSERT_TRUE(host);
+        // A texture dropped halfway through the ring first: its image must not be the one taken.
+        ASSERT_TRUE(encode(&streamed, slab));
+        streamed.drop();
+        const std::optional<EncodedTexture> t = encode(&streamed, slab);
+        ASSERT_TRUE(t);
+        EXPECT_TRUE(t->bytes.empty()) << "a streamed texture keeps no host bytes";
+        streamed.end();
+        ASSERT_EQ(streamed.ready(), 1u);
+        const GpuImage image = streamed.take();
+        EXPECT_EQ(fetch_texels(*ctx, image), fetch_texels(*ctx, upload_volume_texture(*ctx, *host, "whole")));
+    }
+    EXPECT_EQ(streamed.ready(), 0u);
+}
+
 TEST(Bc3Gpu, Bc3RenderOfDefaultSceneIsCloseToRgba8) {
     auto ctx = make_context();
     Scene scene = default_scene();

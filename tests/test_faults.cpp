@@ -21,6 +21,7 @@
 #ifdef VOLTEX_ASAN
 #include <sanitizer/lsan_interface.h>
 #endif
+#include "gpu/streamed_upload.h"
 #include "util/png_io.h"
 #include "volume/phantoms.h"
 
@@ -31,7 +32,7 @@ namespace {
 
 // Two volumes in two encodings, the first in four bricks of which the shells leave some
 // empty, the second a scalar texture with its TF in the shader (pre-integration tables).
-PreparedScene two_volume_scene(WorkerPool& pool) {
+PreparedScene two_volume_scene(WorkerPool& pool, const PrepareOptions& options = {}) {
     VolumeSpec a, b;
     a.tf = write_tf("shells", R"({"space": "normalized", "color": [[0, 1, 0.6, 0.2], [1, 0.3, 0.6, 1]],
         "opacity": [[0, 0], [0.2, 0], [0.3, 0.1], [1, 0.3]]})");
@@ -49,7 +50,7 @@ PreparedScene two_volume_scene(WorkerPool& pool) {
     std::vector<std::pair<VolumeSpec, Volume>> vols;
     vols.emplace_back(a, make_spherical_shells(24, 2));
     vols.emplace_back(b, make_shepp_logan_3d(20));
-    return scene_of(std::move(vols), cam, r, pool);
+    return scene_of(std::move(vols), cam, r, pool, options);
 }
 
 struct Outcome {
@@ -59,7 +60,9 @@ struct Outcome {
     uint64_t calls[kFaultPointCount] = {0, 0, 0};
 };
 
-Outcome render_with(const FaultPlan& plan, const PreparedScene& scene, WorkerPool& pool) {
+// `scene` rendered; or, without one, the two-volume scene prepared as a headless render
+// prepares it, textures streamed to the device as they are encoded.
+Outcome render_with(const FaultPlan& plan, const PreparedScene* scene, WorkerPool& pool, Rgba8Image* picture = nullptr) {
     Outcome out;
     auto log = std::make_shared<ValidationLog>(false);
     {
@@ -69,7 +72,21 @@ Outcome render_with(const FaultPlan& plan, const PreparedScene& scene, WorkerPoo
         o.faults = plan;
         VulkanContext ctx(o);
         try {
-            render_headless(ctx, scene, pool);
+            if (scene) {
+                HeadlessResult r = render_headless(ctx, *scene, pool);
+                if (picture) *picture = std::move(r.picture);
+            } else {
+                StreamedUpload streamed(ctx);
+                PrepareOptions po;
+                po.keep_scalars = false;
+                po.sink = &streamed;
+                const PreparedScene prepared = two_volume_scene(pool, po);
+                for (const PreparedVolume& v : prepared.volumes)
+                    for (const PreparedBrick& b : v.textures.bricks)
+                        if (!b.texture.bytes.empty()) throw Error("a streamed brick kept its bytes on the host");
+                HeadlessResult r = render_headless(ctx, prepared, pool, &streamed);
+                if (picture) *picture = std::move(r.picture);
+            }
         } catch (const Error& e) {
             out.error = e.what();
         }
@@ -126,7 +143,7 @@ TEST(Faults, EveryAllocationUploadAndSubmissionOfABrickedRenderEndsCleanly) {
     const PreparedScene scene = two_volume_scene(pool);
     ASSERT_EQ(scene.volumes[0].textures.plan.size(), 4u);
 
-    const Outcome clean = render_with({}, scene, pool);
+    const Outcome clean = render_with({}, &scene, pool);
     ASSERT_TRUE(clean.error.empty()) << clean.error;
     EXPECT_TRUE(clean.messages.empty()) << first(clean.messages);
     EXPECT_EQ(clean.ledger_entries_after, 0u);
@@ -152,7 +169,7 @@ TEST(Faults, EveryAllocationUploadAndSubmissionOfABrickedRenderEndsCleanly) {
                          std::to_string(total));
             FaultPlan plan;
             plan.at(e.point) = n;
-            const Outcome o = render_with(plan, scene, pool);
+            const Outcome o = render_with(plan, &scene, pool);
             ASSERT_FALSE(o.error.empty()) << "the render went on past the failed call";
             EXPECT_NE(o.error.find("injected fault"), std::string::npos) << o.error;
             for (const auto& w : e.words) EXPECT_NE(o.error.find(w), std::string::npos) << o.error;
@@ -161,6 +178,40 @@ TEST(Faults, EveryAllocationUploadAndSubmissionOfABrickedRenderEndsCleanly) {
             EXPECT_TRUE(o.messages.empty()) << o.messages.size() << " validation message(s): " << first(o.messages);
             // Nothing past the failed call at the failing point.
             EXPECT_EQ(o.calls[std::size_t(e.point)], n);
+        }
+    }
+}
+
+// The same for a render whose textures stream to the device while they are encoded: every
+// failure there (an image made before its texture is encoded, a staging slot acquired or a
+// copy submitted between two slabs) ends with nothing held; and the clean render draws the
+// pixels of the one that uploads host textures.
+TEST(Faults, EveryFaultOfAStreamedRenderEndsCleanly) {
+    WorkerPool pool(2);
+    PrepareOptions host;
+    host.keep_scalars = false;  // the same per-brick classification, bytes kept on the host
+    const PreparedScene scene = two_volume_scene(pool, host);
+    Rgba8Image uploaded, streamed;
+    ASSERT_TRUE(render_with({}, &scene, pool, &uploaded).error.empty());
+    const Outcome clean = render_with({}, nullptr, pool, &streamed);
+    ASSERT_TRUE(clean.error.empty()) << clean.error;
+    EXPECT_TRUE(clean.messages.empty()) << first(clean.messages);
+    EXPECT_EQ(clean.ledger_entries_after, 0u);
+    EXPECT_TRUE(streamed.rgba == uploaded.rgba) << "streaming changed the picture";
+    for (FaultPoint point : {FaultPoint::Allocation, FaultPoint::Upload, FaultPoint::Submission}) {
+        const uint64_t total = clean.calls[std::size_t(point)];
+        EXPECT_GE(total, 3u);
+        for (uint64_t n = 1; n <= total; ++n) {
+            SCOPED_TRACE(std::string(fault_point_name(point)) + " " + std::to_string(n) + " of " + std::to_string(total));
+            FaultPlan plan;
+            plan.at(point) = n;
+            const Outcome o = render_with(plan, nullptr, pool);
+            ASSERT_FALSE(o.error.empty()) << "the render went on past the failed call";
+            EXPECT_NE(o.error.find("injected fault"), std::string::npos) << o.error;
+            EXPECT_EQ(o.error.find('\n'), std::string::npos) << o.error;
+            EXPECT_EQ(o.ledger_entries_after, 0u) << "device memory held after the failed render";
+            EXPECT_TRUE(o.messages.empty()) << o.messages.size() << " validation message(s): " << first(o.messages);
+            EXPECT_EQ(o.calls[std::size_t(point)], n);
         }
     }
 }

@@ -43,8 +43,8 @@ TEST(StreamedPrepare, SlabsGiveTheWholeRegionsBytes) {
             for (WorkerPool* pool : {&one, &two}) {
                 const std::optional<EncodedTexture> t =
                     e == Encoding::Bc3Gradient
-                        ? encode_gradient_region(v, r, w, range, scale, Bc3Quality::Balanced, *pool, nullptr, {}, slab)
-                        : encode_scalar_region(v, r, w, e, Bc3Quality::Balanced, *pool, nullptr, {}, slab);
+                        ? encode_gradient_region(v, r, w, range, scale, Bc3Quality::Balanced, *pool, nullptr, {}, nullptr, {}, slab)
+                        : encode_scalar_region(v, r, w, e, Bc3Quality::Balanced, *pool, nullptr, {}, nullptr, {}, slab);
                 ASSERT_TRUE(t);
                 EXPECT_EQ(t->dims, r.dims);
                 EXPECT_TRUE(t->bytes == whole.bytes) << "slab " << slab << ", " << pool->thread_count() << " threads";
@@ -116,7 +116,7 @@ TEST(StreamedPrepare, ClassifiedSlabsGiveTheWholeVolumesBytes) {
             for (WorkerPool* pool : {&one, &two}) {
                 bool shown = false;
                 const std::optional<EncodedTexture> t = encode_classified_region(
-                    v, r, tf, value_range(v), e, Bc3Quality::Balanced, *pool, &shown, nullptr, {}, slab);
+                    v, r, tf, value_range(v), e, Bc3Quality::Balanced, *pool, &shown, nullptr, {}, nullptr, {}, slab);
                 ASSERT_TRUE(t);
                 EXPECT_TRUE(shown);
                 EXPECT_TRUE(t->bytes == want.bytes) << "slab " << slab << ", " << pool->thread_count() << " threads";

@@ -13,6 +13,7 @@
 #include "app/image_check.h"
 #include "app/run_stats.h"
 #include "app/scene_options.h"
+#include "gpu/streamed_upload.h"
 #include "scene/gpu_scene.h"
 #include "scene/scene_reference.h"
 #include "util/atomic_file.h"
@@ -92,12 +93,17 @@ int render(const CommandArgs& argv) {
     po.cache_dir = scene.render.cache_dir;
     po.keep_scalars = reference_step.has_value();  // only the CPU reference reads them after prepare
     po.texture_budget = ctx.device_heap_bytes();     // an oversized scene is refused before its work
+    // Textures made slab by slab go to the device as they are encoded, so no encoded texture
+    // is held on the host. Not under a scene budget, which is checked (with the target)
+    // before any texture is allocated, nor with a cache, which keeps the bytes.
+    std::optional<StreamedUpload> streamed;
+    if (!scene.render.budget && po.cache_dir.empty()) po.sink = &streamed.emplace(ctx);
     PreparedScene prepared = prepare_scene(scene, std::move(reads), pool, po);
     // The bytes of the samples as read, for --stats (prepare may have released the samples).
     uint64_t voxel_bytes = 0;
     for (const PreparedVolume& v : prepared.volumes)
         voxel_bytes += uint64_t(v.dims[0]) * v.dims[1] * v.dims[2] * voxel_type_size(v.type);
-    HeadlessResult result = render_headless(ctx, prepared, pool);
+    HeadlessResult result = render_headless(ctx, prepared, pool, streamed ? &*streamed : nullptr);
     if (out) write_png_rgba8(*out, result.picture);
     // --reference STEP: how far this image is from the CPU reference at that step (voxels).
     std::optional<ImageDiff> error;

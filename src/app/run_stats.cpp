@@ -7,7 +7,7 @@ namespace {
 
 uint64_t texture_bytes(const PreparedVolume& v) {
     uint64_t n = 0;
-    for (const auto& b : v.textures.bricks) n += b.texture.bytes.size();
+    for (const auto& b : v.textures.bricks) n += encoded_size(b.texture.encoding, b.texture.dims);  // streamed: no bytes
     return n;
 }
 

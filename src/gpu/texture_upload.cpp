@@ -28,23 +28,25 @@ ImageDesc volume_image_desc(Encoding e, const std::array<uint32_t, 3>& dims) {
     return d;
 }
 
-namespace {
-
-void check_uploadable(VulkanContext& ctx, const EncodedTexture& tex, const ImageDesc& desc, const std::string& purpose) {
+void check_sampled_3d(VulkanContext& ctx, Encoding e, const std::array<uint32_t, 3>& dims) {
+    const ImageDesc desc = volume_image_desc(e, dims);
     if (!ctx.supports_sampled_3d(desc.format, desc.extent))
         throw Error(std::string("Vulkan: device '") + ctx.device_name() + "' cannot sample a " +
-                    std::to_string(tex.dims[0]) + "x" + std::to_string(tex.dims[1]) + "x" +
-                    std::to_string(tex.dims[2]) + " 3D image in " + encoding_name(tex.encoding) +
-                    " with linear filtering");
+                    std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
+                    " 3D image in " + encoding_name(e) + " with linear filtering");
+}
+
+namespace {
+
+void check_uploadable(VulkanContext& ctx, const EncodedTexture& tex, const std::string& purpose) {
+    check_sampled_3d(ctx, tex.encoding, tex.dims);
     if (tex.bytes.size() != encoded_size(tex.encoding, tex.dims))
         throw Error("texture upload: " + purpose + " holds " + std::to_string(tex.bytes.size()) +
                     " bytes, expected " + std::to_string(encoded_size(tex.encoding, tex.dims)));
 }
 
-// The copy of z slices [z0, z0 + nz) from the start of `staging` into `img`: the first slab
-// takes the image from UNDEFINED to TRANSFER_DST_OPTIMAL, the last to SHADER_READ_ONLY_OPTIMAL.
-// The slabs between stay in TRANSFER_DST_OPTIMAL: their copies write disjoint slices, so
-// copies queued one after another need no barrier between them.
+}  // namespace
+
 void record_slab_copy(VkCommandBuffer cb, VkBuffer staging, VkImage img, const std::array<uint32_t, 3>& dims,
                       uint32_t z0, uint32_t nz) {
     if (z0 == 0)
@@ -65,15 +67,13 @@ void record_slab_copy(VkCommandBuffer cb, VkBuffer staging, VkImage img, const s
                          VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
 }
 
-}  // namespace
-
 std::vector<GpuImage> upload_volume_textures(VulkanContext& ctx, const std::vector<TextureUpload>& uploads,
                                              VkDeviceSize staging_limit, uint32_t staging_slots) {
     std::vector<GpuImage> images;  // before the ring: on an error the ring waits, then these go
     if (uploads.empty()) return images;
     // Every texture is checked before anything is allocated or copied.
     for (const TextureUpload& u : uploads)
-        check_uploadable(ctx, *u.texture, volume_image_desc(u.texture->encoding, u.texture->dims), u.purpose);
+        check_uploadable(ctx, *u.texture, u.purpose);
     // Slots of the staging limit shared out, but no larger than the largest texture needs,
     // and never smaller than one z slice of any; no more slots than there are slabs.
     auto slice_bytes_of = [](const EncodedTexture& t) { return encoded_size(t.encoding, {t.dims[0], t.dims[1], 1}); };
@@ -122,7 +122,7 @@ GpuImage upload_volume_texture(VulkanContext& ctx, const EncodedTexture& tex, st
 PendingTextureUpload::PendingTextureUpload(VulkanContext& ctx, const EncodedTexture& tex, std::string purpose)
     : ctx_(ctx) {
     const ImageDesc desc = volume_image_desc(tex.encoding, tex.dims);
-    check_uploadable(ctx, tex, desc, purpose);
+    check_uploadable(ctx, tex, purpose);
     image_ = create_image(ctx, desc, purpose, MemoryKind::VolumeTexture);
     staging_ = create_buffer(ctx, tex.bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true, "staging for " + purpose,
                              MemoryKind::Staging);

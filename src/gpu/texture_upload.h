@@ -12,6 +12,17 @@ VkFormat vk_format(Encoding e);  // R8G8B8A8_UNORM, BC3_UNORM_BLOCK, R8_UNORM, R
 
 ImageDesc volume_image_desc(Encoding e, const std::array<uint32_t, 3>& dims);
 
+// Throws voltex::Error if the device cannot sample a 3D image of `e` and `dims` with linear
+// filtering.
+void check_sampled_3d(VulkanContext& ctx, Encoding e, const std::array<uint32_t, 3>& dims);
+
+// Records the copy of z slices [z0, z0 + nz) from the start of `staging` into `img`: the first
+// slab takes the image from UNDEFINED to TRANSFER_DST_OPTIMAL, the last to
+// SHADER_READ_ONLY_OPTIMAL. The slabs between stay in TRANSFER_DST_OPTIMAL: their copies write
+// disjoint slices, so copies queued one after another need no barrier between them.
+void record_slab_copy(VkCommandBuffer cb, VkBuffer staging, VkImage img, const std::array<uint32_t, 3>& dims,
+                      uint32_t z0, uint32_t nz);
+
 // A texture to upload and what it is for (in errors and the memory ledger).
 struct TextureUpload {
     const EncodedTexture* texture;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "gpu/streamed_upload.h"
 #include "gpu/texture_upload.h"
 #include "render/early_termination.h"
 #include "util/process_memory.h"
@@ -49,21 +50,35 @@ uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene) {
     return need;
 }
 
-std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolume& v, std::size_t index) {
+std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolume& v, std::size_t index,
+                                          StreamedUpload* streamed) {
     const VolumeTextures& t = v.textures;
+    auto is_streamed = [&](const PreparedBrick& b) {
+        return b.texture.bytes.empty() && encoded_size(b.texture.encoding, b.texture.dims) > 0;
+    };
     std::vector<TextureUpload> uploads;
     uploads.reserve(t.bricks.size());
-    for (std::size_t k = 0; k < t.bricks.size(); ++k)
+    for (std::size_t k = 0; k < t.bricks.size(); ++k) {
+        if (streamed && is_streamed(t.bricks[k])) continue;
         uploads.push_back({&t.bricks[k].texture, "volume " + std::to_string(index) + " brick " + std::to_string(k) +
                                                      " '" + v.spec.path + "' (" +
                                                      encoding_name(t.bricks[k].texture.encoding) + ")"});
-    return upload_volume_textures(ctx, uploads);
+    }
+    std::vector<GpuImage> uploaded = upload_volume_textures(ctx, uploads);
+    if (!streamed) return uploaded;
+    // Streamed and uploaded images back in brick order.
+    std::vector<GpuImage> images;
+    images.reserve(t.bricks.size());
+    std::size_t next = 0;
+    for (const PreparedBrick& b : t.bricks) images.push_back(is_streamed(b) ? streamed->take() : std::move(uploaded[next++]));
+    return images;
 }
 
-GpuVolume upload_volume(VulkanContext& ctx, const PreparedVolume& v, std::size_t index, const Shading& shading) {
+GpuVolume upload_volume(VulkanContext& ctx, const PreparedVolume& v, std::size_t index, const Shading& shading,
+                        StreamedUpload* streamed) {
     GpuVolume g;
     const VolumeTextures& t = v.textures;
-    g.images = upload_brick_images(ctx, v, index);
+    g.images = upload_brick_images(ctx, v, index, streamed);
     if (is_scalar(t.encoding)) {
         g.tf = create_tf_textures(ctx, "volume " + std::to_string(index) + " '" + v.spec.path + "'");
         write_tf(ctx, g, v, shading);
@@ -79,11 +94,13 @@ void write_tf(VulkanContext& ctx, GpuVolume& g, const PreparedVolume& v, const S
                           has_gradient(v.textures.encoding) ? v.textures.gradient_scale : 0.0);
 }
 
-GpuScene upload_scene(VulkanContext& ctx, const PreparedScene& scene) {
+GpuScene upload_scene(VulkanContext& ctx, const PreparedScene& scene, StreamedUpload* streamed) {
     check_scene_fits(ctx, scene);
     GpuScene g;
     for (std::size_t i = 0; i < scene.volumes.size(); ++i)
-        g.volumes.push_back(upload_volume(ctx, scene.volumes[i], i, scene.scene.render.shading));
+        g.volumes.push_back(upload_volume(ctx, scene.volumes[i], i, scene.scene.render.shading, streamed));
+    if (streamed && streamed->ready() != 0)
+        throw Error("streamed upload: " + std::to_string(streamed->ready()) + " streamed images belong to no brick");
     return g;
 }
 
@@ -203,12 +220,15 @@ Camera scene_camera(const PreparedScene& scene) {
     return make_orbit_camera(scene.scene.camera, scene.centre, scene.radius, r.width, r.height);
 }
 
-HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, WorkerPool& pool) {
+HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, WorkerPool& pool,
+                               StreamedUpload* streamed) {
     HeadlessResult out;
     const RenderSpec& r = scene.scene.render;
     out.camera = scene_camera(scene);
     auto t0 = std::chrono::steady_clock::now();
-    GpuScene gpu = upload_scene(ctx, scene);  // refuses a scene over budget before allocating anything
+    // Refuses a scene over budget before allocating anything (streamed bricks were checked
+    // against the device heap before they were encoded).
+    GpuScene gpu = upload_scene(ctx, scene, streamed);
     out.upload_ms = ms_since(t0);
     out.peak_after_upload = resident_memory().peak;
     out.framebuffer = target_format(ctx, scene);

@@ -13,6 +13,8 @@
 
 namespace voltex {
 
+class StreamedUpload;
+
 struct GpuVolume {
     std::vector<GpuImage> images;   // one per prepared brick, same order
     std::optional<TfTextures> tf;   // scalar encodings
@@ -27,14 +29,18 @@ struct GpuScene {
 // voltex::Error naming the bytes needed and available.
 uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene);
 
-// The images of one volume's bricks (`index` names them in the ledger).
-std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolume& v, std::size_t index);
+// The images of one volume's bricks (`index` names them in the ledger). Bricks with no bytes
+// were streamed while they were encoded (PrepareOptions::sink): their images are taken from
+// `streamed`, in brick order; the rest are uploaded.
+std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolume& v, std::size_t index,
+                                          StreamedUpload* streamed = nullptr);
 
 // The images of one volume's bricks, and its TF tables for a scalar encoding (written for
 // its TF; the pre-integration table is written by write_preintegration).
-GpuVolume upload_volume(VulkanContext& ctx, const PreparedVolume& v, std::size_t index, const Shading& shading);
+GpuVolume upload_volume(VulkanContext& ctx, const PreparedVolume& v, std::size_t index, const Shading& shading,
+                        StreamedUpload* streamed = nullptr);
 
-GpuScene upload_scene(VulkanContext& ctx, const PreparedScene& scene);
+GpuScene upload_scene(VulkanContext& ctx, const PreparedScene& scene, StreamedUpload* streamed = nullptr);
 
 // Writes the TF table of a scalar volume (after a TF edit) and its uniform block.
 void write_tf(VulkanContext& ctx, GpuVolume& g, const PreparedVolume& v, const Shading& shading);
@@ -94,7 +100,8 @@ struct HeadlessResult {
 // The camera the scene's settings give for its bounds.
 Camera scene_camera(const PreparedScene& scene);
 
-// Upload, render once, read back.
-HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, WorkerPool& pool);
+// Upload (the bricks `streamed` holds are taken from it), render once, read back.
+HeadlessResult render_headless(VulkanContext& ctx, const PreparedScene& scene, WorkerPool& pool,
+                               StreamedUpload* streamed = nullptr);
 
 }  // namespace voltex

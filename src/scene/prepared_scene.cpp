@@ -12,6 +12,7 @@
 
 #include "classify/classify.h"
 #include "classify/scalar_fields.h"
+#include "codec/texture_sink.h"
 #include "codec/ktx2.h"
 #include "codec/texture_cache.h"
 #include "scene/slab_encoding.h"
@@ -82,7 +83,8 @@ std::string cache_key(const PreparedVolume& v, const TextureRequest& req, const 
 // straight-colour texels bc3 encodes).
 std::optional<EncodedTexture> encode_brick(const PreparedVolume& v, const VolumeTextures& t, const RgbaVolume* straight,
                                            const BrickPlan& p, bool whole, WorkerPool& pool,
-                                           const CancelToken* cancel, const ProgressFn& progress) {
+                                           const CancelToken* cancel, const ProgressFn& progress,
+                                           TextureSink* sink, const std::string& purpose) {
     switch (t.encoding) {
     case Encoding::Rgba8:
     case Encoding::Bc3: {
@@ -92,12 +94,12 @@ std::optional<EncodedTexture> encode_brick(const PreparedVolume& v, const Volume
     }
     case Encoding::Bc3Gradient:  // slab by slab: no whole-brick texel copy on the host
         return encode_gradient_region(v.scalars, image_region(p), t.window, v.range, t.gradient_scale, t.quality,
-                                      pool, cancel, progress);
+                                      pool, cancel, progress, sink, purpose);
     case Encoding::R8:
     case Encoding::R16:
     case Encoding::Bc4:
         return encode_scalar_region(v.scalars, image_region(p), t.window, t.encoding, t.quality, pool, cancel,
-                                    progress);
+                                    progress, sink, purpose);
     }
     return std::nullopt;
 }
@@ -113,7 +115,7 @@ enum class Texels { Whole, PerBrick };
 // Encodes the non-empty bricks of `t.plan` (or loads them from the cache).
 bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequest& req, const RgbaVolume* straight,
                    WorkerPool& pool, const CancelToken* cancel, const StageProgress& progress,
-                   Texels texels = Texels::Whole, bool skip_empty = true) {
+                   Texels texels = Texels::Whole, bool skip_empty = true, TextureSink* sink = nullptr) {
     const bool whole = t.plan.size() == 1;
     const bool per_brick = texels == Texels::PerBrick && !is_scalar(t.encoding);
     std::size_t total = 0, done = 0;
@@ -141,20 +143,29 @@ bool encode_bricks(const PreparedVolume& v, VolumeTextures& t, const TextureRequ
             on_chunk = [&](std::size_t d, std::size_t n) {
                 progress("encoding", (double(done) + (n ? double(d) / double(n) : 1.0)) / double(total));
             };
+        // Textures made slab by slab may stream to the sink; a cached one keeps its bytes.
+        TextureSink* to = key.empty() && (per_brick || is_scalar(t.encoding)) ? sink : nullptr;
+        const std::string purpose = "brick " + std::to_string(t.bricks.size()) + " '" + v.spec.path + "' (" +
+                                    encoding_name(t.encoding) + ")";
         std::optional<EncodedTexture> tex;
         if (per_brick) {
             bool shown = false;
             tex = encode_classified_region(v.scalars, image_region(plan), t.tf, v.range, t.encoding, t.quality, pool,
-                                           &shown, cancel, on_chunk);
+                                           &shown, cancel, on_chunk, to, purpose);
             if (tex && skip_empty && !shown) {
                 plan.empty = true;  // what mark_empty_bricks finds in the whole classified volume
+                if (to) to->drop();
                 ++done;
                 continue;
             }
         } else {
-            tex = encode_brick(v, t, straight, plan, whole, pool, cancel, on_chunk);
+            tex = encode_brick(v, t, straight, plan, whole, pool, cancel, on_chunk, to, purpose);
         }
-        if (!tex || (cancel && cancel->is_cancelled())) return false;
+        if (!tex || (cancel && cancel->is_cancelled())) {
+            if (to && tex) to->drop();
+            return false;
+        }
+        if (to) to->end();
         b.texture = std::move(*tex);
         if (!key.empty()) cache_store(v.cache_dir, key, b.texture);
         t.bricks.push_back(std::move(b));
@@ -245,7 +256,7 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
     if (!options.encode) return t;
     t0 = std::chrono::steady_clock::now();
     if (!encode_bricks(v, t, req, &straight, pool, cancel, progress, per_brick ? Texels::PerBrick : Texels::Whole,
-                       options.skip_empty))
+                       options.skip_empty, options.sink))
         return std::nullopt;
     t.encode_ms = ms_since(t0);
     t.peak_after_encode = resident_memory().peak;
@@ -518,7 +529,8 @@ PreparedScene prepare_scene(const Scene& scene, std::vector<ReadVolume> reads, W
         if (o.texture_budget) {  // what the volumes before this one left
             uint64_t taken = 0;
             for (const PreparedVolume& done : out.volumes)
-                for (const PreparedBrick& b : done.textures.bricks) taken += b.texture.bytes.size();
+                for (const PreparedBrick& b : done.textures.bricks)  // streamed bricks hold no bytes
+                    taken += encoded_size(b.texture.encoding, b.texture.dims);
             o.texture_budget = taken < options.texture_budget ? options.texture_budget - taken : 1;
         }
         PreparedVolume pv = prepare_volume(r.spec, std::move(*r.volume), scene.render, pool, o);

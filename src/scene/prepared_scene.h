@@ -21,6 +21,8 @@
 
 namespace voltex {
 
+class TextureSink;
+
 struct StageTimes {
     double read_ms = 0, classify_ms = 0, encode_ms = 0;
 };
@@ -116,6 +118,11 @@ struct PrepareOptions {
     // took). A volume whose non-empty bricks need more is refused before it is classified or
     // encoded (an RGBA8 1024^3 volume would otherwise classify 4 GiB on the host first).
     uint64_t texture_budget = 0;
+    // Where textures made slab by slab go instead of the host (a headless render's upload,
+    // gpu/streamed_upload.h): those bricks keep no bytes (texture.bytes empty), and the sink
+    // holds their images in brick order. Not with a cache, which stores the bytes. Bricks
+    // made whole (rgba8 and bc3 cut from a whole classified volume) keep their bytes.
+    TextureSink* sink = nullptr;
 };
 
 // (stage, fraction of that stage done): "classifying", "encoding". Called from the thread

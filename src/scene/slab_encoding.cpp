@@ -8,21 +8,25 @@
 #include "classify/classify.h"
 #include "codec/bc3_block.h"
 #include "codec/bc4_block.h"
+#include "codec/texture_sink.h"
 #include "util/huge_pages.h"
 
 namespace voltex {
 namespace {
 
 // Runs make(slab, on_chunk, dst) for every slab of whole z slices of `r`, which writes the
-// slab's bytes at dst, their place in the texture, and says false if cancelled; progress
-// counts slices.
+// slab's bytes at dst and says false if cancelled; progress counts slices. dst is the slab's
+// place in the texture returned, or, with a sink, the room the sink gives for the slab (the
+// texture returned then holds no bytes: they are the sink's, begun and put but not ended).
 template <typename Make>
 std::optional<EncodedTexture> by_slabs(const Region& r, Encoding e, std::size_t slab_voxels, WorkerPool& pool,
-                                       const CancelToken* cancel, const ProgressFn& progress, Make make) {
+                                       const CancelToken* cancel, const ProgressFn& progress, TextureSink* sink,
+                                       const std::string& purpose, Make make) {
     EncodedTexture t;
     t.encoding = e;
     t.dims = r.dims;
-    resize_huge(t.bytes, encoded_size(e, r.dims), &pool);
+    if (sink) sink->begin(e, r.dims, purpose);
+    else resize_huge(t.bytes, encoded_size(e, r.dims), &pool);
     const std::size_t slice_voxels = std::size_t(r.dims[0]) * r.dims[1];
     const std::size_t slice_bytes = encoded_size(e, {r.dims[0], r.dims[1], 1});
     const uint32_t slices = uint32_t(std::clamp<std::size_t>(slab_voxels / std::max<std::size_t>(1, slice_voxels), 1,
@@ -37,10 +41,15 @@ std::optional<EncodedTexture> by_slabs(const Region& r, Encoding e, std::size_t 
                 // In thousandths of a slice: the callback takes integers.
                 progress(std::size_t(z) * 1000 + (n ? d * 1000 * slab.dims[2] / n : 0), std::size_t(r.dims[2]) * 1000);
             };
-        if (!make(slab, on_chunk, t.bytes.data() + std::size_t(z) * slice_bytes)) return std::nullopt;
-        if (cancel && cancel->is_cancelled()) return std::nullopt;
+        uint8_t* dst = sink ? sink->room(z, slab.dims[2], slice_bytes * slab.dims[2])
+                            : t.bytes.data() + std::size_t(z) * slice_bytes;
+        if (!make(slab, on_chunk, dst) || (cancel && cancel->is_cancelled())) {
+            if (sink) sink->drop();
+            return std::nullopt;
+        }
+        if (sink) sink->put();
     }
-    return t;
+    return t;  // a sink's texture stays begun: the caller ends or drops it
 }
 
 // A slab's texture into its place.
@@ -55,9 +64,10 @@ bool place(const std::optional<EncodedTexture>& part, uint8_t* dst) {
 std::optional<EncodedTexture> encode_scalar_region(const Volume& v, const Region& r, const ScalarWindow& w,
                                                    Encoding e, Bc3Quality q, WorkerPool& pool,
                                                    const CancelToken* cancel, const ProgressFn& progress,
+                                                   TextureSink* sink, const std::string& purpose,
                                                    std::size_t slab_voxels) {
     if (e == Encoding::R16)
-        return by_slabs(r, e, slab_voxels, pool, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
+        return by_slabs(r, e, slab_voxels, pool, cancel, progress, sink, purpose, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
             return place(encode_scalar_texture(quantise_region(v, slab, w, pool), e, q, pool, cancel, on_chunk), dst);
         });
     if (e != Encoding::R8 && e != Encoding::Bc4)
@@ -65,7 +75,7 @@ std::optional<EncodedTexture> encode_scalar_region(const Volume& v, const Region
     // r8 and bc4 keep 8 bits: quantised straight to them (r8: into the texture itself), with
     // no 16-bit copy, one buffer for all of bc4's slabs and no copy of a slab's blocks.
     std::vector<uint8_t> values;
-    return by_slabs(r, e, slab_voxels, pool, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
+    return by_slabs(r, e, slab_voxels, pool, cancel, progress, sink, purpose, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
         const std::size_t n = std::size_t(slab.dims[0]) * slab.dims[1] * slab.dims[2];
         if (e == Encoding::R8) {
             quantise_region_8bit(v, slab, w, pool, dst);
@@ -81,8 +91,9 @@ std::optional<EncodedTexture> encode_scalar_region(const Volume& v, const Region
 std::optional<EncodedTexture> encode_gradient_region(const Volume& v, const Region& r, const ScalarWindow& w,
                                                      ValueRange range, double gradient_scale, Bc3Quality q,
                                                      WorkerPool& pool, const CancelToken* cancel,
-                                                     const ProgressFn& progress, std::size_t slab_voxels) {
-    return by_slabs(r, Encoding::Bc3Gradient, slab_voxels, pool, cancel, progress,
+                                                     const ProgressFn& progress, TextureSink* sink,
+                                                     const std::string& purpose, std::size_t slab_voxels) {
+    return by_slabs(r, Encoding::Bc3Gradient, slab_voxels, pool, cancel, progress, sink, purpose,
                     [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
                         return encode_bc3_volume(gradient_texels(v, slab, w, range, gradient_scale, pool), q, pool,
                                                  dst, nullptr, cancel, on_chunk);
@@ -92,6 +103,7 @@ std::optional<EncodedTexture> encode_gradient_region(const Volume& v, const Regi
 std::optional<EncodedTexture> encode_classified_region(const Volume& v, const Region& r, const TransferFunction& tf,
                                                        ValueRange range, Encoding e, Bc3Quality q, WorkerPool& pool,
                                                        bool* shown, const CancelToken* cancel, const ProgressFn& progress,
+                                                       TextureSink* sink, const std::string& purpose,
                                                        std::size_t slab_voxels) {
     if (e != Encoding::Rgba8 && e != Encoding::Bc3)
         throw std::invalid_argument(std::string("encode_classified_region: ") + encoding_name(e) +
@@ -101,7 +113,7 @@ std::optional<EncodedTexture> encode_classified_region(const Volume& v, const Re
     StraightScratch scratch;
     RgbaVolume premultiplied;
     std::optional<EncodedTexture> t =
-        by_slabs(r, e, slab_voxels, pool, cancel, progress, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
+        by_slabs(r, e, slab_voxels, pool, cancel, progress, sink, purpose, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
             if (e == Encoding::Rgba8) classify_region_into(v, slab, tf, range, pool, premultiplied);
             const RgbaVolume& texels =
                 e == Encoding::Bc3 ? classify_straight_region(v, slab, tf, range, pool, scratch) : premultiplied;

@@ -9,6 +9,7 @@
 #pragma once
 #include <cstddef>
 #include <optional>
+#include <string>
 
 #include "classify/scalar_fields.h"
 #include "classify/scalar_window.h"
@@ -23,11 +24,18 @@ namespace voltex {
 // texels or 16 MiB of gradient texels, and at 2 threads hundreds of chunks a slab.
 constexpr std::size_t kSlabVoxels = std::size_t(1) << 22;
 
+class TextureSink;
+
+// With a `sink` (codec/texture_sink.h), each function below gives the slabs to it instead of
+// holding them: the texture it returns has no bytes, and the sink's texture (named `purpose`)
+// is left begun, for the caller to end (keep) or drop; on a cancel it is dropped.
+
 // r8, r16 or bc4 of region `r` of `v` over window `w`. std::nullopt if `cancel` fired.
 std::optional<EncodedTexture> encode_scalar_region(const Volume& v, const Region& r, const ScalarWindow& w,
                                                    Encoding e, Bc3Quality q, WorkerPool& pool,
                                                    const CancelToken* cancel = nullptr,
-                                                   const ProgressFn& progress = {},
+                                                   const ProgressFn& progress = {}, TextureSink* sink = nullptr,
+                                                   const std::string& purpose = {},
                                                    std::size_t slab_voxels = kSlabVoxels);
 
 // bc3-gradient of region `r`: gradients (scale `gradient_scale`, unit the width of `range`)
@@ -35,7 +43,8 @@ std::optional<EncodedTexture> encode_scalar_region(const Volume& v, const Region
 std::optional<EncodedTexture> encode_gradient_region(const Volume& v, const Region& r, const ScalarWindow& w,
                                                      ValueRange range, double gradient_scale, Bc3Quality q,
                                                      WorkerPool& pool, const CancelToken* cancel = nullptr,
-                                                     const ProgressFn& progress = {},
+                                                     const ProgressFn& progress = {}, TextureSink* sink = nullptr,
+                                                     const std::string& purpose = {},
                                                      std::size_t slab_voxels = kSlabVoxels);
 
 // rgba8 (premultiplied) or bc3 (straight colour) of region `r`, classified by `tf` (`range`:
@@ -44,7 +53,8 @@ std::optional<EncodedTexture> encode_gradient_region(const Volume& v, const Regi
 std::optional<EncodedTexture> encode_classified_region(const Volume& v, const Region& r, const TransferFunction& tf,
                                                        ValueRange range, Encoding e, Bc3Quality q, WorkerPool& pool,
                                                        bool* shown = nullptr, const CancelToken* cancel = nullptr,
-                                                       const ProgressFn& progress = {},
+                                                       const ProgressFn& progress = {}, TextureSink* sink = nullptr,
+                                                       const std::string& purpose = {},
                                                        std::size_t slab_voxels = kSlabVoxels);
 
 }  // namespace voltex
