@@ -60,6 +60,9 @@ TEST(Cli, BadOptionsGiveOneLineErrors) {
     expect_one_line_error(run_cli("render --frobnicate 3"), "--frobnicate");
     expect_one_line_error(run_cli("render --budget lots"), "--budget");
     expect_one_line_error(run_cli("render --device no-such-gpu"), "no-such-gpu");
+    // --only picks among the default volumes; with --volume it would be ignored unsaid.
+    expect_one_line_error(run_cli("bench compress --only mri --volume " + source_dir() + "/assets/volumes/cthead_128x128x113.nrrd"),
+                          "--only");
 }
 
 TEST(Cli, SceneOverBudgetIsRefusedWithTheBytes) {

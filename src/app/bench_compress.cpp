@@ -235,6 +235,9 @@ int bench_compress(const CommandArgs& all) {
     auto plot = args.value("--plot");
     std::vector<BenchVolume> volumes;
     if (!args.values("--volume").empty() || !args.positionals().empty()) {
+        if (!only.empty())
+            throw Error("--only '" + only + "': it picks among the default volumes; with --volume or a scene, "
+                        "name the volumes themselves");
         for (const VolumeSpec& spec : scene_from_args(args).volumes)
             volumes.push_back({spec, std::filesystem::path(spec.path).filename().string()});
     } else {
