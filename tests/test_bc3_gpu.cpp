@@ -141,6 +141,33 @@ TEST(Bc3Gpu, StreamedSlabsLandWhereTheyBelong) {
     EXPECT_EQ(streamed.ready(), 0u);
 }
 
+// A streamed encode cancelled midway (after three of six slabs went to the device) frees its
+// image at once: no volume texture is left on the device, only the ring's staging, which goes
+// with the upload.
+TEST(Bc3Gpu, CancelledStreamedEncodeLeavesNoImage) {
+    auto ctx = make_context();
+    WorkerPool pool(2);
+    const Volume v = make_shepp_logan_3d(24);
+    const ValueRange range = value_range(v);
+    {
+        StreamedUpload streamed(*ctx);
+        CancelToken cancel;
+        std::size_t last = 0;
+        const ProgressFn progress = [&](std::size_t done, std::size_t total) {
+            last = done;
+            if (done * 2 >= total) cancel.cancel();  // thousandths of slices: half the texture
+        };
+        EXPECT_FALSE(encode_scalar_region(v, {{0, 0, 0}, v.dims}, {range.min, range.max}, Encoding::Bc4,
+                                          Bc3Quality::Fast, pool, &cancel, progress, &streamed, "cancelled",
+                                          std::size_t(24) * 24 * 4));
+        EXPECT_GE(last, 12000u) << "cancelled before half the slabs were streamed";
+        EXPECT_EQ(streamed.ready(), 0u);
+        EXPECT_EQ(ctx->ledger().total(MemoryKind::VolumeTexture), 0u) << "the cancelled texture's image is still held";
+        EXPECT_GT(ctx->ledger().total(MemoryKind::Staging), 0u);
+    }
+    EXPECT_EQ(ctx->ledger().total(), 0u);
+}
+
 TEST(Bc3Gpu, Bc3RenderOfDefaultSceneIsCloseToRgba8) {
     auto ctx = make_context();
     Scene scene = default_scene();
