@@ -9,6 +9,7 @@
 #include "codec/texture_encoding.h"
 #include "scene/bricking.h"
 #include "scene/prepared_scene.h"
+#include "scene/occupancy.h"
 #include "scene/slab_encoding.h"
 #include "test_support.h"
 #include "util/huge_pages.h"
@@ -121,6 +122,33 @@ TEST(StreamedPrepare, ClassifiedSlabsGiveTheWholeVolumesBytes) {
                 EXPECT_TRUE(shown);
                 EXPECT_TRUE(t->bytes == want.bytes) << "slab " << slab << ", " << pool->thread_count() << " threads";
             }
+    }
+}
+
+// The occupancy summary of a pre-classified encoding, made without classifying (integer
+// samples: a table of each stored value's opacity byte), is the largest classified opacity of
+// every 4^3 block, as the classified volume gives it: a 16-bit CT crop as stored and through a
+// rescale, and float samples (classified slab by slab), at 1 and 2 threads.
+TEST(StreamedPrepare, ClassifiedSummaryIsTheClassifiedOpacityMaxima) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    WorkerPool one(1), two(2);
+    // Bone only: transparent below 400 HU, so that some blocks show nothing.
+    const TransferFunction tf = parse_transfer_function(
+        R"({"space": "data", "color": [[0, 1, 0.9, 0.8]], "opacity": [[-2000, 0], [400, 0], [1500, 0.8]]})", "bone.json");
+    Volume scaled = ct_crop();
+    scaled.rescale = Rescale{0.5, 300};
+    std::vector<float> values(ct_crop().voxel_count());
+    for (std::size_t i = 0; i < values.size(); ++i) values[i] = ct_crop().value(i) + 0.25f;
+    const Volume floats = volume_of(ct_crop().dims, VoxelType::F32, values);
+    for (const Volume* v : {&ct_crop(), const_cast<const Volume*>(&scaled), &floats}) {
+        const OccupancySummary want = summarise_alpha(classify(*v, tf, one), one);
+        std::size_t shown = 0;
+        for (uint8_t a : want.alpha_max) shown += a > 0;
+        EXPECT_GT(shown, 0u);
+        EXPECT_LT(shown, want.alpha_max.size());
+        for (WorkerPool* pool : {&one, &two})
+            EXPECT_EQ(summarise_classified(*v, tf, value_range(*v), *pool).alpha_max, want.alpha_max)
+                << voxel_type_name(v->type()) << ", " << pool->thread_count() << " threads";
     }
 }
 

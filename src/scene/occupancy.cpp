@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <type_traits>
 #include <variant>
 
@@ -66,12 +67,51 @@ OccupancySummary summarise_alpha(const RgbaVolume& rgba, WorkerPool& pool) {
     return s;
 }
 
+namespace {
+
+// summarise_classified for integer samples: each stored value's classified opacity from one
+// table (the byte classification stores: classify_value), and each block's largest looked up
+// in its rows, on the pool, with no classified copy of any slab.
+template <typename T>
+void summarise_integer_alpha(const Volume& v, const std::vector<T>& samples, const TransferFunction& tf,
+                             ValueRange range, WorkerPool& pool, OccupancySummary& s) {
+    const std::optional<ValueRange> stored = stored_range(v, Region{{0, 0, 0}, v.dims}, &pool);
+    if (!stored) return;
+    const int lo = int(stored->min), hi = int(stored->max);
+    std::vector<uint8_t> alpha(std::size_t(hi - lo) + 1);
+    pool.parallel_for(alpha.size(), 1024, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) alpha[i] = classify_value(tf, float(v.rescaled(double(lo + int(i)))), range)[3];
+    });
+    for_each_block(s, pool, [&](std::size_t i, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1, uint32_t z0, uint32_t z1) {
+        uint8_t m = 0;
+        for (uint32_t z = z0; z < z1; ++z)
+            for (uint32_t y = y0; y < y1; ++y) {
+                const T* row = &samples[(std::size_t(z) * v.dims[1] + y) * v.dims[0]];
+                for (uint32_t x = x0; x < x1; ++x) m = std::max(m, alpha[std::size_t(int(row[x]) - lo)]);
+            }
+        s.alpha_max[i] = m;
+    });
+}
+
+}  // namespace
+
 OccupancySummary summarise_classified(const Volume& v, const TransferFunction& tf, ValueRange range,
                                       WorkerPool& pool) {
     OccupancySummary s;
     s.dims = v.dims;
     s.blocks = block_count(v.dims);
     s.alpha_max.assign(std::size_t(s.blocks[0]) * s.blocks[1] * s.blocks[2], 0);
+    bool done = false;
+    std::visit(
+        [&](const auto& samples) {
+            using T = typename std::decay_t<decltype(samples)>::value_type;
+            if constexpr (std::is_integral_v<T>) {
+                summarise_integer_alpha(v, samples, tf, range, pool, s);
+                done = true;
+            }
+        },
+        v.samples);
+    if (done) return s;
     // Slabs of whole block rows, about 4 Mi voxels each, classified and summarised in turn.
     const std::size_t slice = std::size_t(v.dims[0]) * v.dims[1];
     const uint32_t rows = uint32_t(std::clamp<std::size_t>((std::size_t(1) << 22) / std::max<std::size_t>(1, slice) /
