@@ -265,26 +265,63 @@ const RgbaVolume& classify_straight_region(const Volume& v, const Region& r, con
     resize_huge(unseen, out.voxel_count());  // every entry written below
     const uint32_t w = tiles.dims[0], h = tiles.dims[1], aw = apron.dims[0];
     const int H = int(v.dims[1]), D = int(v.dims[2]);
-    // The 3x3x3 sums are a box filter plus the extra self weight, summed by axis: for each
-    // apron plane, every tiles row's y-sums of colour x opacity and opacity (three planes of
-    // them at a time, each computed once); for each output row, its plane's and the two
-    // neighbouring planes' y-sums added column by column, then three columns a texel.
-    // Neighbours outside the volume count nothing, as the apron holds every voxel inside it.
-    // The same integers as summing the 27 neighbours one by one, so the same bytes, at about
-    // a seventh of the time.
+    // The 3x3x3 sums are a box filter plus the extra self weight: per output row, the nine
+    // neighbour rows' colour x opacity and opacity added column by column, then three columns
+    // a texel (straight_row). Neighbours outside the volume count nothing, as the apron holds
+    // every voxel inside it. The same integers as summing the 27 neighbours one by one, so
+    // the same bytes. Only the columns within one of the extent of the nine rows' opacity are
+    // summed: the rest have weight 0 (transparent, nothing visible near), which empty space
+    // around a CT or MRI makes most of a slab.
+    const std::size_t apron_rows = std::size_t(apron.dims[1]) * apron.dims[2];
+    std::vector<int32_t>& extents = scratch.extents;
+    resize_huge(extents, 2 * apron_rows);
+    pool.parallel_for(apron_rows, 64, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t row = begin; row < end; ++row) {
+            const uint8_t* t = exact.rgba.data() + 4 * row * aw;
+            int32_t first = 0, last = int32_t(aw) - 1;
+            while (first <= last && t[4 * first + 3] == 0) ++first;
+            while (last >= first && t[4 * last + 3] == 0) --last;
+            extents[2 * row] = first <= last ? first : -1;
+            extents[2 * row + 1] = first <= last ? last : -1;
+        }
+    });
     pool.parallel_for(std::size_t(h) * tiles.dims[2], 16, [&](std::size_t begin, std::size_t end) {
-        std::vector<uint32_t> columns(4 * (std::size_t(aw) + 2));
+        std::vector<uint32_t> columns(4 * (std::size_t(aw) + 2));  // a zero column each side
         uint32_t* const inner = columns.data() + 4;
+        const int first_xa = int(tiles.origin[0] - apron.origin[0]);
         for (std::size_t row = begin; row < end; ++row) {
             const uint32_t ty = uint32_t(row % h), tz = uint32_t(row / h);
             const int y = int(tiles.origin[1] + ty), z = int(tiles.origin[2] + tz);  // in the volume
-            std::fill(inner, inner + 4 * std::size_t(aw), 0u);
+            const std::size_t k = (std::size_t(tz) * h + ty) * w;
+            int lo = int(aw), hi = -1;  // opacity's columns in the nine rows
+            for (int nz = std::max(z - 1, 0); nz <= std::min(z + 1, D - 1); ++nz)
+                for (int ny = std::max(y - 1, 0); ny <= std::min(y + 1, H - 1); ++ny) {
+                    const std::size_t a = std::size_t(nz - int(apron.origin[2])) * apron.dims[1] + std::size_t(ny - int(apron.origin[1]));
+                    if (extents[2 * a] < 0) continue;
+                    lo = std::min(lo, extents[2 * a]), hi = std::max(hi, extents[2 * a + 1]);
+                }
+            // Output texels [t0, t1) see opacity; the rest of the row is zero and unseen.
+            const int t0 = std::clamp(lo - 1 - first_xa, 0, int(w)), t1 = std::clamp(hi + 2 - first_xa, 0, int(w));
+            if (t0 >= t1) {
+                std::memset(&out.rgba[4 * k], 0, 4 * std::size_t(w));
+                std::memset(&unseen[k], 1, w);
+                continue;
+            }
+            std::memset(&out.rgba[4 * k], 0, 4 * std::size_t(t0));
+            std::memset(&unseen[k], 1, std::size_t(t0));
+            std::memset(&out.rgba[4 * (k + std::size_t(t1))], 0, 4 * std::size_t(int(w) - t1));
+            std::memset(&unseen[k + std::size_t(t1)], 1, std::size_t(int(w) - t1));
+            // Texels [t0, t1) read columns [t0 - 1, t1] (apron coordinates shifted by
+            // first_xa): zero them, then sum the nine rows over the opacity's columns.
+            const int c0 = std::max(first_xa + t0 - 1, -1), c1 = std::min(first_xa + t1, int(aw));
+            std::fill(inner + 4 * c0, inner + 4 * (c1 + 1), 0u);
             for (int nz = std::max(z - 1, 0); nz <= std::min(z + 1, D - 1); ++nz)
                 for (int ny = std::max(y - 1, 0); ny <= std::min(y + 1, H - 1); ++ny)
-                    add_weighted_row(exact.texel(0, uint32_t(ny) - apron.origin[1], uint32_t(nz) - apron.origin[2]), aw, inner);
-            const std::size_t k = (std::size_t(tz) * h + ty) * w;
+                    add_weighted_row(exact.texel(uint32_t(lo), uint32_t(ny) - apron.origin[1], uint32_t(nz) - apron.origin[2]),
+                                     uint32_t(hi - lo + 1), inner + 4 * lo);
             straight_row(columns.data(), exact.texel(0, uint32_t(y) - apron.origin[1], uint32_t(z) - apron.origin[2]),
-                         tiles.origin[0] - apron.origin[0], w, &out.rgba[4 * k], &unseen[k]);
+                         uint32_t(first_xa + t0), uint32_t(t1 - t0), &out.rgba[4 * (k + std::size_t(t0))],
+                         &unseen[k + std::size_t(t0)]);
         }
     });
     fill_unseen_colour(out, unseen, pool);

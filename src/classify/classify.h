@@ -46,7 +46,7 @@ RgbaVolume classify_straight_region(const Volume& v, const Region& r, const Tran
 struct StraightScratch {
     RgbaVolume exact, tiles, cut;
     std::vector<uint8_t> unseen;
-    std::vector<uint32_t> plane_sums;
+    std::vector<int32_t> extents;  // per apron row: first and last column with opacity (-1: none)
 };
 // The same texels in one of `scratch`'s buffers (valid until its next use).
 const RgbaVolume& classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf,
