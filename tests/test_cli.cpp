@@ -152,6 +152,16 @@ TEST(Cli, RenderWritesPngAndStats) {
     EXPECT_NE(text.find("\"framebuffer\": \"rgba"), std::string::npos) << text;
     EXPECT_NE(text.find("\"framebuffer_choice\": \"auto: "), std::string::npos) << text;
     EXPECT_NE(text.find("\"validation_messages\": 0"), std::string::npos);
+    // A render with no budget and no cache streams every brick to the device as it is encoded.
+    {
+        const nlohmann::json c = nlohmann::json::parse(text).at("counts");
+        EXPECT_GE(c.at("bricks").get<int>(), 1);
+        EXPECT_EQ(c.at("streamed_bricks"), c.at("bricks"));
+        const std::string budgeted = output_dir() + "/cli_stats_budget.json";
+        ASSERT_EQ(run_cli("render --width 64 --height 48 --quiet --budget 1G -o " + out + " --stats " + budgeted).status, 0);
+        std::ifstream b(budgeted);
+        EXPECT_EQ(nlohmann::json::parse(b).at("counts").at("streamed_bricks"), 0) << "a budget is checked before any texture";
+    }
     // Host memory measured at the end of each stage: peaks never fall from stage to stage (but
     // for the kernel's per-thread counter slack, 64 pages a thread), and the read's peak holds
     // at least the samples it read.

@@ -160,9 +160,19 @@ int render(const CommandArgs& argv) {
                          {"draw", result.frame.gpu_ms},
                          {"frame", result.frame.geometry_ms + result.frame.gpu_ms},
                          {"total", total_ms}};
+        // Streamed bricks went to the device while they were encoded: their copies are in
+        // "encode", and "upload" holds only the bricks uploaded from host textures.
+        std::size_t bricks = 0, streamed_bricks = 0;
+        for (const PreparedVolume& v : prepared.volumes)
+            for (const PreparedBrick& b : v.textures.bricks) {
+                ++bricks;
+                streamed_bricks += b.texture.bytes.empty() ? 1 : 0;
+            }
         j["counts"] = {{"planes", result.frame.planes}, {"steps_per_slice", result.frame.steps_per_slice},
                        {"polygons", result.frame.polygons},
-                       {"draw_calls", result.frame.draw_calls}};
+                       {"draw_calls", result.frame.draw_calls},
+                       {"bricks", bricks},
+                       {"streamed_bricks", streamed_bricks}};
         j["memory"] = {{"device_bytes_while_rendering", result.device_bytes},
                        {"texture_bytes", result.texture_bytes},
                        {"peak_bytes", ctx.ledger().peak()}};
