@@ -154,7 +154,6 @@ Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims, Wor
     const std::vector<Tap> ty = taps(v.dims[1], new_dims[1]);
     const std::vector<Tap> tz = taps(v.dims[2], new_dims[2]);
     auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
-    const VoxelType type = v.type();
     with_samples(v, out, [&](const auto& in, auto& dst) {
         using T = typename std::decay_t<decltype(dst)>::value_type;
         auto row_of = [&](uint32_t y, uint32_t z) { return &in[(std::size_t(z) * v.dims[1] + y) * v.dims[0]]; };
@@ -175,7 +174,7 @@ Volume resample_trilinear(const Volume& v, std::array<uint32_t, 3> new_dims, Wor
                 T* out_row = &dst[row * new_dims[0]];
                 for (uint32_t i = 0; i < new_dims[0]; ++i) {
                     const Tap& x = tx[i];
-                    out_row[i] = T(representable(static_cast<float>(lerp(mix[x.i0], mix[x.i1], x.t)), type));
+                    out_row[i] = representable_as<T>(static_cast<float>(lerp(mix[x.i0], mix[x.i1], x.t)));
                 }
             }
         };

@@ -8,12 +8,15 @@
 // exact lookup tables for the integer types).
 #pragma once
 #include <glm/glm.hpp>
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <variant>
 #include <vector>
 
@@ -102,6 +105,19 @@ void for_each_value(const Volume& v, F&& f) {
 
 // Rounds and clamps `x` to what `type` stores (f32: unchanged).
 float representable(float x, VoxelType type);
+
+// T(representable(x, type of T)) for a finite x, inline and without a library call: rounding
+// half away from zero in double, where x + 0.5 is exact, and truncation (one instruction) of
+// a non-negative value is its floor. Resampling a 1024^3 CT rounds a billion samples.
+template <typename T>
+T representable_as(float x) {
+    if constexpr (std::is_floating_point_v<T>) {
+        return x;
+    } else {
+        const double d = std::clamp(double(x), double(std::numeric_limits<T>::min()), double(std::numeric_limits<T>::max()));
+        return T(d >= 0 ? int64_t(d + 0.5) : -int64_t(-d + 0.5));
+    }
+}
 
 // Largest volume any reader accepts (voxels). Guards allocations against headers that lie:
 // 2^31 voxels is 4 GiB of 16-bit samples, far past what one GPU heap holds as RGBA8 anyway.
