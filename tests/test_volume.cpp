@@ -1195,20 +1195,27 @@ Volume ramp(std::array<uint32_t, 3> dims, VoxelType type = VoxelType::F32) {
     return v;
 }
 
-// The resampler's inline rounding is representable()'s: every half step around every 16-bit
-// value, both clamps, the float just below each half, for each integer type.
+// The inline rounding (representable_as, and representable through it) is std::round of the
+// clamped value: every half step around every 16-bit value, both clamps, the float just below
+// each half, for each integer type.
 TEST(Resample, InlineRoundingIsRepresentable) {
     auto check = [](auto tag, VoxelType type) {
         using T = decltype(tag);
+        auto want = [](float x) {
+            return T(std::round(std::clamp(x, float(std::numeric_limits<T>::min()), float(std::numeric_limits<T>::max()))));
+        };
         for (int k = -70000; k <= 70000; ++k) {
             const float f = float(k);  // exact: |k| < 2^24
             for (float x : {f, f + 0.5f, f - 0.5f, std::nextafter(f + 0.5f, -1e9f), std::nextafter(f + 0.5f, 1e9f),
                             f + 0.25f, f - 0.75f}) {
-                ASSERT_EQ(representable_as<T>(x), T(representable(x, type))) << x << " as " << voxel_type_name(type);
+                ASSERT_EQ(representable_as<T>(x), want(x)) << x << " as " << voxel_type_name(type);
+                ASSERT_EQ(T(representable(x, type)), want(x)) << x << " as " << voxel_type_name(type);
             }
         }
-        for (float x : {1e9f, -1e9f, 0.49999997f, -0.49999997f})
-            ASSERT_EQ(representable_as<T>(x), T(representable(x, type))) << x << " as " << voxel_type_name(type);
+        for (float x : {1e9f, -1e9f, 0.49999997f, -0.49999997f}) {
+            ASSERT_EQ(representable_as<T>(x), want(x)) << x << " as " << voxel_type_name(type);
+            ASSERT_EQ(T(representable(x, type)), want(x)) << x << " as " << voxel_type_name(type);
+        }
     };
     check(uint8_t{}, VoxelType::U8);
     check(int8_t{}, VoxelType::I8);

@@ -166,7 +166,7 @@ int render(const CommandArgs& argv) {
         for (const PreparedVolume& v : prepared.volumes)
             for (const PreparedBrick& b : v.textures.bricks) {
                 ++bricks;
-                streamed_bricks += b.texture.bytes.empty() ? 1 : 0;
+                streamed_bricks += on_device_only(b) ? 1 : 0;
             }
         j["counts"] = {{"planes", result.frame.planes}, {"steps_per_slice", result.frame.steps_per_slice},
                        {"polygons", result.frame.polygons},

@@ -25,8 +25,8 @@ StreamedUpload::~StreamedUpload() {
 void StreamedUpload::begin(Encoding e, const std::array<uint32_t, 3>& dims, const std::string& purpose) {
     if (current_) throw Error("streamed upload: " + purpose + " begins before " + current_->purpose + " ended");
     check_sampled_3d(ctx_, e, dims);
-    current_.emplace(Current{create_image(ctx_, volume_image_desc(e, dims), purpose, MemoryKind::VolumeTexture), e,
-                             dims, purpose});
+    current_.emplace(Current{create_image(ctx_, volume_image_desc(e, dims), purpose, MemoryKind::VolumeTexture), dims,
+                             purpose});
 }
 
 uint8_t* StreamedUpload::room(uint32_t z0, uint32_t nz, std::size_t bytes) {

@@ -36,7 +36,6 @@ private:
     std::unique_ptr<StagingRing> ring_;
     struct Current {
         GpuImage image;
-        Encoding encoding;
         std::array<uint32_t, 3> dims;
         std::string purpose;
     };

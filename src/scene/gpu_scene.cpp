@@ -53,13 +53,10 @@ uint64_t check_scene_fits(VulkanContext& ctx, const PreparedScene& scene) {
 std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolume& v, std::size_t index,
                                           StreamedUpload* streamed) {
     const VolumeTextures& t = v.textures;
-    auto is_streamed = [&](const PreparedBrick& b) {
-        return b.texture.bytes.empty() && encoded_size(b.texture.encoding, b.texture.dims) > 0;
-    };
     std::vector<TextureUpload> uploads;
     uploads.reserve(t.bricks.size());
     for (std::size_t k = 0; k < t.bricks.size(); ++k) {
-        if (streamed && is_streamed(t.bricks[k])) continue;
+        if (streamed && on_device_only(t.bricks[k])) continue;
         uploads.push_back({&t.bricks[k].texture, "volume " + std::to_string(index) + " brick " + std::to_string(k) +
                                                      " '" + v.spec.path + "' (" +
                                                      encoding_name(t.bricks[k].texture.encoding) + ")"});
@@ -70,7 +67,7 @@ std::vector<GpuImage> upload_brick_images(VulkanContext& ctx, const PreparedVolu
     std::vector<GpuImage> images;
     images.reserve(t.bricks.size());
     std::size_t next = 0;
-    for (const PreparedBrick& b : t.bricks) images.push_back(is_streamed(b) ? streamed->take() : std::move(uploaded[next++]));
+    for (const PreparedBrick& b : t.bricks) images.push_back(on_device_only(b) ? streamed->take() : std::move(uploaded[next++]));
     return images;
 }
 

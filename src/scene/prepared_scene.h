@@ -39,6 +39,12 @@ struct PreparedBrick {
     SliceBox box;             // the brick's interior in the world
 };
 
+// Whether the brick's texture holds no host bytes: streamed to the device as it was encoded
+// (PrepareOptions::sink), or dropped once uploaded (the viewer).
+inline bool on_device_only(const PreparedBrick& b) {
+    return b.texture.bytes.empty() && encoded_size(b.texture.encoding, b.texture.dims) > 0;
+}
+
 // What decides and holds a volume's textures; make_textures replaces all of it at once.
 struct VolumeTextures {
     Encoding encoding = Encoding::Bc4;  // what every brick's texture holds

@@ -111,7 +111,6 @@ Volume downsample2(const Volume& v) {
         if (v.dims[a] == 1) return std::array<uint32_t, 2>{0, 0};
         return std::array<uint32_t, 2>{2 * o, std::min(2 * o + 1, v.dims[a] - 1)};
     };
-    const VoxelType type = v.type();
     with_samples(v, out, [&](const auto& in, auto& dst) {
         using T = typename std::decay_t<decltype(dst)>::value_type;
         auto at = [&](uint32_t x, uint32_t y, uint32_t z) { return in[(std::size_t(z) * v.dims[1] + y) * v.dims[0] + x]; };
@@ -127,7 +126,7 @@ Volume downsample2(const Volume& v) {
                     for (uint32_t zz = zs[0]; zz <= zs[1]; ++zz)
                         for (uint32_t yy = ys[0]; yy <= ys[1]; ++yy)
                             for (uint32_t xx = xs[0]; xx <= xs[1]; ++xx, ++count) sum += at(xx, yy, zz);
-                    dst[i] = T(representable(static_cast<float>(sum / count), type));
+                    dst[i] = representable_as<T>(static_cast<float>(sum / count));
                 }
             }
         }

@@ -83,10 +83,10 @@ void allocate_samples(Volume& v, VoxelType type, WorkerPool* pool) {
 
 float representable(float x, VoxelType type) {
     switch (type) {
-        case VoxelType::U8: return std::round(std::clamp(x, 0.0f, 255.0f));
-        case VoxelType::I8: return std::round(std::clamp(x, -128.0f, 127.0f));
-        case VoxelType::I16: return std::round(std::clamp(x, -32768.0f, 32767.0f));
-        case VoxelType::U16: return std::round(std::clamp(x, 0.0f, 65535.0f));
+        case VoxelType::U8: return representable_as<uint8_t>(x);
+        case VoxelType::I8: return representable_as<int8_t>(x);
+        case VoxelType::I16: return representable_as<int16_t>(x);
+        case VoxelType::U16: return representable_as<uint16_t>(x);
         case VoxelType::F32: return x;
     }
     return x;

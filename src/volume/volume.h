@@ -106,9 +106,10 @@ void for_each_value(const Volume& v, F&& f) {
 // Rounds and clamps `x` to what `type` stores (f32: unchanged).
 float representable(float x, VoxelType type);
 
-// T(representable(x, type of T)) for a finite x, inline and without a library call: rounding
-// half away from zero in double, where x + 0.5 is exact, and truncation (one instruction) of
-// a non-negative value is its floor. Resampling a 1024^3 CT rounds a billion samples.
+// The nearest value of T to a finite x: clamped to T's range, rounded half away from zero
+// (std::round), inline and without a library call: in double x + 0.5 is exact, and truncation
+// (one instruction) of a non-negative value is its floor. Resampling a 1024^3 CT rounds a
+// billion samples. representable() is this for a type named at run time.
 template <typename T>
 T representable_as(float x) {
     if constexpr (std::is_floating_point_v<T>) {
