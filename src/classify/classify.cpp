@@ -6,11 +6,8 @@
 #include <type_traits>
 #include <variant>
 
+#include "classify/straight_colour_kernels.h"
 #include "util/huge_pages.h"
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 namespace voltex {
 namespace {
@@ -149,84 +146,6 @@ void fill_unseen_colour(RgbaVolume& out, const std::vector<uint8_t>& unseen, Wor
     });
 }
 
-// Adds a row of RGBA8 texels to column sums: for each texel, colour x opacity in the first
-// three of its four sums and opacity in the fourth. SSE2 where there is SSE2 (GCC 12 left
-// the plain loop scalar: strided bytes, widening products); the plain loop is its twin.
-void add_weighted_row(const uint8_t* n, uint32_t count, uint32_t* sums) {
-    uint32_t i = 0;
-#if defined(__SSE2__)
-    const __m128i zero = _mm_setzero_si128();
-    // Multiplier lanes: opacity for r, g, b and 1 for a itself.
-    const __m128i rgb_mask = _mm_set_epi16(0, -1, -1, -1, 0, -1, -1, -1);
-    const __m128i alpha_one = _mm_set_epi16(1, 0, 0, 0, 1, 0, 0, 0);
-    for (; i + 4 <= count; i += 4) {
-        const __m128i texels = _mm_loadu_si128(reinterpret_cast<const __m128i*>(n + 4 * std::size_t(i)));
-        for (int half = 0; half < 2; ++half) {
-            const __m128i t = half ? _mm_unpackhi_epi8(texels, zero) : _mm_unpacklo_epi8(texels, zero);
-            const __m128i alpha = _mm_shufflehi_epi16(_mm_shufflelo_epi16(t, 0xFF), 0xFF);
-            const __m128i products = _mm_mullo_epi16(t, _mm_or_si128(_mm_and_si128(alpha, rgb_mask), alpha_one));
-            __m128i* s0 = reinterpret_cast<__m128i*>(sums + 4 * (std::size_t(i) + 2 * half));
-            _mm_storeu_si128(s0, _mm_add_epi32(_mm_loadu_si128(s0), _mm_unpacklo_epi16(products, zero)));
-            _mm_storeu_si128(s0 + 1, _mm_add_epi32(_mm_loadu_si128(s0 + 1), _mm_unpackhi_epi16(products, zero)));
-        }
-    }
-#endif
-    for (; i < count; ++i) {
-        const uint32_t alpha = n[4 * i + 3];
-        for (int c = 0; c < 3; ++c) sums[4 * i + c] += uint32_t(n[4 * i + c]) * alpha;
-        sums[4 * i + 3] += alpha;
-    }
-}
-
-// A voxel's own colour counts kSelfWeight times a neighbour's (classify_straight_region).
-constexpr uint32_t kSelfWeight = 48;
-
-// `n` texels of straight colour from the padded column sums of their row (`columns`: a zero
-// column, then r, g, b (x opacity) and opacity of every apron column, then a zero column) and
-// the row's classified texels (`self`, apron column 0 first; texel i is apron column first + i):
-// the opacity-weighted mean, rounded, with the texel's own weight kSelfWeight times; `unseen`
-// set where the weight is 0 (transparent with nothing visible near).
-void straight_row(const uint32_t* columns, const uint8_t* self, uint32_t first, uint32_t n, uint8_t* out,
-                  uint8_t* unseen) {
-    for (uint32_t i = 0; i < n; ++i) {
-        const uint32_t xa = first + i;
-        const uint32_t* c = columns + 4 * std::size_t(xa);  // apron columns xa - 1, xa, xa + 1
-        const uint8_t* s = self + 4 * std::size_t(xa);
-        const uint32_t extra = s[3] * (kSelfWeight - 1);
-#if defined(__SSE2__)
-        // The four sums in one register; the rounded mean as a float quotient, which is exact
-        // here: numerators stay below 2^23 (at most 255.5 x 74 x 255), and a quotient's
-        // rounding error (under 2^-17 below 256) is less than the 1 / weight (> 5e-5) that
-        // separates an inexact quotient from the next integer (checked for every weight).
-        const __m128i zero = _mm_setzero_si128();
-        const __m128i sums = _mm_add_epi32(_mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c)),
-                                                         _mm_loadu_si128(reinterpret_cast<const __m128i*>(c + 4))),
-                                           _mm_loadu_si128(reinterpret_cast<const __m128i*>(c + 8)));
-        uint32_t own;
-        std::memcpy(&own, s, 4);
-        // The texel's r, g, b and 1 (for its opacity's own weight) as 32-bit lanes, times extra.
-        const __m128i own32 = _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(int(own & 0x00FFFFFFu) | (1 << 24)), zero), zero);
-        const __m128i total = _mm_add_epi32(sums, _mm_madd_epi16(own32, _mm_set1_epi32(int(extra))));
-        const uint32_t weight = uint32_t(_mm_cvtsi128_si32(_mm_shuffle_epi32(total, 0xFF)));
-        const __m128 quotient = _mm_div_ps(_mm_cvtepi32_ps(_mm_add_epi32(total, _mm_set1_epi32(int(weight / 2)))),
-                                           _mm_set1_ps(float(weight ? weight : 1)));
-        const __m128i q = _mm_cvttps_epi32(quotient);
-        const uint32_t bytes = uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(_mm_packs_epi32(q, zero), zero)));
-        const uint32_t texel = (bytes & 0x00FFFFFFu) | (own & 0xFF000000u);
-        std::memcpy(out + 4 * std::size_t(i), &texel, 4);
-#else
-        uint32_t weight = extra, sum[3] = {s[0] * extra, s[1] * extra, s[2] * extra};
-        for (int k = 0; k < 3; ++k) {
-            for (int ch = 0; ch < 3; ++ch) sum[ch] += c[4 * k + ch];
-            weight += c[4 * k + 3];
-        }
-        for (int ch = 0; ch < 3; ++ch) out[4 * i + ch] = weight ? uint8_t((sum[ch] + weight / 2) / weight) : 0;
-        out[4 * i + 3] = s[3];
-#endif
-        unseen[i] = weight == 0;
-    }
-}
-
 }  // namespace
 
 const RgbaVolume& classify_straight_region(const Volume& v, const Region& r, const TransferFunction& tf,
@@ -253,7 +172,7 @@ const RgbaVolume& classify_straight_region(const Volume& v, const Region& r, con
     // their product: between skin at opacity 3/255 and bone at 200/255 the filtered straight
     // colour is half skin's, the truth's almost all bone's. So each voxel stores the
     // opacity-weighted mean colour of its 3x3x3 neighbourhood, its own colour weighted
-    // kSelfWeight times a neighbour's: a voxel much fainter than its neighbours takes their
+    // straight::kSelfWeight times a neighbour's: a voxel much fainter than its neighbours takes their
     // colour (and a transparent one, weight 0, takes it wholly), a voxel among peers of its
     // opacity keeps its own. Measured on the CT head (rgba8 straight against the classification
     // in double precision, CPU reference): ct-bone 36.5 -> 48.7 dB, grayscale 45.8 -> 51.0,
@@ -317,9 +236,9 @@ const RgbaVolume& classify_straight_region(const Volume& v, const Region& r, con
             std::fill(inner + 4 * c0, inner + 4 * (c1 + 1), 0u);
             for (int nz = std::max(z - 1, 0); nz <= std::min(z + 1, D - 1); ++nz)
                 for (int ny = std::max(y - 1, 0); ny <= std::min(y + 1, H - 1); ++ny)
-                    add_weighted_row(exact.texel(uint32_t(lo), uint32_t(ny) - apron.origin[1], uint32_t(nz) - apron.origin[2]),
+                    straight::add_weighted_row(exact.texel(uint32_t(lo), uint32_t(ny) - apron.origin[1], uint32_t(nz) - apron.origin[2]),
                                      uint32_t(hi - lo + 1), inner + 4 * lo);
-            straight_row(columns.data(), exact.texel(0, uint32_t(y) - apron.origin[1], uint32_t(z) - apron.origin[2]),
+            straight::straight_row(columns.data(), exact.texel(0, uint32_t(y) - apron.origin[1], uint32_t(z) - apron.origin[2]),
                          uint32_t(first_xa + t0), uint32_t(t1 - t0), &out.rgba[4 * (k + std::size_t(t0))],
                          &unseen[k + std::size_t(t0)]);
         }
