@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <iostream>
 #include <random>
 
@@ -200,25 +201,40 @@ TEST(Occupancy, SkippingEmptyCellsKeepsThePicture) {
     expect_no_validation_messages(*ctx);
 }
 
-// The same where pre-integrated slabs reach far past their slice (half a slab: 8 voxels at
-// spacing 4 with four steps a slice, 8 at spacing 8 with two): the apron grows with them, so
-// no slab that reaches a shown voxel is skipped.
+// The same where slabs reach far past their slice (half a slab: 8 voxels at spacing 4 with
+// four steps a slice, 8 at spacing 8 with two, 32 with eight): the apron grows with them, so no slab that
+// reaches a shown voxel is skipped. Pre-integrated or point-sampled scalars and pre-classified
+// texels alike: a point-sampled slice samples the middle of each of its steps, the outermost
+// nearly half a slice away.
 TEST(Occupancy, SkippingKeepsThePictureOfLongSlabs) {
     auto ctx = make_context();
     WorkerPool pool(2);
-    PreparedScene s = default_head(Encoding::Bc4, pool);
-    for (auto [spacing, steps] : {std::pair{4.0, 4u}, std::pair{8.0, 2u}}) {
-        s.scene.render.spacing = spacing;
-        s.scene.render.steps_per_slice = steps;
-        Rgba8Image whole = render_with(*ctx, s, {}, 0, pool), cells = render_with(*ctx, s, {}, 16, pool);
-        ImageDiff d = compare_images(whole, cells);
-        std::cout << "spacing " << spacing << ", " << steps << " steps a slice: skipping 16^3 cells: "
-                  << d.pixels_over_tolerance << " px differ, max " << d.max_abs << ", PSNR " << d.psnr << " dB\n";
-        // Measured: max 2 and 3 (PSNR 78.2, 77.3 dB); before ownership, 4 at both (75.2, 73.5
-        // dB); with the fixed apron of 6 voxels, 19 and 12 (67.0, 70.5 dB).
-        EXPECT_LE(d.max_abs, 8.0) << spacing;
-        EXPECT_LE(double(d.pixels_over_tolerance), 0.01 * whole.width * whole.height) << spacing;
-        EXPECT_GE(d.psnr, 70.0) << spacing;
+    struct Mode {
+        Encoding e;
+        bool preintegrated;
+    };
+    for (Mode m : {Mode{Encoding::Bc4, true}, Mode{Encoding::Bc4, false}, Mode{Encoding::Rgba8, false}}) {
+        PreparedScene s = default_head(m.e, pool);
+        s.scene.render.preintegrated = m.preintegrated;
+        for (auto [spacing, steps] : {std::pair{4.0, 4u}, std::pair{8.0, 2u}, std::pair{8.0, 8u}}) {
+            s.scene.render.spacing = spacing;
+            s.scene.render.steps_per_slice = steps;
+            Rgba8Image whole = render_with(*ctx, s, {}, 0, pool), cells = render_with(*ctx, s, {}, 16, pool);
+            ImageDiff d = compare_images(whole, cells);
+            const std::string what = std::string(encoding_name(m.e)) + (m.preintegrated ? " pre-integrated" : "") +
+                                     ", spacing " + std::to_string(int(spacing)) + ", " + std::to_string(steps) + " steps";
+            std::cout << what << ": skipping 16^3 cells: " << d.pixels_over_tolerance << " px differ, max "
+                      << d.max_abs << ", PSNR " << d.psnr << " dB\n";
+            // Measured (160x160; spacing 4 with 4 steps, 8 with 2, 8 with 8): bc4 pre-integrated
+            // max 2, 3, 0 (PSNR 78.2, 77.3 dB, identical); bc4 point-sampled 3, 6, 0 (76.8,
+            // 71.5 dB, identical); rgba8 4, 7, 0 (73.4, 72.5 dB, identical). With the fixed
+            // apron of 6 voxels, pre-integrated bc4 had max 19 and 12 at the first two (67.0,
+            // 70.5 dB); while only pre-integrated slabs had the grown apron, spacing 8 with 8
+            // steps gave point-sampled bc4 max 163 (41.0 dB) and rgba8 56 (51.9 dB).
+            EXPECT_LE(d.max_abs, 8.0) << what;
+            EXPECT_LE(double(d.pixels_over_tolerance), 0.01 * whole.width * whole.height) << what;
+            EXPECT_GE(d.psnr, 70.0) << what;
+        }
     }
     EXPECT_EQ(occupancy_apron(0.5), kOccupancyApron);
     EXPECT_EQ(occupancy_apron(8), 12u);

@@ -153,7 +153,9 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
     // A composite slice's slab reaches half a slice each way, in voxels of the finest
     // volume, so at most as many of any other's: the view's slices (steps_per_slice steps),
     // or its drafts' at one step (steps_for_spacing keeps theirs no further apart than
-    // that); a tenth more covers the longer path of oblique perspective rays.
+    // that); a tenth more covers the longer path of oblique perspective rays. Every slab
+    // reaches that far, pre-integrated or not: a point-sampled or pre-classified slice
+    // samples the middle of each of its steps, the outermost almost half a slice away.
     const double view = spacing > 0 ? spacing : r.spacing;
     const double half_slab = 0.55 * std::max(view * std::max(1u, r.steps_per_slice), draft_spacing(view));
     for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
@@ -162,8 +164,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
         const VoxelBox* cut = i < cuts.size() && cuts[i] ? &*cuts[i] : nullptr;
         std::optional<OccupancyGrid> grid;
         if (fine && !t.occupancy.empty())
-            grid = occupancy_grid(t.occupancy, r.occupancy_cell, t.tf, v.range,
-                                  r.preintegrated && is_scalar(t.encoding) ? occupancy_apron(half_slab) : kOccupancyApron);
+            grid = occupancy_grid(t.occupancy, r.occupancy_cell, t.tf, v.range, occupancy_apron(half_slab));
         for (std::size_t k = 0; k < t.bricks.size() && k < g.volumes.at(i).images.size(); ++k) {
             const BrickPlan& p = t.bricks[k].plan;
             if (is_scalar(t.encoding) && composite && !any_visible(t.tf, v.range, p.value_min, p.value_max))
