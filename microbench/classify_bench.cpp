@@ -4,21 +4,14 @@
 //   build/voltex_microbench --benchmark_filter=Classify
 #include <benchmark/benchmark.h>
 
-#include <filesystem>
-
+#include "bench_volumes.h"
 #include "classify/classify.h"
 #include "scene/occupancy.h"
 #include "util/worker_pool.h"
-#include "volume/read_volume.h"
 
 namespace {
 
-const char* const kMri = "/usr/share/mricron/templates/ch2better.nii.gz";
-
-const voltex::Volume* mri() {
-    static const voltex::Volume v = std::filesystem::exists(kMri) ? voltex::read_volume(kMri, nullptr) : voltex::Volume{};
-    return v.voxel_count() > 1 ? &v : nullptr;
-}
+const voltex::Volume* mri() { return voltex::bench::mri_brain(); }
 
 // Runs `slab(region)` over the volume in slabs of whole slices, as slab_encoding does.
 template <typename Slab>

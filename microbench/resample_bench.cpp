@@ -5,28 +5,14 @@
 //   build/voltex_microbench --benchmark_filter=Resample
 #include <benchmark/benchmark.h>
 
-#include <filesystem>
-#include <string>
-
+#include "bench_volumes.h"
 #include "util/worker_pool.h"
-#include "volume/read_volume.h"
 #include "volume/resample.h"
 
 namespace {
 
-const voltex::Volume* ct_head() {
-    static const voltex::Volume v = [] {
-        const std::string path = std::string(VOLTEX_SOURCE_DIR) + "/../shared/data/CThead_256x256x113_int16be.raw.gz";
-        if (!std::filesystem::exists(path)) return voltex::Volume{};
-        voltex::ReadOptions o;
-        o.raw = voltex::RawOptions{{256, 256, 113}, voltex::VoxelType::I16, true, {1, 1, 2}, 0};
-        return voltex::read_volume(path, o);
-    }();
-    return v.voxel_count() > 1 ? &v : nullptr;
-}
-
 void BM_ResampleCtHead(benchmark::State& state) {
-    const voltex::Volume* v = ct_head();
+    const voltex::Volume* v = voltex::bench::ct_head();
     if (!v) return state.SkipWithError("no CT head in ../shared/data");
     voltex::WorkerPool pool(unsigned(state.range(0)));
     for (auto _ : state) benchmark::DoNotOptimize(voltex::resample_trilinear(*v, {640, 640, 565}, &pool));

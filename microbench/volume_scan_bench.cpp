@@ -5,20 +5,13 @@
 //   build/voltex_microbench --benchmark_filter=Scan
 #include <benchmark/benchmark.h>
 
-#include <filesystem>
-
+#include "bench_volumes.h"
 #include "scene/occupancy.h"
 #include "util/worker_pool.h"
-#include "volume/read_volume.h"
 
 namespace {
 
-const char* const kMri = "/usr/share/mricron/templates/ch2better.nii.gz";
-
-const voltex::Volume* mri() {
-    static const voltex::Volume v = std::filesystem::exists(kMri) ? voltex::read_volume(kMri, nullptr) : voltex::Volume{};
-    return v.voxel_count() > 1 ? &v : nullptr;
-}
+const voltex::Volume* mri() { return voltex::bench::mri_brain(); }
 
 void BM_ScanValueRange(benchmark::State& state) {
     const voltex::Volume* v = mri();

@@ -40,17 +40,22 @@ void quantise_into(const Volume& v, const Region& r, const ScalarWindow& w, Work
                 });
             }
             pool.parallel_for(std::size_t(r.dims[1]) * r.dims[2], 64, [&](std::size_t begin, std::size_t end) {
+                // In locals: a byte store may alias anything reached through the captures, so
+                // the loop would reload the table's address and the row length per texel
+                // (that reload was 70% of this loop's time on 16-bit CT).
+                const Out* const levels = lut.data();
+                const uint32_t width = r.dims[0];
                 for (std::size_t row = begin; row < end; ++row) {
                     const uint32_t y = uint32_t(row % r.dims[1]), z = uint32_t(row / r.dims[1]);
                     const T* src = &samples[(std::size_t(r.origin[2] + z) * v.dims[1] + r.origin[1] + y) * v.dims[0] +
                                             r.origin[0]];
-                    Out* dst = dst_all + row * r.dims[0];
+                    Out* dst = dst_all + row * width;
                     if constexpr (std::is_integral_v<T>)
                         if (table) {
-                            for (uint32_t x = 0; x < r.dims[0]; ++x) dst[x] = lut[std::make_unsigned_t<T>(src[x])];
+                            for (uint32_t x = 0; x < width; ++x) dst[x] = levels[std::make_unsigned_t<T>(src[x])];
                             continue;
                         }
-                    for (uint32_t x = 0; x < r.dims[0]; ++x) dst[x] = level(double(src[x]));
+                    for (uint32_t x = 0; x < width; ++x) dst[x] = level(double(src[x]));
                 }
             });
         },
