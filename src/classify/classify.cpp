@@ -78,13 +78,21 @@ void classify_into(const Volume& v, const Region& r, const TransferFunction& tf,
                 }
             }
             auto classify_rows = [&](std::size_t begin, std::size_t end) {
+                // In locals: a byte store may alias what the captures reach, and the loop
+                // would reload the table, its base and the row length per texel.
+                const std::array<uint8_t, 4>* const table = lut.empty() ? nullptr : lut.data();
+                const int base = lo;
+                const uint32_t width = r.dims[0];
                 for (std::size_t row = begin; row < end; ++row) {
                     const T* src = row_of(row);
-                    uint8_t* dst = out.rgba.data() + 4 * row * r.dims[0];
-                    for (uint32_t x = 0; x < r.dims[0]; ++x, dst += 4) {
-                        const std::array<uint8_t, 4> c =
-                            lut.empty() ? at(v.rescaled(double(src[x]))) : lut[std::size_t(int(src[x]) - lo)];
-                        std::copy(c.begin(), c.end(), dst);
+                    uint8_t* dst = out.rgba.data() + 4 * row * width;
+                    if (table) {
+                        for (uint32_t x = 0; x < width; ++x) std::memcpy(dst + 4 * x, &table[int(src[x]) - base], 4);
+                        continue;
+                    }
+                    for (uint32_t x = 0; x < width; ++x, dst += 4) {
+                        const std::array<uint8_t, 4> c = at(v.rescaled(double(src[x])));
+                        std::memcpy(dst, c.data(), 4);
                     }
                 }
             };
