@@ -127,7 +127,7 @@ if(benchmark_FOUND AND NOT VOLTEX_SANITIZE)
   add_executable(voltex_microbench microbench/bc3_block_bench.cpp microbench/tf_tables_bench.cpp
                  microbench/gunzip_bench.cpp microbench/slice_geometry_bench.cpp
                  microbench/volume_scan_bench.cpp microbench/classify_bench.cpp
-                 microbench/resample_bench.cpp microbench/quantise_bench.cpp)
+                 microbench/resample_bench.cpp microbench/scalar_fields_bench.cpp)
   target_compile_options(voltex_microbench PRIVATE ${VOLTEX_WARNINGS})
   target_link_libraries(voltex_microbench PRIVATE voltex_core benchmark::benchmark)
 endif()

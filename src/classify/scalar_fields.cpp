@@ -7,11 +7,12 @@
 #include <variant>
 
 #include "util/huge_pages.h"
+#include "util/rounding.h"
 
 namespace voltex {
 namespace {
 
-uint16_t quantise(double t) { return uint16_t(std::lround(std::clamp(t, 0.0, 1.0) * 65535.0)); }
+uint16_t quantise(double t) { return uint16_t(round_half_away(std::clamp(t, 0.0, 1.0) * 65535.0)); }
 
 }  // namespace
 
@@ -117,21 +118,48 @@ RgbaVolume gradient_texels(const Volume& v, const Region& r, const ScalarWindow&
     RgbaVolume t;
     t.dims = r.dims;
     t.rgba.resize(4 * t.voxel_count());
-    pool.parallel_for(std::size_t(r.dims[1]) * r.dims[2], 16, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t row = begin; row < end; ++row) {
-            const uint32_t y = uint32_t(row % r.dims[1]), z = uint32_t(row / r.dims[1]);
-            uint8_t* dst = &t.rgba[4 * row * r.dims[0]];
-            for (uint32_t x = 0; x < r.dims[0]; ++x, dst += 4) {
-                const uint32_t vx = r.origin[0] + x, vy = r.origin[1] + y, vz = r.origin[2] + z;
-                glm::dvec3 g = shading_gradient(v, unit, vx, vy, vz) / scale;
-                const double len = glm::length(g);
-                if (len > 1) g /= len;  // within [-1, 1] per component, direction kept
-                for (int c = 0; c < 3; ++c)
-                    dst[c] = uint8_t(std::clamp(std::lround(kGradientZero[c] + 127.0 * g[c]), 0L, 255L));
-                dst[3] = to_unorm8(quantise(w.to_unit(v.at(vx, vy, vz))));
-            }
-        }
-    });
+    std::visit(
+        [&](const auto& samples) {
+            // shading_gradient's arithmetic on the typed samples, the row's neighbours found
+            // once a row instead of per value through the variant: the same doubles, so the
+            // same bytes.
+            pool.parallel_for(std::size_t(r.dims[1]) * r.dims[2], 16, [&](std::size_t begin, std::size_t end) {
+                // In locals: byte stores may alias what the captures reach.
+                const auto* const s = samples.data();
+                const Rescale rescale = v.rescale;
+                const bool identity = rescale.identity();
+                const uint32_t W = v.dims[0], H = v.dims[1], D = v.dims[2], width = r.dims[0], x_origin = r.origin[0];
+                const std::size_t plane = std::size_t(W) * H;
+                const double twice_unit = 2.0 * unit, gradient_unit = scale;
+                auto value = [&](std::size_t i) {
+                    const double stored = double(s[i]);
+                    return double(identity ? float(stored) : float(rescale.apply(stored)));
+                };
+                for (std::size_t row = begin; row < end; ++row) {
+                    const uint32_t vy = r.origin[1] + uint32_t(row % r.dims[1]), vz = r.origin[2] + uint32_t(row / r.dims[1]);
+                    const std::size_t at_row = std::size_t(vz) * plane + std::size_t(vy) * W;
+                    const std::size_t y_lo = std::size_t(vz) * plane + std::size_t(vy > 0 ? vy - 1 : 0) * W;
+                    const std::size_t y_hi = std::size_t(vz) * plane + std::size_t(std::min(vy + 1, H - 1)) * W;
+                    const std::size_t z_lo = std::size_t(vz > 0 ? vz - 1 : 0) * plane + std::size_t(vy) * W;
+                    const std::size_t z_hi = std::size_t(std::min(vz + 1, D - 1)) * plane + std::size_t(vy) * W;
+                    uint8_t* dst = &t.rgba[4 * row * width];
+                    for (uint32_t x = 0; x < width; ++x, dst += 4) {
+                        const uint32_t vx = x_origin + x;
+                        const uint32_t x_lo = vx > 0 ? vx - 1 : 0, x_hi = std::min(vx + 1, W - 1);
+                        glm::dvec3 g((value(at_row + x_hi) - value(at_row + x_lo)) / twice_unit,
+                                     (value(y_hi + vx) - value(y_lo + vx)) / twice_unit,
+                                     (value(z_hi + vx) - value(z_lo + vx)) / twice_unit);
+                        g /= gradient_unit;
+                        const double len = glm::length(g);
+                        if (len > 1) g /= len;  // within [-1, 1] per component, direction kept
+                        for (int c = 0; c < 3; ++c)
+                            dst[c] = uint8_t(std::clamp<int64_t>(round_half_away(kGradientZero[c] + 127.0 * g[c]), 0, 255));
+                        dst[3] = to_unorm8(quantise(w.to_unit(value(at_row + vx))));
+                    }
+                }
+            });
+        },
+        v.samples);
     return t;
 }
 
