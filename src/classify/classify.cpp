@@ -126,11 +126,23 @@ void fill_unseen_colour(RgbaVolume& out, const std::vector<uint8_t>& unseen, Wor
     const uint32_t w = out.dims[0], h = out.dims[1], d = out.dims[2];
     const uint32_t tiles_y = (h + 3) / 4;
     pool.parallel_for(std::size_t(tiles_y) * d, 16, [&](std::size_t begin, std::size_t end) {
+        const uint8_t* const flags = unseen.data();
         for (std::size_t row = begin; row < end; ++row) {
             const uint32_t z = uint32_t(row / tiles_y), y0 = 4 * uint32_t(row % tiles_y);
             const uint32_t y1 = std::min(y0 + 4, h);
             for (uint32_t x0 = 0; x0 < w; x0 += 4) {
                 const uint32_t x1 = std::min(x0 + 4, w);
+                if (x1 == x0 + 4 && y1 == y0 + 4) {
+                    // A whole tile all unseen (empty space) or all seen has nothing to fill:
+                    // its flags, four rows of four bytes, decide without a texel's sums.
+                    uint32_t any = 0, all = ~0u;
+                    for (uint32_t y = y0; y < y1; ++y) {
+                        uint32_t f;
+                        std::memcpy(&f, flags + (std::size_t(z) * h + y) * w + x0, 4);
+                        any |= f, all &= f;
+                    }
+                    if (any == 0 || all == 0x01010101u) continue;
+                }
                 uint32_t sum[3] = {0, 0, 0}, seen = 0, hidden = 0;
                 for (uint32_t y = y0; y < y1; ++y)
                     for (uint32_t x = x0; x < x1; ++x) {
