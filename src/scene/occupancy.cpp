@@ -82,14 +82,30 @@ void summarise_integer_alpha(const Volume& v, const std::vector<T>& samples, con
     pool.parallel_for(alpha.size(), 1024, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) alpha[i] = classify_value(tf, float(v.rescaled(double(lo + int(i)))), range)[3];
     });
-    for_each_block(s, pool, [&](std::size_t i, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1, uint32_t z0, uint32_t z1) {
-        uint8_t m = 0;
-        for (uint32_t z = z0; z < z1; ++z)
-            for (uint32_t y = y0; y < y1; ++y) {
-                const T* row = &samples[(std::size_t(z) * v.dims[1] + y) * v.dims[0]];
-                for (uint32_t x = x0; x < x1; ++x) m = std::max(m, alpha[std::size_t(int(row[x]) - lo)]);
-            }
-        s.alpha_max[i] = m;
+    // A row of blocks at a time, its sixteen voxel rows in order (sequential reads, not a
+    // block's scattered sixteen), each row's four-voxel groups folded into the blocks' maxima.
+    // The table and the sizes in locals: byte stores may alias what the captures reach.
+    pool.parallel_for(std::size_t(s.blocks[1]) * s.blocks[2], 4, [&](std::size_t begin, std::size_t end) {
+        const uint8_t* const table = alpha.data();
+        const T* const all = samples.data();
+        const uint32_t W = v.dims[0], H = v.dims[1], D = v.dims[2], bw = s.blocks[0], bh = s.blocks[1];
+        std::vector<uint8_t> m(bw);
+        for (std::size_t row = begin; row < end; ++row) {
+            const uint32_t by = uint32_t(row % bh), bz = uint32_t(row / bh);
+            std::fill(m.begin(), m.end(), uint8_t(0));
+            for (uint32_t z = 4 * bz; z < std::min(4 * bz + 4, D); ++z)
+                for (uint32_t y = 4 * by; y < std::min(4 * by + 4, H); ++y) {
+                    const T* r = all + (std::size_t(z) * H + y) * W;
+                    uint32_t bx = 0;
+                    for (; 4 * bx + 4 <= W; ++bx, r += 4) {
+                        const uint8_t a = std::max(std::max(table[int(r[0]) - lo], table[int(r[1]) - lo]),
+                                                   std::max(table[int(r[2]) - lo], table[int(r[3]) - lo]));
+                        m[bx] = std::max(m[bx], a);
+                    }
+                    for (uint32_t x = 4 * bx; x < W; ++x) m[bx] = std::max(m[bx], table[int(all[(std::size_t(z) * H + y) * W + x]) - lo]);
+                }
+            std::copy(m.begin(), m.end(), s.alpha_max.begin() + std::ptrdiff_t(row * bw));
+        }
     });
 }
 
