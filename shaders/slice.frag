@@ -102,12 +102,13 @@ vec3 computed_gradient(vec3 t) {
 vec4 preintegrated_slab(vec4 f, vec4 b, vec3 centre, vec3 to_eye, float exponent) {
     float front = SOURCE == 3 ? f.a : f.r, back = SOURCE == 3 ? b.a : b.r;
     float n = vol.tables.y;
+    // Straight colour and log2 transmittance of a slab of the table's step
+    // (classify/tf_tables.h, preintegration_texels); a longer path (oblique ray, or a table
+    // of another spacing) scales the optical depth.
     vec4 slab = texture(preint_table, vec2(table_coord(front, n), table_coord(back, n)));
-    if (slab.a <= 0.0) return vec4(0.0);
-    // The table holds slabs of its own step; a longer path (oblique ray, or a table of
-    // another spacing) scales the optical depth.
-    float a = corrected(slab.a, exponent / vol.tables.z);
-    vec4 c = vec4(slab.rgb * (a / slab.a), a);
+    if (slab.a >= 0.0) return vec4(0.0);
+    float a = 1.0 - exp2(slab.a * (exponent / vol.tables.z));
+    vec4 c = vec4(slab.rgb * a, a);
     // The stored gradient: the mean of the slab's two ends.
     if (SHADING == 1) c.rgb = shade(c.rgb, c.a, (0.5 * (f.rgb + b.rgb) - kGradientZero) * (255.0 / 127.0), to_eye);
     if (SHADING == 2) c.rgb = shade(c.rgb, c.a, computed_gradient(centre), to_eye);

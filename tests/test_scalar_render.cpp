@@ -458,6 +458,44 @@ TEST(ScalarRender, PointSampledStepsASliceDrawTheImageOfOne) {
     expect_no_validation_messages(*ctx);
 }
 
+// The table as the shader reads it (straight colour, log2 transmittance) gives back each
+// entry's opacity and premultiplied colour at the table's own step (1 - 2^L, and the colour
+// times that; within 2e-6, float rounding), a path twice as long the opacity of two slabs in
+// a row, and a transparent slab the TF's colour at its mean scalar with L = 0 exactly.
+TEST(ScalarRender, PreintegrationTexelsGiveBackTheEntries) {
+    WorkerPool pool(2);
+    const TransferFunction tf = load_transfer_function("ct-bone");
+    const ValueRange data{-1024, 3071};
+    const TfTable table = make_tf_table(tf, ScalarWindow{-1024, 3071}, data);
+    const PreintegrationTable p = make_preintegration_table(table, 0.5, pool);
+    const std::vector<std::array<float, 4>> texels = preintegration_texels(p, table);
+    ASSERT_EQ(texels.size(), p.entries.size());
+    const uint32_t n = kPreintegrationSize;
+    std::size_t transparent = 0, visible = 0;
+    for (uint32_t j = 0; j < n; ++j)
+        for (uint32_t i = 0; i < n; ++i) {
+            const auto& e = p.entries[std::size_t(j) * n + i];
+            const auto& t = texels[std::size_t(j) * n + i];
+            ASSERT_LE(t[3], 0.0f);
+            if (e[3] <= 0) {
+                ++transparent;
+                ASSERT_EQ(t[3], 0.0f);
+                const Rgba c = evaluate_at(tf, ScalarWindow{-1024, 3071}.from_unit(0.5 * (i + j) / (n - 1)), data);
+                EXPECT_NEAR(t[0], c.r, 2e-3) << i << ", " << j;  // the 1-D table's entries are 1/4095 apart
+                continue;
+            }
+            ++visible;
+            const double a = 1 - std::exp2(double(t[3]));
+            ASSERT_NEAR(a, e[3], 2e-6 + 1e-6 * e[3]) << i << ", " << j;
+            for (int c = 0; c < 3; ++c) ASSERT_NEAR(double(t[c]) * a, e[c], 2e-6) << i << ", " << j << ", channel " << c;
+            // Twice the path: 1 - (1 - a)^2.
+            const double twice = 1 - std::exp2(2.0 * double(t[3]));
+            ASSERT_NEAR(twice, 1 - (1 - double(e[3])) * (1 - double(e[3])), 4e-6) << i << ", " << j;
+        }
+    EXPECT_GT(transparent, 1000u);  // ct-bone hides air and soft tissue
+    EXPECT_GT(visible, 1000u);
+}
+
 // Each entry of the pre-integration table is the slab integral of the TF along a linear
 // ramp of the scalar, here against 10,000 steps of the TF itself (front to back, opacity
 // corrected per step): within 1e-4 per channel.

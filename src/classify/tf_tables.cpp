@@ -126,4 +126,28 @@ std::array<double, 4> integrate_slab(const TfTable& table, double sf, double sb,
     return slab(running_sums(table), table, sf, sb, exponent);
 }
 
+std::vector<std::array<float, 4>> preintegration_texels(const PreintegrationTable& p, const TfTable& table) {
+    const uint32_t n = kPreintegrationSize, m = uint32_t(table.entries.size());
+    std::vector<std::array<float, 4>> out(p.entries.size());
+    for (uint32_t j = 0; j < n; ++j)
+        for (uint32_t i = 0; i < n; ++i) {
+            const std::array<float, 4>& e = p.entries[std::size_t(j) * n + i];
+            std::array<float, 4>& o = out[std::size_t(j) * n + i];
+            const double alpha = std::min(double(e[3]), 1.0 - 1e-7);  // extinction()'s bound
+            if (alpha > 0) {
+                for (int c = 0; c < 3; ++c) o[c] = float(std::clamp(double(e[c]) / alpha, 0.0, 1.0));
+                o[3] = float(std::log2(1.0 - alpha));
+            } else {
+                // The TF's colour at the slab's mean scalar, linear between table entries.
+                const double x = 0.5 * double(i + j) / (n - 1) * (m - 1);
+                const uint32_t k = std::min(uint32_t(x), m - 2);
+                const double f = x - k;
+                for (int c = 0; c < 3; ++c)
+                    o[c] = float(table.entries[k][c] + f * (table.entries[k + 1][c] - table.entries[k][c]));
+                o[3] = 0;
+            }
+        }
+    return out;
+}
+
 }  // namespace voltex

@@ -45,4 +45,12 @@ PreintegrationTable make_preintegration_table(const TfTable& table, double expon
 // One slab as the table computes it, for scalars sf, sb in [0, 1] (tests and the reference).
 std::array<double, 4> integrate_slab(const TfTable& table, double sf, double sb, double exponent);
 
+// The 2-D table as the shader reads it: each slab's straight colour (premultiplied colour over
+// opacity) and log2 of its transmittance, log2(1 - alpha) <= 0, so that the opacity of a path
+// k times the table's is 1 - exp2(k L) and its colour the straight colour times that: one
+// exp2 a slab in the shader, where alpha and premultiplied colour took a pow and a division.
+// A transparent slab has no colour of its own; it takes the TF's colour at its mean scalar,
+// so that filtering between it and a visible neighbour keeps the neighbour's hue.
+std::vector<std::array<float, 4>> preintegration_texels(const PreintegrationTable& p, const TfTable& table);
+
 }  // namespace voltex

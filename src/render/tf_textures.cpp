@@ -64,7 +64,7 @@ void write_tf_tables(VulkanContext& ctx, TfTextures& t, const TfTable& table, co
     ctx.begin_upload(preint ? kTableBytes + kPreintBytes : kTableBytes, "TF tables");
     uint8_t* staged = static_cast<uint8_t*>(t.staging.mapped());
     to_half(table.entries, staged);
-    if (preint) to_half(preint->entries, staged + kTableBytes);
+    if (preint) to_half(preintegration_texels(*preint, table), staged + kTableBytes);
     ctx.submit_and_wait("the TF tables' upload", [&](VkCommandBuffer cb) {
         copy_to_image(cb, t.staging.buffer, 0, t.table, false);
         if (preint) copy_to_image(cb, t.staging.buffer, kTableBytes, t.preint, false);
