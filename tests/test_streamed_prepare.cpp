@@ -2,6 +2,7 @@
 // region at once, for every scalar encoding, slab size and thread count; and a whole prepare
 // of a real volume gives the same textures at 1 and 2 threads.
 #include <gtest/gtest.h>
+#include <glm/glm.hpp>
 
 #include "classify/classify.h"
 #include "classify/scalar_fields.h"
@@ -56,6 +57,43 @@ TEST(StreamedPrepare, SlabsGiveTheWholeRegionsBytes) {
 // The 8-bit texels r8 and bc4 are quantised to directly are the rounded top bytes of the
 // 16-bit levels, with and without the table of every stored value (16-bit samples use it
 // from 2^18 voxels), through a rescale, for every type.
+// bc3-gradient's texels are, texel for texel, the central-difference gradient of the
+// rescaled values (shading_gradient, clamped at the volume's faces) over the scale, its length
+// clamped to 1, as bytes around kGradientZero, and the scalar's 8-bit level: on a region that
+// touches two faces and starts inside the volume, for 16-bit samples with a rescale and for
+// floats. (The loop reads typed samples with its own neighbour offsets; this holds it to the
+// per-voxel definition.)
+TEST(StreamedPrepare, GradientTexelsAreTheCentralDifferences) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    Volume scaled = ct_crop();
+    scaled.rescale = Rescale{0.5, -300};
+    const std::vector<float> values = values_of(ct_crop());
+    const Volume floats = volume_of(ct_crop().dims, VoxelType::F32, values);
+    WorkerPool pool(2);
+    for (const Volume* v : {const_cast<const Volume*>(&scaled), &floats}) {
+        const ValueRange range = value_range(*v);
+        const ScalarWindow w{double(range.min) + 100, double(range.max) - 200};
+        const double scale = gradient_scale(*v, range);
+        const Region r{{7, 0, 4}, {v->dims[0] - 7, 60, v->dims[2] - 4}};  // reaches x and z's far faces, y's near one
+        const RgbaVolume t = gradient_texels(*v, r, w, range, scale, pool);
+        ASSERT_EQ(t.dims, r.dims);
+        std::size_t mismatches = 0;
+        for (uint32_t z = 0; z < r.dims[2]; ++z)
+            for (uint32_t y = 0; y < r.dims[1]; ++y)
+                for (uint32_t x = 0; x < r.dims[0]; ++x) {
+                    const uint32_t vx = r.origin[0] + x, vy = r.origin[1] + y, vz = r.origin[2] + z;
+                    glm::dvec3 g = shading_gradient(*v, range_width(range), vx, vy, vz) / scale;
+                    if (glm::length(g) > 1) g /= glm::length(g);
+                    const uint8_t* got = t.texel(x, y, z);
+                    for (int c = 0; c < 3; ++c)
+                        mismatches += got[c] != uint8_t(std::clamp(std::lround(kGradientZero[c] + 127.0 * g[c]), 0L, 255L));
+                    const double level = std::round(std::clamp(w.to_unit(v->at(vx, vy, vz)), 0.0, 1.0) * 65535.0);
+                    mismatches += got[3] != to_unorm8(uint16_t(level));
+                }
+        EXPECT_EQ(mismatches, 0u) << (v == &floats ? "f32" : "i16 rescaled");
+    }
+}
+
 TEST(StreamedPrepare, EightBitLevelsAreTheRoundedSixteenBitOnes) {
     std::mt19937 rng(7);
     WorkerPool one(1), two(2);
