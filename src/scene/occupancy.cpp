@@ -87,6 +87,7 @@ void summarise_integer_alpha(const Volume& v, const std::vector<T>& samples, con
     // The table and the sizes in locals: byte stores may alias what the captures reach.
     pool.parallel_for(std::size_t(s.blocks[1]) * s.blocks[2], 4, [&](std::size_t begin, std::size_t end) {
         const uint8_t* const table = alpha.data();
+        const int base = lo;
         const T* const all = samples.data();
         const uint32_t W = v.dims[0], H = v.dims[1], D = v.dims[2], bw = s.blocks[0], bh = s.blocks[1];
         std::vector<uint8_t> m(bw);
@@ -98,11 +99,11 @@ void summarise_integer_alpha(const Volume& v, const std::vector<T>& samples, con
                     const T* r = all + (std::size_t(z) * H + y) * W;
                     uint32_t bx = 0;
                     for (; 4 * bx + 4 <= W; ++bx, r += 4) {
-                        const uint8_t a = std::max(std::max(table[int(r[0]) - lo], table[int(r[1]) - lo]),
-                                                   std::max(table[int(r[2]) - lo], table[int(r[3]) - lo]));
+                        const uint8_t a = std::max(std::max(table[int(r[0]) - base], table[int(r[1]) - base]),
+                                                   std::max(table[int(r[2]) - base], table[int(r[3]) - base]));
                         m[bx] = std::max(m[bx], a);
                     }
-                    for (uint32_t x = 4 * bx; x < W; ++x) m[bx] = std::max(m[bx], table[int(all[(std::size_t(z) * H + y) * W + x]) - lo]);
+                    for (uint32_t x = 4 * bx; x < W; ++x) m[bx] = std::max(m[bx], table[int(all[(std::size_t(z) * H + y) * W + x]) - base]);
                 }
             std::copy(m.begin(), m.end(), s.alpha_max.begin() + std::ptrdiff_t(row * bw));
         }
