@@ -11,7 +11,8 @@
 //    a slab of one slice spacing through which the scalar runs linearly from sf to sb.
 //    Each slab is integrated in up to kMaxSlabSteps front-to-back steps, each step taking
 //    the exact mean extinction and colour over its range of values from running sums of the
-//    1-D table, so no narrow opacity spike is missed between two entries.
+//    1-D table, so no narrow opacity spike is missed between two entries. The GPU holds it
+//    as preintegration_texels (below) give it: straight colour and log2 transmittance.
 #pragma once
 #include <array>
 #include <cstdint>

@@ -21,7 +21,7 @@ struct VolumeUniforms {
 
 struct TfTextures {
     GpuImage table;      // kTfTableSize x 1, RGBA16F
-    GpuImage preint;     // kPreintegrationSize^2, RGBA16F
+    GpuImage preint;     // kPreintegrationSize^2, RGBA16F: straight colour, log2 transmittance
     GpuBuffer uniforms;  // VolumeUniforms, host visible
     GpuBuffer staging;   // both tables' texels, host visible
     double preint_exponent = -1;  // what the 2-D table was built for; -1: not yet
