@@ -98,8 +98,9 @@ vec3 computed_gradient(vec3 t) {
 }
 
 // One pre-integrated slab of one step between the texels f (nearer) and b, premultiplied and
-// opacity-corrected; shaded at its centre (texture coordinate `centre`).
-vec4 preintegrated_slab(vec4 f, vec4 b, vec3 centre, vec3 to_eye, float exponent) {
+// opacity-corrected for a path `k` times the table's; shaded at its centre (texture
+// coordinate `centre`).
+vec4 preintegrated_slab(vec4 f, vec4 b, vec3 centre, vec3 to_eye, float k) {
     float front = SOURCE == 3 ? f.a : f.r, back = SOURCE == 3 ? b.a : b.r;
     float n = vol.tables.y;
     // Straight colour and log2 transmittance of a slab of the table's step
@@ -107,7 +108,7 @@ vec4 preintegrated_slab(vec4 f, vec4 b, vec3 centre, vec3 to_eye, float exponent
     // of another spacing) scales the optical depth.
     vec4 slab = texture(preint_table, vec2(table_coord(front, n), table_coord(back, n)));
     if (slab.a >= 0.0) return vec4(0.0);
-    float a = 1.0 - exp2(slab.a * (exponent / vol.tables.z));
+    float a = 1.0 - exp2(slab.a * k);
     vec4 c = vec4(slab.rgb * a, a);
     // The stored gradient: the mean of the slab's two ends.
     if (SHADING == 1) c.rgb = shade(c.rgb, c.a, (0.5 * (f.rgb + b.rgb) - kGradientZero) * (255.0 / 127.0), to_eye);
@@ -195,6 +196,8 @@ void main() {
     vec4 c = vec4(0.0);
     float e0 = clamp(-1.0, u0, u1);
     if (PREINTEGRATED) {
+        // The path of a whole step over the table's (which holds slabs of its own step).
+        const float per_step = exponent / vol.tables.z;
         vec4 f = texture(volume, in_tex + in_half_slab * e0);
         for (int i = 1; i <= STEPS; ++i) {
             float e1 = clamp(float(2 * i - STEPS) / float(STEPS), u0, u1);
@@ -202,7 +205,7 @@ void main() {
             float share = (e1 - e0) * (0.5 * float(STEPS));
             if (share > 0.0)
                 c += (1.0 - c.a) * preintegrated_slab(f, b, in_tex + in_half_slab * (0.5 * (e0 + e1)), to_eye,
-                                                      exponent * share);
+                                                      per_step * share);
             f = b;
             e0 = e1;
         }
