@@ -7,16 +7,17 @@
 #include "bench_volumes.h"
 #include "classify/classify.h"
 #include "scene/occupancy.h"
+#include "scene/slab_encoding.h"
 #include "util/worker_pool.h"
 
 namespace {
 
 const voltex::Volume* mri() { return voltex::bench::mri_brain(); }
 
-// Runs `slab(region)` over the volume in slabs of whole slices, as slab_encoding does.
+// Runs `slab(region)` over the volume in slabs of whole slices (kSlabVoxels), as slab_encoding does.
 template <typename Slab>
 void by_slabs(const voltex::Volume& v, Slab slab) {
-    const uint32_t slices = std::max<uint32_t>(1, uint32_t((std::size_t(1) << 22) / (std::size_t(v.dims[0]) * v.dims[1])));
+    const uint32_t slices = std::max<uint32_t>(1, uint32_t(voltex::kSlabVoxels / (std::size_t(v.dims[0]) * v.dims[1])));
     for (uint32_t z = 0; z < v.dims[2]; z += slices)
         slab(voltex::Region{{0, 0, z}, {v.dims[0], v.dims[1], std::min(slices, v.dims[2] - z)}});
 }

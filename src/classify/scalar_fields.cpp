@@ -127,14 +127,10 @@ RgbaVolume gradient_texels(const Volume& v, const Region& r, const ScalarWindow&
                 // In locals: byte stores may alias what the captures reach.
                 const auto* const s = samples.data();
                 const Rescale rescale = v.rescale;
-                const bool identity = rescale.identity();
                 const uint32_t W = v.dims[0], H = v.dims[1], D = v.dims[2], width = r.dims[0], x_origin = r.origin[0];
                 const std::size_t plane = std::size_t(W) * H;
                 const double twice_unit = 2.0 * unit, gradient_unit = scale;
-                auto value = [&](std::size_t i) {
-                    const double stored = double(s[i]);
-                    return double(identity ? float(stored) : float(rescale.apply(stored)));
-                };
+                auto value = [&](std::size_t i) { return double(rescale.value_of(double(s[i]))); };
                 for (std::size_t row = begin; row < end; ++row) {
                     const uint32_t vy = r.origin[1] + uint32_t(row % r.dims[1]), vz = r.origin[2] + uint32_t(row / r.dims[1]);
                     const std::size_t at_row = std::size_t(vz) * plane + std::size_t(vy) * W;

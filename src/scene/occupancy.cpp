@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "classify/classify.h"
+#include "scene/slab_encoding.h"
 #include "util/error.h"
 
 namespace voltex {
@@ -131,7 +132,7 @@ OccupancySummary summarise_classified(const Volume& v, const TransferFunction& t
     if (done) return s;
     // Slabs of whole block rows, about 4 Mi voxels each, classified and summarised in turn.
     const std::size_t slice = std::size_t(v.dims[0]) * v.dims[1];
-    const uint32_t rows = uint32_t(std::clamp<std::size_t>((std::size_t(1) << 22) / std::max<std::size_t>(1, slice) /
+    const uint32_t rows = uint32_t(std::clamp<std::size_t>(kSlabVoxels / std::max<std::size_t>(1, slice) /
                                                                kOccupancyBlock, 1, s.blocks[2]));
     RgbaVolume slab;  // one buffer for every slab
     for (uint32_t bz0 = 0; bz0 < s.blocks[2]; bz0 += rows) {

@@ -1,6 +1,6 @@
 // std::lround without the library call, for the per-voxel loops that round (quantising
 // scalars, gradient bytes): GCC calls libm's lround for every voxel, a few nanoseconds each,
-// more than the rest of such a loop.
+// more than the rest of such a loop. (A float rounds faster by volume.h's representable_as.)
 #pragma once
 #include <cstdint>
 

@@ -36,6 +36,9 @@ struct Rescale {
     double slope = 1, intercept = 0;
     bool identity() const { return slope == 1 && intercept == 0; }
     double apply(double stored) const { return slope * stored + intercept; }
+    // The value of a stored sample as a float, what Volume::rescaled gives; hot loops call it
+    // on a copy of the volume's rescale.
+    float value_of(double stored) const { return identity() ? float(stored) : float(apply(stored)); }
 };
 
 struct Volume {
@@ -67,9 +70,7 @@ struct Volume {
     float at(uint32_t x, uint32_t y, uint32_t z) const {
         return value((std::size_t(z) * dims[1] + y) * dims[0] + x);
     }
-    float rescaled(double stored) const {
-        return rescale.identity() ? float(stored) : float(rescale.apply(stored));
-    }
+    float rescaled(double stored) const { return rescale.value_of(stored); }
     // The samples of an f32 volume, writable (phantoms, tests); throws voltex::Error for
     // another type.
     std::vector<float>& f32();
@@ -109,7 +110,8 @@ float representable(float x, VoxelType type);
 // The nearest value of T to a finite x: clamped to T's range, rounded half away from zero
 // (std::round), inline and without a library call: in double x + 0.5 is exact, and truncation
 // (one instruction) of a non-negative value is its floor. Resampling a 1024^3 CT rounds a
-// billion samples. representable() is this for a type named at run time.
+// billion samples. representable() is this for a type named at run time. (A double needs
+// util/rounding.h's round_half_away instead, which resampling measured 25% slower.)
 template <typename T>
 T representable_as(float x) {
     if constexpr (std::is_floating_point_v<T>) {
