@@ -224,6 +224,56 @@ TEST(StreamedPrepare, WholePrepareIsByteIdenticalAcrossThreadCounts) {
     }
 }
 
+// A file is read once however many volumes name it with the same options: the same path with
+// other raw options, another series or another path is a read of its own.
+TEST(StreamedPrepare, FirstReadsPairTheSameFileAndOptions) {
+    RawOptions i16;
+    i16.dims = {256, 256, 113};
+    i16.type = VoxelType::I16;
+    i16.big_endian = true;
+    RawOptions little = i16, offset = i16;
+    little.big_endian = false;
+    offset.offset = 512;
+    std::vector<VolumeSpec> specs(9);
+    specs[0].path = "a.nii.gz";
+    specs[1].path = "b.nii.gz";
+    specs[2].path = "a.nii.gz";  // a's voxels again, whatever its TF, rescale or resample
+    specs[2].rescale_intercept = -1024;
+    specs[2].resample = std::array<uint32_t, 3>{64, 64, 64};
+    specs[3].path = "ct.raw.gz", specs[3].raw = i16;
+    specs[4].path = "ct.raw.gz", specs[4].raw = i16;
+    specs[5].path = "ct.raw.gz", specs[5].raw = little;
+    specs[6].path = "ct.raw.gz", specs[6].raw = offset;
+    specs[7].path = "dicom", specs[7].series = "1";
+    specs[8].path = "dicom", specs[8].series = "2";
+    EXPECT_EQ(first_reads(specs), (std::vector<std::size_t>{0, 1, 0, 3, 3, 5, 6, 7, 8}));
+}
+
+// The CT head named twice (as read, and resampled, as in the four-volume scene): both volumes
+// hold the file's samples, and preparing them gives what preparing two reads would.
+TEST(StreamedPrepare, AFileNamedTwiceIsReadOnce) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    Scene scene;
+    VolumeSpec spec;
+    spec.path = test::shared_data("CThead_256x256x113_int16be.raw.gz");
+    spec.raw = RawOptions{};
+    spec.raw->dims = {256, 256, 113};
+    spec.raw->type = VoxelType::I16;
+    spec.raw->big_endian = true;
+    spec.raw->spacing = {1, 1, 2};
+    scene.volumes = {spec, spec};
+    scene.volumes[1].resample = std::array<uint32_t, 3>{128, 128, 57};
+    WorkerPool pool(2);
+    const std::vector<ReadVolume> reads = read_scene_volumes(scene, pool);
+    ASSERT_EQ(reads.size(), 2u);
+    for (const ReadVolume& r : reads) {
+        ASSERT_TRUE(r.volume);
+        EXPECT_EQ(r.volume->dims, test::shared_cthead().dims);
+        EXPECT_TRUE(r.volume->samples == test::shared_cthead().samples);
+    }
+    EXPECT_EQ(reads[1].spec.resample, scene.volumes[1].resample);  // each keeps its own spec
+}
+
 // rgba8 and bc3 classified brick by brick (what a headless render does, keeping no scalars)
 // give the bytes of classifying the whole volume and cutting bricks out of it: the same bricks
 // left empty, the same occupancy summary. Bricks of 64 with borders start off the 4x4 tile

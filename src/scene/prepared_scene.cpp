@@ -473,16 +473,45 @@ PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, con
 
 }  // namespace
 
+std::vector<std::size_t> first_reads(const std::vector<VolumeSpec>& specs) {
+    auto same_raw = [](const std::optional<RawOptions>& a, const std::optional<RawOptions>& b) {
+        if (!a || !b) return !a && !b;
+        return a->dims == b->dims && a->type == b->type && a->big_endian == b->big_endian &&
+               a->spacing == b->spacing && a->offset == b->offset;
+    };
+    std::vector<std::size_t> first(specs.size());
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+        first[i] = i;
+        for (std::size_t j = 0; j < i; ++j)
+            if (specs[j].path == specs[i].path && specs[j].series == specs[i].series && same_raw(specs[j].raw, specs[i].raw)) {
+                first[i] = j;
+                break;
+            }
+    }
+    return first;
+}
+
 std::vector<ReadVolume> read_scene_volumes(const Scene& scene, WorkerPool& pool) {
     std::vector<ReadVolume> reads;
+    std::vector<VolumeSpec> specs;
     for (const VolumeSpec& spec : scene.volumes)
-        if (spec.visible) reads.push_back({spec, std::nullopt, 0, 0});  // nothing is read that the scene cannot show
+        if (spec.visible) {  // nothing is read that the scene cannot show
+            reads.push_back({spec, std::nullopt, 0, 0});
+            specs.push_back(spec);
+        }
+    // A file named twice (the four-volume scene's CT head, as read and resampled) is
+    // gunzipped and decoded once; the later volumes copy it, which costs a memcpy.
+    const std::vector<std::size_t> first = first_reads(specs);
+    std::vector<std::size_t> to_read;
+    for (std::size_t i = 0; i < reads.size(); ++i)
+        if (first[i] == i) to_read.push_back(i);
     // Reading is one thread's work per file (gunzip, decode), so files are read side by side,
     // one per worker. A failure is reported for the first failing volume in scene order,
     // whatever the threads' timing.
     std::vector<std::exception_ptr> failed(reads.size());
-    pool.parallel_for(reads.size(), 1, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
+    pool.parallel_for(to_read.size(), 1, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t k = begin; k < end; ++k) {
+            const std::size_t i = to_read[k];
             ReadVolume& r = reads[i];
             try {
                 auto t0 = std::chrono::steady_clock::now();
@@ -497,6 +526,13 @@ std::vector<ReadVolume> read_scene_volumes(const Scene& scene, WorkerPool& pool)
     });
     for (const std::exception_ptr& e : failed)
         if (e) std::rethrow_exception(e);
+    for (std::size_t i = 0; i < reads.size(); ++i) {
+        if (first[i] == i || !reads[first[i]].volume) continue;
+        auto t0 = std::chrono::steady_clock::now();
+        reads[i].volume = reads[first[i]].volume;
+        reads[i].read_ms = ms_since(t0);
+        reads[i].peak_after_read = resident_memory().peak;
+    }
     return reads;
 }
 

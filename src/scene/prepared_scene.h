@@ -165,8 +165,13 @@ struct ReadVolume {
 
 // Reads every visible volume, side by side on the pool's threads (the first stage of
 // prepare_scene, apart so that a caller can start the device meanwhile). Every volume is read
-// before any is prepared: placement auto needs to know whether all carry a world frame.
+// before any is prepared: placement auto needs to know whether all carry a world frame. A
+// file that several volumes name with the same reading options is read once and copied.
 std::vector<ReadVolume> read_scene_volumes(const Scene& scene, WorkerPool& pool);
+
+// For each of `specs`, the index of the first spec that reads the same voxels (the same path,
+// raw options and series; its own index if none comes before it).
+std::vector<std::size_t> first_reads(const std::vector<VolumeSpec>& specs);
 PreparedScene prepare_scene(const Scene& scene, std::vector<ReadVolume> reads, WorkerPool& pool,
                             const PrepareOptions& options = {});
 
