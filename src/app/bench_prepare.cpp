@@ -5,6 +5,11 @@
 // runs at each thread count (interleaved), the speed-up against the first count. Thread counts above the
 // machine's are run too (and marked), so the same command gives a curve on any machine.
 // Default scenes: the MRI brain and the four-volume comparison scene.
+//
+// Textures made slab by slab go where `voltex render` puts them: through a ring of two
+// reused slots, as into the device's staging ring (without the device's copy), so no
+// encoded texture is held on the host. --host-textures keeps every brick's bytes on the
+// host instead, as the viewer does (it re-encodes and uploads in the background).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +21,7 @@
 #include "app/bench_support.h"
 #include "app/cli_args.h"
 #include "app/commands.h"
+#include "codec/texture_sink.h"
 #include "scene/prepared_scene.h"
 #include "scene/scene.h"
 #include "util/assets.h"
@@ -23,6 +29,29 @@
 #include "util/plot_script.h"
 
 namespace voltex {
+namespace {
+
+// The staging ring of a streamed upload without the device: two slots written in turn and
+// let go. The slots grow to the largest slab and are kept, as the ring's are.
+class RingSink final : public TextureSink {
+public:
+    void begin(Encoding, const std::array<uint32_t, 3>&, const std::string&) override {}
+    uint8_t* room(uint32_t, uint32_t, std::size_t bytes) override {
+        std::vector<uint8_t>& slot = slots_[next_];
+        next_ ^= 1;
+        if (slot.size() < bytes) slot.resize(bytes);
+        return slot.data();
+    }
+    void put() override {}
+    void end() override {}
+    void drop() override {}
+
+private:
+    std::vector<uint8_t> slots_[2];
+    unsigned next_ = 0;
+};
+
+}  // namespace
 
 int bench_prepare(const CommandArgs& all) {
     std::vector<unsigned> threads;
@@ -35,9 +64,10 @@ int bench_prepare(const CommandArgs& all) {
     if (threads.empty())
         for (unsigned t : {1u, 2u, 4u, 8u, 16u})
             if (t <= cores) threads.push_back(t);
-    Args args(argv, {});
+    Args args(argv, {"--host-textures"});
     std::vector<std::string> scenes = args.positionals();
     const unsigned repeats = args.count("--repeats", 1, 100).value_or(3);
+    const bool host_textures = args.flag("--host-textures");
     auto csv = args.value("--csv");
     auto plot = args.value("--plot");
     args.finish();
@@ -45,7 +75,9 @@ int bench_prepare(const CommandArgs& all) {
 
     const std::string machine = machine_description();
     std::cout << "voltex bench prepare\n" << machine << "\nmedian of " << repeats
-              << " runs at each thread count; read = read, gunzip, crop and resample\n\n";
+              << " runs at each thread count; read = read, gunzip, crop and resample; textures "
+              << (host_textures ? "kept on the host (--host-textures)" : "streamed through a ring of two slots")
+              << "\n\n";
     std::ostringstream csv_text;
     csv_text << "scene,threads,repeat,read_ms,classify_ms,encode_ms,total_ms\n";
     char line[256];
@@ -66,7 +98,10 @@ int bench_prepare(const CommandArgs& all) {
         for (unsigned r = 0; r < repeats; ++r)
             for (std::size_t k = 0; k < threads.size(); ++k) {
                 const auto t0 = std::chrono::steady_clock::now();
-                const PreparedScene p = prepare_scene(scene, *pools[k], {4096, true});
+                RingSink ring;
+                PrepareOptions options{4096, true};
+                if (!host_textures) options.sink = &ring;
+                const PreparedScene p = prepare_scene(scene, *pools[k], options);
                 Times& m = times[k];
                 m.total.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
                 m.read.push_back(p.times.read_ms);

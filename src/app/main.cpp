@@ -42,7 +42,7 @@ Usage:
                                                       BC3 encoder speed and error, against peers
   voltex bench render [SCENE.json] [--frames 10] [-o F.png] [--csv F] [--plot F.png] [--skipping] [--peers]
                                                       memory fit and RGBA8-vs-BC3 frame times
-  voltex bench prepare [SCENE.json ...] [--threads 1,2,4,8,16] [--repeats 3] [--csv F] [--plot F.png]
+  voltex bench prepare [SCENE.json ...] [--threads 1,2,4,8,16] [--repeats 3] [--host-textures] [--csv F] [--plot F.png]
                                                       scene preparation per stage against threads
   voltex tradeoff [SCENE.json] [options] [--csv F] [--plot F.png] [--images DIR]
                   [--frames 5] [--reference-step 0.05]

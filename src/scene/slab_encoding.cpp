@@ -52,6 +52,14 @@ std::optional<EncodedTexture> by_slabs(const Region& r, Encoding e, std::size_t 
     return t;  // a sink's texture stays begun: the caller ends or drops it
 }
 
+// The 8-bit values of bc4's slabs, kept from brick to brick on each thread that encodes (a
+// slab's voxels: kSlabVoxels bytes, or one slice where a slice holds more): a fresh buffer a
+// brick cost its page faults and a memset on the calling thread while the pool waited.
+std::vector<uint8_t>& slab_values() {
+    thread_local std::vector<uint8_t> values;
+    return values;
+}
+
 // A slab's texture into its place.
 bool place(const std::optional<EncodedTexture>& part, uint8_t* dst) {
     if (!part) return false;
@@ -74,7 +82,7 @@ std::optional<EncodedTexture> encode_scalar_region(const Volume& v, const Region
         throw std::invalid_argument(std::string("encode_scalar_region: ") + encoding_name(e) + " is not r8, r16 or bc4");
     // r8 and bc4 keep 8 bits: quantised straight to them (r8: into the texture itself), with
     // no 16-bit copy, one buffer for all of bc4's slabs and no copy of a slab's blocks.
-    std::vector<uint8_t> values;
+    std::vector<uint8_t>& values = slab_values();
     return by_slabs(r, e, slab_voxels, pool, cancel, progress, sink, purpose, [&](const Region& slab, const ProgressFn& on_chunk, uint8_t* dst) {
         const std::size_t n = std::size_t(slab.dims[0]) * slab.dims[1] * slab.dims[2];
         if (e == Encoding::R8) {
