@@ -277,7 +277,7 @@ RgbaVolume classify_straight_region(const Volume& v, const Region& r, const Tran
 }
 
 RgbaVolume classify_straight(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
-    check_finite_values(v);
+    check_finite_values(v, &pool);
     return classify_straight_region(v, whole_of(v), tf, normalization_range(v), pool);
 }
 
@@ -310,7 +310,7 @@ RgbaVolume unpremultiply(const RgbaVolume& premultiplied) {
 }
 
 RgbaVolume classify(const Volume& v, const TransferFunction& tf, WorkerPool& pool) {
-    check_finite_values(v);
+    check_finite_values(v, &pool);
     return classify_with(v, whole_of(v), tf, normalization_range(v), pool, premultiplied_bytes);
 }
 

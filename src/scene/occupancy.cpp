@@ -10,6 +10,7 @@
 #include "classify/classify.h"
 #include "scene/slab_encoding.h"
 #include "util/error.h"
+#include "util/huge_pages.h"
 
 namespace voltex {
 namespace {
@@ -162,8 +163,10 @@ OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {
     s.blocks = block_count(v.dims);
     s.scalar = true;
     const std::size_t n = std::size_t(s.blocks[0]) * s.blocks[1] * s.blocks[2];
-    s.lo.assign(n, 0);
-    s.hi.assign(n, 0);
+    // Fresh pages first touched on the pool: 29 MB for the four-volume scene's resampled CT,
+    // whose faults on the calling thread were 30 ms while the other threads waited.
+    resize_huge(s.lo, n, &pool);
+    resize_huge(s.hi, n, &pool);
     std::visit(
         [&](const auto& samples) {
             using T = typename std::decay_t<decltype(samples)>::value_type;

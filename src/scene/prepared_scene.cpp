@@ -336,7 +336,7 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     if (spec.resample) vol = resample_trilinear(vol, *spec.resample, &pool);
     const double shape_ms = ms_since(shaped);  // counted with reading: all before classification
     apply_rescale(vol, spec.rescale_slope, spec.rescale_intercept);
-    check_finite_values(vol);
+    check_finite_values(vol, &pool);
     pv.dims = vol.dims;
     pv.spacing = vol.spacing;
     pv.type = vol.type();
@@ -500,7 +500,8 @@ std::vector<ReadVolume> read_scene_volumes(const Scene& scene, WorkerPool& pool)
             specs.push_back(spec);
         }
     // A file named twice (the four-volume scene's CT head, as read and resampled) is
-    // gunzipped and decoded once; the later volumes copy it, which costs a memcpy.
+    // gunzipped and decoded once; the later volumes copy it, on the thread that read it while
+    // the others still read (the copy's fresh pages cost 18 ms here, on one thread).
     const std::vector<std::size_t> first = first_reads(specs);
     std::vector<std::size_t> to_read;
     for (std::size_t i = 0; i < reads.size(); ++i)
@@ -519,6 +520,13 @@ std::vector<ReadVolume> read_scene_volumes(const Scene& scene, WorkerPool& pool)
                     r.volume = read_volume(r.spec.path, ReadOptions{r.spec.raw, r.spec.series, {}});
                 r.read_ms = ms_since(t0);
                 r.peak_after_read = resident_memory().peak;
+                for (std::size_t j = i + 1; j < reads.size(); ++j) {
+                    if (first[j] != i || !r.volume) continue;
+                    auto c0 = std::chrono::steady_clock::now();
+                    reads[j].volume = r.volume;
+                    reads[j].read_ms = ms_since(c0);
+                    reads[j].peak_after_read = resident_memory().peak;
+                }
             } catch (...) {
                 failed[i] = std::current_exception();
             }
@@ -526,13 +534,6 @@ std::vector<ReadVolume> read_scene_volumes(const Scene& scene, WorkerPool& pool)
     });
     for (const std::exception_ptr& e : failed)
         if (e) std::rethrow_exception(e);
-    for (std::size_t i = 0; i < reads.size(); ++i) {
-        if (first[i] == i || !reads[first[i]].volume) continue;
-        auto t0 = std::chrono::steady_clock::now();
-        reads[i].volume = reads[first[i]].volume;
-        reads[i].read_ms = ms_since(t0);
-        reads[i].peak_after_read = resident_memory().peak;
-    }
     return reads;
 }
 

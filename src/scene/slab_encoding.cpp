@@ -90,7 +90,7 @@ std::optional<EncodedTexture> encode_scalar_region(const Volume& v, const Region
             if (on_chunk) on_chunk(1, 1);
             return !(cancel && cancel->is_cancelled());
         }
-        if (values.size() < n) resize_huge(values, n);
+        if (values.size() < n) resize_huge(values, n, &pool);
         quantise_region_8bit(v, slab, w, pool, values.data());
         return encode_bc4_bytes(values.data(), slab.dims, q, pool, dst, nullptr, cancel, on_chunk);
     });

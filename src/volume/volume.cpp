@@ -193,7 +193,7 @@ ValueRange value_range(const Volume& v, WorkerPool* pool) {
     return region_range(v, Region{{0, 0, 0}, v.dims}, pool);
 }
 
-void check_finite_values(const Volume& v) {
+void check_finite_values(const Volume& v, WorkerPool* pool) {
     if (!std::isfinite(v.rescale.slope) || !std::isfinite(v.rescale.intercept) || v.rescale.slope == 0)
         throw file_error(v.source, "rescale slope " + std::to_string(v.rescale.slope) + " and intercept " +
                                        std::to_string(v.rescale.intercept) + " must be finite, the slope not 0");
@@ -201,7 +201,7 @@ void check_finite_values(const Volume& v) {
     // their extremes show it.
     if (v.type() != VoxelType::F32) {
         if (v.rescale.identity()) return;
-        const ValueRange r = value_range(v);
+        const ValueRange r = value_range(v, pool);
         if (std::isfinite(r.min) && std::isfinite(r.max)) return;
     }
     std::size_t bad = 0;

@@ -154,7 +154,10 @@ std::string dims_text(const std::array<int64_t, 3>& dims);
 std::string dims_text(const std::array<uint32_t, 3>& dims);
 
 // Throws voltex::Error naming v.source if any voxel is NaN or Inf. Every reader calls this on
-// the volume it returns, so nothing downstream has to think about non-finite values.
-void check_finite_values(const Volume& v);
+// the volume it returns, so nothing downstream has to think about non-finite values. With a
+// pool, an integer volume's extremes (what a rescale can take past float's range) are taken
+// on its threads: serial, the check of the four-volume scene's resampled CT was 18 ms on one
+// thread while the other waited.
+void check_finite_values(const Volume& v, WorkerPool* pool = nullptr);
 
 }  // namespace voltex
