@@ -15,6 +15,7 @@
 #include "scene_support.h"
 #include "util/image_compare.h"
 #include "volume/phantoms.h"
+#include "volume/resample.h"
 
 using namespace voltex;
 using namespace voltex::test;
@@ -82,6 +83,35 @@ PreparedScene default_head(Encoding e, WorkerPool& pool) {
 
 // Every voxel of an occupied cell inside the brick is in exactly one box, and no other voxel
 // is in any: the boxes partition the occupied part of the interior.
+// A region's range from the summary is region_range's, float for float: regions on and off
+// the 4-voxel grid, reaching the volume's partial last blocks, thinner than a block, single
+// voxels, and through a negative-slope rescale (which swaps the stored extremes).
+TEST(Occupancy, SummarisedRegionRangeIsTheRegionsRange) {
+    VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
+    Volume v = crop(test::shared_cthead(), {37, 41, 30}, {101, 98, 23});  // no side a multiple of 4
+    WorkerPool pool(2);
+    std::mt19937 rng(7);
+    for (double slope : {1.0, -0.5}) {
+        v.rescale = {slope, -1024};
+        const OccupancySummary s = summarise_values(v, pool);
+        std::vector<Region> regions = {{{0, 0, 0}, v.dims}, {{4, 8, 4}, {64, 32, 16}}, {{2, 3, 1}, {97, 95, 22}},
+                                       {{5, 6, 7}, {2, 3, 2}}, {{100, 97, 22}, {1, 1, 1}}, {{3, 3, 3}, {9, 2, 17}}};
+        for (int i = 0; i < 200; ++i) {
+            Region r;
+            for (int a = 0; a < 3; ++a) {
+                r.origin[a] = uint32_t(rng() % v.dims[a]);
+                r.dims[a] = 1 + uint32_t(rng() % (v.dims[a] - r.origin[a]));
+            }
+            regions.push_back(r);
+        }
+        for (const Region& r : regions) {
+            const ValueRange want = region_range(v, r, &pool), got = summarised_region_range(v, s, r, &pool);
+            EXPECT_EQ(got.min, want.min) << "slope " << slope << " region " << dims_text(r.origin) << " + " << dims_text(r.dims);
+            EXPECT_EQ(got.max, want.max) << "slope " << slope << " region " << dims_text(r.origin) << " + " << dims_text(r.dims);
+        }
+    }
+}
+
 TEST(Occupancy, BoxesCoverExactlyTheOccupiedCells) {
     std::mt19937 rng(7);
     OccupancyGrid g;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <type_traits>
 #include <variant>
 
@@ -155,6 +156,44 @@ OccupancySummary summarise_classified(const Volume& v, const TransferFunction& t
         });
     }
     return s;
+}
+
+ValueRange summarised_region_range(const Volume& v, const OccupancySummary& s, const Region& r, WorkerPool* pool) {
+    if (!s.scalar || s.dims != v.dims) throw std::invalid_argument("summarised_region_range: not this volume's scalar summary");
+    // The voxels [in0, in1) of each axis that whole blocks inside r cover: a block ends at
+    // the next multiple of 4 or at the volume's end.
+    std::array<uint32_t, 3> b0{}, b1{}, in0{}, in1{};
+    bool interior = true;
+    for (int a = 0; a < 3; ++a) {
+        const uint32_t lo = r.origin[a], hi = r.origin[a] + r.dims[a];
+        b0[a] = (lo + kOccupancyBlock - 1) / kOccupancyBlock;
+        b1[a] = hi == v.dims[a] ? s.blocks[a] : hi / kOccupancyBlock;
+        in0[a] = b0[a] * kOccupancyBlock;
+        in1[a] = std::min(b1[a] * kOccupancyBlock, v.dims[a]);
+        interior = interior && b1[a] > b0[a];
+    }
+    if (!interior) return region_range(v, r, pool);
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (uint32_t bz = b0[2]; bz < b1[2]; ++bz)
+        for (uint32_t by = b0[1]; by < b1[1]; ++by) {
+            const std::size_t row = (std::size_t(bz) * s.blocks[1] + by) * s.blocks[0];
+            for (uint32_t bx = b0[0]; bx < b1[0]; ++bx) lo = std::min(lo, s.lo[row + bx]), hi = std::max(hi, s.hi[row + bx]);
+        }
+    // The shell of r outside the interior box: below and above it along x over all of r,
+    // then along y within the interior's x, then along z within its x and y.
+    auto fold = [&](std::array<uint32_t, 3> a, std::array<uint32_t, 3> b) {
+        if (a[0] >= b[0] || a[1] >= b[1] || a[2] >= b[2]) return;
+        const ValueRange part = region_range(v, Region{a, {b[0] - a[0], b[1] - a[1], b[2] - a[2]}}, pool);
+        lo = std::min(lo, part.min), hi = std::max(hi, part.max);
+    };
+    const std::array<uint32_t, 3> r0 = r.origin, r1{r.origin[0] + r.dims[0], r.origin[1] + r.dims[1], r.origin[2] + r.dims[2]};
+    fold(r0, {in0[0], r1[1], r1[2]});
+    fold({in1[0], r0[1], r0[2]}, r1);
+    fold({in0[0], r0[1], r0[2]}, {in1[0], in0[1], r1[2]});
+    fold({in0[0], in1[1], r0[2]}, {in1[0], r1[1], r1[2]});
+    fold({in0[0], in0[1], r0[2]}, {in1[0], in1[1], in0[2]});
+    fold({in0[0], in0[1], in1[2]}, {in1[0], in1[1], r1[2]});
+    return {lo, hi};
 }
 
 OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {

@@ -48,6 +48,13 @@ OccupancySummary summarise_classified(const Volume& v, const TransferFunction& t
                                       WorkerPool& pool);
 OccupancySummary summarise_values(const Volume& scalars, WorkerPool& pool);
 
+// region_range(v, r) from a scalar summary of v: the extremes of the summary's blocks that lie
+// wholly inside r, and the voxels of the partial blocks at r's faces read from v (a brick's
+// image with its borders starts off the 4-voxel grid). The same floats as region_range, for
+// a few percent of its reads on a brick.
+ValueRange summarised_region_range(const Volume& v, const OccupancySummary& s, const Region& r,
+                                   WorkerPool* pool = nullptr);
+
 // Occupied cells of `cell` voxels (a multiple of 4): for a scalar summary, cells with a value
 // the TF gives opacity > 0 (over the data range `range`, as the TF's space needs).
 struct OccupancyGrid {

@@ -37,11 +37,15 @@ Region image_region(const BrickPlan& p) { return {p.image_origin, p.image_dims};
 // Which bricks a scalar encoding skips. Headless: the ones the TF shows nothing of (the
 // filtered values of an image lie within its minimum and maximum). For TF edits: only the
 // ones whose values all lie beyond one end of the window, where any TF that fits the
-// window is transparent.
+// window is transparent. With the volume's scalar summary, each brick's range is folded from
+// it (summarised_region_range: the same values, reading only the partial blocks at the
+// brick's faces) instead of a scan of the whole brick.
 void mark_empty_scalar_bricks(std::vector<BrickPlan>& plan, const PreparedVolume& v, const TransferFunction& tf,
-                              const ScalarWindow& w, bool for_tf_edits, WorkerPool& pool) {
+                              const ScalarWindow& w, bool for_tf_edits, WorkerPool& pool,
+                              const OccupancySummary* summary = nullptr) {
     for (BrickPlan& b : plan) {
-        ValueRange r = region_range(v.scalars, image_region(b), &pool);
+        ValueRange r = summary ? summarised_region_range(v.scalars, *summary, image_region(b), &pool)
+                               : region_range(v.scalars, image_region(b), &pool);
         b.value_min = r.min, b.value_max = r.max;
         if (for_tf_edits)
             b.empty = (r.max <= w.lo && !any_visible(tf, v.range, r.min, r.max)) ||
@@ -219,9 +223,9 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
         // Nothing to classify: the shader applies the TF. Only the window depends on it.
         t.window = scalar_window(req.tf, v.range, options.whole_range_window ? 16 : texel_bits(req.encoding));
         if (has_gradient(req.encoding)) t.gradient_scale = gradient_scale(v.scalars, v.range);
-        mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits, pool);
-        if (options.encode) check_texture_budget(v, t.plan, req.encoding, options);
         t.occupancy = summarise_values(v.scalars, pool);
+        mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits, pool, &t.occupancy);
+        if (options.encode) check_texture_budget(v, t.plan, req.encoding, options);
     } else {
         if (options.texture_budget && options.encode) {
             // Which bricks the TF shows is known from their value ranges before classifying, by
