@@ -344,7 +344,7 @@ TEST(ScalarRender, PreintegrationAtSpacingTwoMatchesSpacingHalf) {
     scene.volumes[0].tf = spike;
     scene.volumes[0].encoding = Encoding::Bc4;
     double psnr[2] = {0, 0};
-    uint32_t planes[2] = {0, 0};
+    uint32_t planes[2] = {0, 0}, steps[2] = {0, 0};
     for (int pre = 0; pre < 2; ++pre) {
         Scene sc = scene;
         sc.render.preintegrated = pre == 1;
@@ -353,9 +353,12 @@ TEST(ScalarRender, PreintegrationAtSpacingTwoMatchesSpacingHalf) {
         Measured m = against_reference(*ctx, s, 0.05, pool, pre ? "spike_preint_2" : "spike_post_0.5");
         psnr[pre] = m.diff.psnr;
         planes[pre] = m.result.frame.planes;
+        steps[pre] = m.result.frame.steps_per_slice;
     }
     EXPECT_GE(psnr[1], psnr[0] - 1.0);
-    EXPECT_LE(4 * planes[1], planes[0] + 8);  // a quarter of the slices, but for a cut slab at each end
+    // A quarter of the steps (slices times the steps each stands for: the default steps a
+    // slice follow the spacing), but for a cut slab at each end.
+    EXPECT_LE(4 * planes[1] * steps[1], (planes[0] + 8) * steps[0]);
     expect_no_validation_messages(*ctx);
 }
 

@@ -233,7 +233,8 @@ std::string shared_options_help() {
   --termination EPS       front to back: a ray stops at opacity 1 - EPS (default 1/256; 0: never)
   --termination-every N   steps between updates of the termination mask (default 32)
   --steps-per-slice N     composite: steps of the spacing that each slice samples and
-                          composites in its shader (default 8; 1 to 16)
+                          composites in its shader (1 to 16; default by the spacing:
+                          8 below 0.75, 6 up to 3, 4 beyond)
   --occupancy-cell N      empty-space skipping: slice only cells of N^3 voxels the TF shows
                           (default 16, a multiple of 4; 0: whole bricks)
   --window C,W            MIP/MinIP/average, sections and caps: grayscale window centre

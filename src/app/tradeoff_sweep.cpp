@@ -203,7 +203,7 @@ std::string tradeoff_csv(const std::vector<TradeoffPoint>& points) {
           << p.error.rmse << "," << p.error.psnr << "," << p.error.max_abs << "," << p.error.ssim << ","
           << p.pareto_time << "," << p.pareto_memory << "," << p.config.preintegrated << "," << p.config.shading << ","
           << p.colour.bias[0] << "," << p.colour.bias[1] << "," << p.colour.bias[2] << "," << p.colour.chroma_gr << ","
-          << p.colour.chroma_gb << "," << p.config.steps << "\n";
+          << p.colour.chroma_gb << "," << steps_per_slice_at(p.config.steps, p.config.spacing) << "\n";
     return o.str();
 }
 

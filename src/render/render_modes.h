@@ -37,6 +37,16 @@ inline bool uses_termination_mask(BlendMode blend, bool section, const Compositi
 // Most steps of the spacing one slice may stand for (RenderModes::steps_per_slice).
 inline constexpr uint32_t kMaxStepsPerSlice = 16;
 
+// Steps a slice stands for: `asked` where it is given (> 0), else what measured fastest at the
+// spacing (docs/benchmarks.md, "Steps a slice"): more steps a slice mean fewer planes for the
+// rasteriser and the blend unit, but slabs that reach further past the occupied cells. On the
+// MRI brain and the CT head spike, 8 steps were fastest at spacing 0.5 (12 was within 4%),
+// 6 at spacings 1 and 2 (6-13% faster than 8), 4 at spacing 4.
+inline uint32_t steps_per_slice_at(uint32_t asked, double spacing) {
+    if (asked > 0) return asked;
+    return spacing < 0.75 ? 8 : spacing < 3 ? 6 : 4;
+}
+
 // Blinn-Phong with a headlight: colour * (ambient + diffuse |n.l|) + specular |n.h|^shininess,
 // faded out where the gradient is small (classify/scalar_fields.h).
 struct Shading {

@@ -157,7 +157,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
     // reaches that far, pre-integrated or not: a point-sampled or pre-classified slice
     // samples the middle of each of its steps, the outermost almost half a slice away.
     const double view = spacing > 0 ? spacing : r.spacing;
-    const double half_slab = 0.55 * std::max(view * std::max(1u, r.steps_per_slice), draft_spacing(view));
+    const double half_slab = 0.55 * std::max(view * steps_per_slice_at(r.steps_per_slice, view), draft_spacing(view));
     for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
         const PreparedVolume& v = scene.volumes[i];
         const VolumeTextures& t = v.textures;
@@ -194,7 +194,7 @@ std::vector<DrawBox> draw_boxes(const PreparedScene& scene, const GpuScene& g,
 RenderModes render_modes(const RenderSpec& r) {
     RenderModes m{r.blend, r.shading, r.preintegrated, r.window_level, r.clip_planes, r.cap_clip_planes, std::nullopt};
     m.compositing = r.compositing;
-    m.steps_per_slice = r.steps_per_slice;
+    m.steps_per_slice = steps_per_slice_at(r.steps_per_slice, r.spacing);
     return m;
 }
 

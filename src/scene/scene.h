@@ -74,7 +74,7 @@ struct RenderSpec {
     std::optional<FramebufferFormat> framebuffer;  // empty: auto (render/blend_probe.h)
     Shading shading;                   // off by default
     bool preintegrated = true;         // scalar encodings: pre-integrated classification
-    uint32_t steps_per_slice = 8;      // composite: steps a slice stands for (RenderModes)
+    uint32_t steps_per_slice = 0;      // composite: steps a slice stands for; 0: by the spacing (steps_per_slice_at)
     BlendMode blend = BlendMode::Composite;
     Compositing compositing;           // composite blending: order and early termination
     uint32_t occupancy_cell = 16;      // empty-space skipping cells (voxels, multiple of 4); 0: off

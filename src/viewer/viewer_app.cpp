@@ -174,6 +174,7 @@ void ViewerApp::set_cut(bool on) {
 
 RenderModes ViewerApp::view_modes() const {
     RenderModes m = render_modes(scene_.prepared.scene.render);
+    m.steps_per_slice = steps_per_slice_at(scene_.prepared.scene.render.steps_per_slice, spacing_);
     m.cap_clip_planes = caps_;
     if (grayscale_ && !m.window_level && volume_count() > 0) {
         // The span of the selected volume's TF points, in data units.
@@ -316,7 +317,10 @@ void ViewerApp::set_crop(std::size_t i, std::optional<VoxelBox> box) {
 
 void ViewerApp::set_spacing(double voxels) {
     spacing_ = std::clamp(voxels, kMinSpacing, kMaxSpacing);
-    if (renderer_) update_renderer_scene();  // the slabs' reach past the boxes changed
+    if (renderer_) {
+        renderer_->set_modes(view_modes());  // the steps a slice follow the spacing
+        update_renderer_scene();             // the slabs' reach past the boxes changed
+    }
     invalidate("spacing");
 }
 
