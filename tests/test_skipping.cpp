@@ -83,7 +83,8 @@ PreparedScene default_head(Encoding e, WorkerPool& pool) {
 
 // Every voxel of an occupied cell inside the brick is in exactly one box, and no other voxel
 // is in any: the boxes partition the occupied part of the interior.
-// A region's range from the summary is region_range's, float for float: regions on and off
+// A region's range from the summary is region_range's, float for float (and the whole
+// volume's value_range's): regions on and off
 // the 4-voxel grid, reaching the volume's partial last blocks, thinner than a block, single
 // voxels, and through a negative-slope rescale (which swaps the stored extremes).
 TEST(Occupancy, SummarisedRegionRangeIsTheRegionsRange) {
@@ -94,6 +95,8 @@ TEST(Occupancy, SummarisedRegionRangeIsTheRegionsRange) {
     for (double slope : {1.0, -0.5}) {
         v.rescale = {slope, -1024};
         const OccupancySummary s = summarise_values(v, pool);
+        EXPECT_EQ(summarised_range(s).min, value_range(v).min) << "slope " << slope;
+        EXPECT_EQ(summarised_range(s).max, value_range(v).max) << "slope " << slope;
         std::vector<Region> regions = {{{0, 0, 0}, v.dims}, {{4, 8, 4}, {64, 32, 16}}, {{2, 3, 1}, {97, 95, 22}},
                                        {{5, 6, 7}, {2, 3, 2}}, {{100, 97, 22}, {1, 1, 1}}, {{3, 3, 3}, {9, 2, 17}}};
         for (int i = 0; i < 200; ++i) {

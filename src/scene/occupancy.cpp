@@ -196,6 +196,14 @@ ValueRange summarised_region_range(const Volume& v, const OccupancySummary& s, c
     return {lo, hi};
 }
 
+ValueRange summarised_range(const OccupancySummary& s) {
+    if (!s.scalar) throw std::invalid_argument("summarised_range: not a scalar summary");
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < s.lo.size(); ++i) lo = std::min(lo, s.lo[i]), hi = std::max(hi, s.hi[i]);
+    if (lo > hi) return {};  // no voxel: what value_range gives
+    return {lo, hi};
+}
+
 OccupancySummary summarise_values(const Volume& v, WorkerPool& pool) {
     OccupancySummary s;
     s.dims = v.dims;

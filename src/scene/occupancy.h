@@ -54,6 +54,8 @@ OccupancySummary summarise_values(const Volume& scalars, WorkerPool& pool);
 // a few percent of its reads on a brick.
 ValueRange summarised_region_range(const Volume& v, const OccupancySummary& s, const Region& r,
                                    WorkerPool* pool = nullptr);
+// value_range(v) from a scalar summary of v (its blocks' extremes): the same floats.
+ValueRange summarised_range(const OccupancySummary& s);
 
 // Occupied cells of `cell` voxels (a multiple of 4): for a scalar summary, cells with a value
 // the TF gives opacity > 0 (over the data range `range`, as the TF's space needs).

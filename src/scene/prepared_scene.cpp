@@ -223,7 +223,7 @@ std::optional<VolumeTextures> make_textures(const PreparedVolume& v, const Textu
         // Nothing to classify: the shader applies the TF. Only the window depends on it.
         t.window = scalar_window(req.tf, v.range, options.whole_range_window ? 16 : texel_bits(req.encoding));
         if (has_gradient(req.encoding)) t.gradient_scale = gradient_scale(v.scalars, v.range);
-        t.occupancy = summarise_values(v.scalars, pool);
+        t.occupancy = req.values_summary ? std::move(*req.values_summary) : summarise_values(v.scalars, pool);
         mark_empty_scalar_bricks(t.plan, v, req.tf, t.window, options.for_tf_edits, pool, &t.occupancy);
         if (options.encode) check_texture_budget(v, t.plan, req.encoding, options);
     } else {
@@ -344,7 +344,20 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     pv.dims = vol.dims;
     pv.spacing = vol.spacing;
     pv.type = vol.type();
-    pv.range = value_range(vol, &pool);
+    // A scalar encoding summarises the values for its occupancy anyway: the range is taken from
+    // that summary, one scan of the volume fewer (the 1024^3 CT's 2 GiB, the resampled CT's
+    // 460 MiB), and the textures take the summary over.
+    const Encoding encoding = resolve_encoding(spec, render);
+    std::optional<OccupancySummary> values;
+    double summary_ms = 0;
+    if (is_scalar(encoding)) {
+        const auto s0 = std::chrono::steady_clock::now();
+        values = summarise_values(vol, pool);
+        pv.range = summarised_range(*values);
+        summary_ms = ms_since(s0);
+    } else {
+        pv.range = value_range(vol, &pool);
+    }
     pv.box.unit_to_world =
         volume_unit_to_world(spec, vol.dims, vol.spacing, crop_offset, vol.index_to_patient, vol.source);
     pv.cache_dir = options.cache_dir;
@@ -358,7 +371,9 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     // A projection shows every value, transparent under the TF or not: no brick is empty.
     PrepareOptions o = options;
     if (render.blend != BlendMode::Composite) o.skip_empty = false;
-    pv.textures = *make_textures(pv, {resolve_encoding(spec, render), spec.quality, tf}, o, pool);
+    TextureRequest request{encoding, spec.quality, tf};
+    if (values) request.values_summary = &*values;
+    pv.textures = *make_textures(pv, request, o, pool);
     if (!options.keep_scalars) {
         pv.scalars.samples = std::vector<float>{};  // frees them (clear() would keep the capacity)
         pv.textures.rgba = RgbaVolume{};
@@ -367,7 +382,7 @@ PreparedVolume prepare_volume(const VolumeSpec& spec, Volume vol, const RenderSp
     pv.peaks.encode = pv.textures.peak_after_encode;
     pv.peaks.prepared = resident_memory().peak;
     pv.times.read_ms = shape_ms;
-    pv.times.classify_ms = pv.textures.classify_ms;
+    pv.times.classify_ms = pv.textures.classify_ms + summary_ms;  // the summary is the scalar path's classification
     pv.times.encode_ms = pv.textures.encode_ms;
     return pv;
 }

@@ -140,6 +140,9 @@ struct TextureRequest {
     Encoding encoding = Encoding::Bc4;
     Bc3Quality quality = Bc3Quality::Balanced;
     TransferFunction tf;
+    // Scalar encodings: summarise_values(v.scalars) made already (prepare_volume takes the
+    // value range from it), moved into the textures instead of scanning the volume again.
+    OccupancySummary* values_summary = nullptr;
 };
 
 // Textures of an editable volume for `request`: classified (pre-classified encodings) or
