@@ -81,12 +81,10 @@ PreparedScene default_head(Encoding e, WorkerPool& pool) {
 
 }  // namespace
 
-// Every voxel of an occupied cell inside the brick is in exactly one box, and no other voxel
-// is in any: the boxes partition the occupied part of the interior.
 // A region's range from the summary is region_range's, float for float (and the whole
-// volume's value_range's): regions on and off
-// the 4-voxel grid, reaching the volume's partial last blocks, thinner than a block, single
-// voxels, and through a negative-slope rescale (which swaps the stored extremes).
+// volume's value_range's): regions on and off the 4-voxel grid, reaching the volume's partial
+// last blocks, thinner than a block, single voxels, and through a negative-slope rescale
+// (which swaps the stored extremes).
 TEST(Occupancy, SummarisedRegionRangeIsTheRegionsRange) {
     VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
     Volume v = crop(test::shared_cthead(), {37, 41, 30}, {101, 98, 23});  // no side a multiple of 4
@@ -115,6 +113,8 @@ TEST(Occupancy, SummarisedRegionRangeIsTheRegionsRange) {
     }
 }
 
+// Every voxel of an occupied cell inside the brick is in exactly one box, and no other voxel
+// is in any: the boxes partition the occupied part of the interior.
 TEST(Occupancy, BoxesCoverExactlyTheOccupiedCells) {
     std::mt19937 rng(7);
     OccupancyGrid g;

@@ -250,7 +250,7 @@ TEST(StreamedPrepare, FirstReadsPairTheSameFileAndOptions) {
 }
 
 // The CT head named twice (as read, and resampled, as in the four-volume scene): both volumes
-// hold the file's samples, and preparing them gives what preparing two reads would.
+// hold the file's samples, and each keeps its own spec.
 TEST(StreamedPrepare, AFileNamedTwiceIsReadOnce) {
     VOLTEX_REQUIRE(std::filesystem::exists(test::shared_data("CThead_256x256x113_int16be.raw.gz")), "CThead");
     Scene scene;

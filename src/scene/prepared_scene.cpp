@@ -493,16 +493,11 @@ PreparedVolume prepare_ktx2_volume(const VolumeSpec& spec, WorkerPool& pool, con
 }  // namespace
 
 std::vector<std::size_t> first_reads(const std::vector<VolumeSpec>& specs) {
-    auto same_raw = [](const std::optional<RawOptions>& a, const std::optional<RawOptions>& b) {
-        if (!a || !b) return !a && !b;
-        return a->dims == b->dims && a->type == b->type && a->big_endian == b->big_endian &&
-               a->spacing == b->spacing && a->offset == b->offset;
-    };
     std::vector<std::size_t> first(specs.size());
     for (std::size_t i = 0; i < specs.size(); ++i) {
         first[i] = i;
         for (std::size_t j = 0; j < i; ++j)
-            if (specs[j].path == specs[i].path && specs[j].series == specs[i].series && same_raw(specs[j].raw, specs[i].raw)) {
+            if (specs[j].path == specs[i].path && specs[j].series == specs[i].series && specs[j].raw == specs[i].raw) {
                 first[i] = j;
                 break;
             }

@@ -18,6 +18,7 @@ struct RawOptions {
     bool big_endian = false;
     std::array<double, 3> spacing{1, 1, 1};
     uint64_t offset = 0;  // bytes to skip before the first sample (after gunzip for .gz)
+    bool operator==(const RawOptions&) const = default;
 };
 
 // "u8", "i8", "i16", "u16", "f32" and the long spellings "uint8", "int8", "int16", "uint16", "float".
