@@ -535,6 +535,19 @@ TEST(NativeTypes, RescaleIsATransform) {
         bad.source = "zero.nii";
         check_finite_values(bad);
     }, {"zero.nii", "slope"});
+    // Integers through a rescale that takes the type's ends past float's range: what decides
+    // is whether a sample goes there (65535 * 1e35 does, 1 * 1e35 does not).
+    Volume wide;
+    wide.dims = {2, 1, 1};
+    wide.samples = std::vector<uint16_t>{0, 65535};
+    wide.rescale = {1e35, 0};
+    wide.source = "wide.nii";
+    expect_error([&] { check_finite_values(wide); }, {"wide.nii: 1 voxels are NaN or Inf after the rescale"});
+    wide.samples = std::vector<uint16_t>{0, 1};
+    EXPECT_NO_THROW(check_finite_values(wide));
+    wide.rescale = {-2, 100};  // the type's ends finite: nothing to read
+    wide.samples = std::vector<uint16_t>{0, 65535};
+    EXPECT_NO_THROW(check_finite_values(wide));
 }
 
 TEST(RawReader, SizeMismatchesAndBadInput) {

@@ -197,10 +197,21 @@ void check_finite_values(const Volume& v, WorkerPool* pool) {
     if (!std::isfinite(v.rescale.slope) || !std::isfinite(v.rescale.intercept) || v.rescale.slope == 0)
         throw file_error(v.source, "rescale slope " + std::to_string(v.rescale.slope) + " and intercept " +
                                        std::to_string(v.rescale.intercept) + " must be finite, the slope not 0");
-    // Integer samples are finite: only a rescale can take them past float's range, and then
-    // their extremes show it.
+    // Integer samples are finite: only a rescale can take them past float's range. The
+    // rescale is affine, so where the ends of the stored type stay finite every sample does,
+    // and nothing is read; otherwise the volume's own extremes decide.
     if (v.type() != VoxelType::F32) {
         if (v.rescale.identity()) return;
+        const bool type_fits = std::visit(
+            [&](const auto& s) {
+                using T = typename std::decay_t<decltype(s)>::value_type;
+                if constexpr (std::is_integral_v<T>)
+                    return std::isfinite(v.rescale.value_of(double(std::numeric_limits<T>::lowest()))) &&
+                           std::isfinite(v.rescale.value_of(double(std::numeric_limits<T>::max())));
+                return false;
+            },
+            v.samples);
+        if (type_fits) return;
         const ValueRange r = value_range(v, pool);
         if (std::isfinite(r.min) && std::isfinite(r.max)) return;
     }

@@ -154,10 +154,9 @@ std::string dims_text(const std::array<int64_t, 3>& dims);
 std::string dims_text(const std::array<uint32_t, 3>& dims);
 
 // Throws voltex::Error naming v.source if any voxel is NaN or Inf. Every reader calls this on
-// the volume it returns, so nothing downstream has to think about non-finite values. With a
-// pool, an integer volume's extremes (what a rescale can take past float's range) are taken
-// on its threads: serial, the check of the four-volume scene's resampled CT was 18 ms on one
-// thread while the other waited.
+// the volume it returns, so nothing downstream has to think about non-finite values. An
+// integer volume is read only where a rescale takes its type's ends past float's range, and
+// then on the pool's threads when one is given.
 void check_finite_values(const Volume& v, WorkerPool* pool = nullptr);
 
 }  // namespace voltex
